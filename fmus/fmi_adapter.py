@@ -1,0 +1,150 @@
+"""The thin FMI adapter: one pythonfmu slave class serves every pure model.
+
+A generated FMU script declares ``class Quadrotor(FmuAdapter): model_class = QuadrotorModel``.
+This module turns the model's ``VARIABLES`` table into pythonfmu variables (getters and
+setters on the model instance), adds what pythonfmu leaves out of ``modelDescription.xml``
+(units, ``initial``, ``variability``, ``InitialUnknowns``) so that ``fmpy validate`` finds no
+problem, and keeps every exception inside the callbacks: a failure is logged with
+``fmi2Error`` and reported as a failed step (``fmi2Discard``), never as an escaped exception
+(which pythonfmu turns into ``fmi2Fatal`` and a half-freed instance).
+"""
+
+from __future__ import annotations
+
+import traceback
+import uuid
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Fmi2Slave
+from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
+from pythonfmu.variables import Boolean, Integer, Real
+
+from .model import INPUT, OUTPUT, PARAMETER, Model, ModelError, Var
+
+_CAUSALITY = {
+    INPUT: Fmi2Causality.input,
+    OUTPUT: Fmi2Causality.output,
+    PARAMETER: Fmi2Causality.parameter,
+}
+_FMI_TYPE = {float: Real, int: Integer, bool: Boolean}
+
+
+def _with_unit(fmi_class):
+    """A pythonfmu variable class whose XML carries ``unit`` on its type element."""
+
+    class WithUnit(fmi_class):
+        def __init__(self, name, unit="", **kwargs):
+            super().__init__(name, **kwargs)
+            self.unit = unit
+
+        def to_xml(self) -> Element:
+            node = super().to_xml()
+            if self.unit:
+                node[0].set("unit", self.unit)
+            return node
+
+    return WithUnit
+
+
+_FMI_CLASS = {t: _with_unit(c) for t, c in _FMI_TYPE.items()}
+
+
+def _variability(var: Var) -> Fmi2Variability:
+    if var.causality == PARAMETER:
+        return Fmi2Variability.tunable if var.tunable else Fmi2Variability.fixed
+    return Fmi2Variability.continuous if var.type is float else Fmi2Variability.discrete
+
+
+def _register(slave: Fmi2Slave, model: Model, var: Var) -> None:
+    name = var.name
+    kind = var.type
+    initial = {OUTPUT: Fmi2Initial.exact, PARAMETER: None, INPUT: None}[var.causality]
+    slave.register_variable(
+        _FMI_CLASS[kind](
+            name,
+            unit=var.unit,
+            causality=_CAUSALITY[var.causality],
+            variability=_variability(var),
+            initial=initial,
+            description=var.description,
+            getter=lambda: getattr(model, name),
+            setter=lambda value: setattr(model, name, kind(value)),
+        )
+    )
+
+
+class FmuAdapter(Fmi2Slave):
+    """FMI 2.0 co-simulation slave around ``model_class`` (a :class:`fmus.model.Model`)."""
+
+    model_class: type[Model] = Model
+    #: Content hash of the bundled sources, set by the build; the GUID derives from it so that
+    #: the same sources always give the same modelDescription.
+    source_hash: str = ""
+    author = "quadtrack"
+    license = "MIT"
+    #: The FMU script's module dictionary and the references held to it (see __init__).
+    script_globals: dict | None = None
+    script_globals_refs: list = []
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        if self.script_globals is not None:
+            # pythonfmu 0.7.0's loader releases one reference to the script module's dict on
+            # every fmi2Instantiate that it never took (findClass: Py_DECREF(PyModule_GetDict)).
+            # Without this compensating reference the second instance of an FMU in a process
+            # frees the dict and segfaults.
+            self.script_globals_refs.append(self.script_globals)
+        self.modelName = self.model_class.model_name
+        self.description = self.model_class.description
+        if self.source_hash:
+            self.guid = uuid.uuid5(
+                uuid.NAMESPACE_URL, f"quadtrack/{self.modelName}/{self.source_hash}"
+            )
+        self.model = self.model_class()
+        self.failed = False
+        for var in self.model_class.VARIABLES:
+            _register(self, self.model, var)
+
+    # -- modelDescription.xml ------------------------------------------------------------
+
+    def to_xml(self, model_options=None) -> Element:
+        root = super().to_xml(model_options or {})
+        units = sorted({v.unit for v in self.model_class.VARIABLES if v.unit})
+        if units:
+            # FMI 2.0 orders UnitDefinitions right after the CoSimulation element.
+            definitions = Element("UnitDefinitions")
+            for unit in units:
+                SubElement(definitions, "Unit", name=unit)
+            position = list(root).index(root.find("CoSimulation")) + 1
+            root.insert(position, definitions)
+        return root
+
+    # -- callbacks -------------------------------------------------------------------------
+
+    def _fail(self, where: str, error: BaseException) -> None:
+        self.failed = True
+        if isinstance(error, ModelError):
+            message = f"{self.modelName} {where}: {error}"
+        else:
+            detail = traceback.format_exception_only(type(error), error)[-1].strip()
+            message = f"{self.modelName} {where}: {detail}"
+        self.log(message, Fmi2Status.error)
+
+    def exit_initialization_mode(self):
+        try:
+            self.model.initialize()
+        except Exception as error:  # never let it escape: that is fmi2Fatal
+            self._fail("initialization failed", error)
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if self.failed:
+            # Initialization (or an earlier step) failed: refuse every step with the reason.
+            self.log(f"{self.modelName}: not stepping after an earlier failure", Fmi2Status.error)
+            return False
+        try:
+            self.model.check_inputs_finite()
+            self.model.step(current_time, step_size)
+            return True
+        except Exception as error:
+            self._fail(f"step at t={current_time:.6g} s failed", error)
+            return False

@@ -1,0 +1,156 @@
+"""The contract between a pure model and its FMI adapter.
+
+A model is a plain Python class whose FMI variables are plain attributes. Its interface is one
+table, ``VARIABLES``: a tuple of :class:`Var`, each naming an attribute with its causality,
+type, start value, unit and description. The table is the only place a variable is declared:
+the FMI adapter (``fmus.fmi_adapter``) registers it, the build writes it into
+``modelDescription.xml``, and the in-process runner reads it.
+
+A model implements two methods:
+
+``initialize()``
+    called once after the parameters and start values are set (FMI: exit initialization mode).
+    It checks its parameters (raising :class:`ModelError` naming the bad one) and computes its
+    initial outputs.
+``step(t, dt)``
+    advances from ``t`` to ``t + dt`` with the inputs held, and updates the outputs. A
+    numerical failure raises :class:`ModelError`.
+
+This module imports neither pythonfmu nor fmpy: models run in-process without FMI.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+INPUT = "input"
+OUTPUT = "output"
+PARAMETER = "parameter"
+
+_TYPES = (float, int, bool)
+
+
+class ModelError(Exception):
+    """A model refuses a parameter or input, or its numerics failed.
+
+    ``variable`` names the FMI variable at fault when there is one.
+    """
+
+    def __init__(self, message: str, variable: str | None = None):
+        super().__init__(message)
+        self.variable = variable
+
+
+@dataclass(frozen=True)
+class Var:
+    """One FMI variable of a model: an attribute of the same name on the model instance.
+
+    ``type`` is ``float`` (FMI Real), ``int`` (Integer) or ``bool`` (Boolean). ``tunable``
+    parameters may be changed between steps (a scheduled event); other parameters are fixed
+    after initialization.
+    """
+
+    name: str
+    causality: str
+    start: float | int | bool
+    description: str
+    unit: str = ""
+    type: type = float
+    tunable: bool = False
+
+    def __post_init__(self):
+        if self.causality not in (INPUT, OUTPUT, PARAMETER):
+            raise ValueError(
+                f"{self.name}: causality {self.causality!r} is not one of "
+                f"{INPUT}, {OUTPUT}, {PARAMETER}"
+            )
+        if self.type not in _TYPES:
+            raise ValueError(f"{self.name}: type must be float, int or bool")
+        if not self.description:
+            raise ValueError(f"{self.name}: every variable needs a description")
+
+
+def inputs(description: str, names: str, unit: str = "", start=0.0, type=float):
+    """Several variables of one kind at once: ``inputs("rotor speed", "w1 w2 w3 w4", "rad/s")``."""
+    return tuple(
+        Var(n, INPUT, type(start), f"{description} ({n})", unit, type) for n in names.split()
+    )
+
+
+def outputs(description: str, names: str, unit: str = "", start=0.0, type=float):
+    """Several output variables at once (see :func:`inputs`)."""
+    return tuple(
+        Var(n, OUTPUT, type(start), f"{description} ({n})", unit, type) for n in names.split()
+    )
+
+
+class Model:
+    """Base class of the pure models: sets every variable of ``VARIABLES`` to its start value."""
+
+    #: FMI model name (also the FMU file name) and its one-line description.
+    model_name: str = ""
+    description: str = ""
+    VARIABLES: tuple[Var, ...] = ()
+
+    def __init__(self, **values):
+        for var in self.VARIABLES:
+            setattr(self, var.name, var.start)
+        for name, value in values.items():
+            self.set(name, value)
+
+    @classmethod
+    def variable(cls, name: str) -> Var:
+        for var in cls.VARIABLES:
+            if var.name == name:
+                return var
+        raise KeyError(f"{cls.__name__} has no variable {name!r}")
+
+    @classmethod
+    def names(cls, causality: str) -> list[str]:
+        return [v.name for v in cls.VARIABLES if v.causality == causality]
+
+    def set(self, name: str, value) -> None:
+        var = self.variable(name)
+        setattr(self, name, var.type(value))
+
+    def check_inputs_finite(self) -> None:
+        """Raise :class:`ModelError` naming the first Real input that is NaN or infinite."""
+        for name in self._real_inputs():
+            value = getattr(self, name)
+            if not math.isfinite(value):
+                raise ModelError(f"input {name} is {value}, expected a finite number", name)
+
+    @classmethod
+    def _real_inputs(cls) -> tuple[str, ...]:
+        cached = cls.__dict__.get("_real_input_names")
+        if cached is None:
+            cached = tuple(
+                v.name for v in cls.VARIABLES if v.causality == INPUT and v.type is float
+            )
+            cls._real_input_names = cached
+        return cached
+
+    def initialize(self) -> None:  # pragma: no cover - every model overrides it
+        raise NotImplementedError
+
+    def step(self, t: float, dt: float) -> None:  # pragma: no cover
+        raise NotImplementedError
+
+
+def require(condition: bool, variable: str, expected: str, value) -> None:
+    """Parameter check: raise ``ModelError("parameter m = -1: expected > 0")`` when false."""
+    if not condition:
+        raise ModelError(f"parameter {variable} = {value}: expected {expected}", variable)
+
+
+def require_positive(model: Model, *names: str) -> None:
+    for name in names:
+        value = getattr(model, name)
+        require(value > 0 and math.isfinite(value), name, "a finite number > 0", value)
+
+
+def require_non_negative(model: Model, *names: str) -> None:
+    for name in names:
+        value = getattr(model, name)
+        require(value >= 0 and math.isfinite(value), name, "a finite number >= 0", value)

@@ -1,0 +1,1 @@
+"""quadtrack's co-simulation master: config -> resolved system -> algorithm -> observers."""

@@ -1,0 +1,55 @@
+"""One error hierarchy (libcosim's single error type with its causes, fmpy's messages).
+
+Every message is one line naming the file, key, component, variable and time where known.
+The CLI prints ``error: <message>`` and exits with :data:`QuadtrackError.exit_status`.
+"""
+
+from __future__ import annotations
+
+
+class QuadtrackError(Exception):
+    """Base class: a problem the user can act on, reported as one line."""
+
+    exit_status = 1
+
+
+class ConfigError(QuadtrackError):
+    """The config, SSP or FMU given does not describe a valid system (found before any FMU
+    is instantiated)."""
+
+    exit_status = 2
+
+
+class FmuError(ConfigError):
+    """A file that is not a usable FMI 2.0 co-simulation FMU, or an unsafe archive."""
+
+
+class SimulationError(QuadtrackError):
+    """The co-simulation failed while running; ``time`` is the simulated time [s]."""
+
+    def __init__(self, message: str, time: float | None = None):
+        super().__init__(message if time is None else f"{message} (at t = {time:.6g} s)")
+        self.time = time
+
+
+class SlaveError(SimulationError):
+    """An FMI call on one component failed or returned a non-OK status."""
+
+    def __init__(
+        self,
+        component: str,
+        function: str,
+        status: int | None,
+        detail: str = "",
+        time: float | None = None,
+    ):
+        labels = {1: "warning", 2: "discard", 3: "error", 4: "fatal"}
+        label = labels.get(status, "failed")
+        message = f"component {component}: {function} returned {label}"
+        if detail:
+            message += f": {detail}"
+        super().__init__(message, time)
+        self.component = component
+        self.function = function
+        self.status = status
+        self.detail = detail
