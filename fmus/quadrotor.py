@@ -123,7 +123,7 @@ class QuadrotorModel(Model):
             "imu_rate_noise",
             "alt_noise",
         )
-        require(self.w_max >= self.w_min, "w_max", f">= w_min ({self.w_min})", self.w_max)
+        require(self.w_min <= self.w_max, "w_min", f"<= w_max ({self.w_max})", self.w_min)
         require(self.n_substeps >= 1, "n_substeps", "an integer >= 1", self.n_substeps)
         require(abs(self.theta0) < math.pi / 2, "theta0", "|theta0| < pi/2", self.theta0)
         for name in ("x0", "y0", "z0", "phi0", "psi0"):
