@@ -6,4 +6,6 @@ to this package). ``quadtrack build`` turns each entry into ``build/fmus/<ModelN
 
 MODELS: dict[str, str] = {
     "Quadrotor": "quadrotor:QuadrotorModel",
+    "GroundTarget": "target:GroundTargetModel",
+    "Camera": "camera:CameraModel",
 }

@@ -1,0 +1,252 @@
+"""The downward monocular camera of section 4.1 and its coverage area of section 4.2.
+
+Frames (docs/conventions.md, docs/camera_and_target.md): inertial x, y horizontal, z up; body
+x forward, y left, z up, R = Rz(psi) Ry(theta) Rx(phi). The camera sits at the body-frame offset
+(cam_x, cam_y, cam_z) = (0, 0, -0.05) m (5 cm below the centre of mass); with zero mount angles
+its axes are x_cam = x_body, y_cam = -y_body, z_cam = -z_body (optical axis down). The mount
+angles rotate the camera in the body frame before that flip:
+
+    R_c = R(phi, theta, psi) Rz(cam_yaw) Ry(cam_pitch) Rx(cam_roll) diag(1, -1, -1)
+    O_c = (x, y, z) + R(phi, theta, psi) (cam_x, cam_y, cam_z)
+
+(the columns of R_c are the camera axes in the inertial frame). Target vertex i, at
+(sx_i, sy_i, 0) in the target frame (paper order (+s,+s), (-s,+s), (-s,-s), (+s,-s)):
+
+    P_i = (xt, yt, zt) + Rz(psit) (sx_i, sy_i, 0)
+    cP_i = R_c^T (P_i - O_c)                                  (eq 31)
+    xm_i = f X_i / Z_i,  ym_i = f Y_i / Z_i                     (eq 32)
+    u_i = kx xm_i + u0,  n_i = ky ym_i + n0                     (eq 33)
+
+plus seeded Gaussian noise of standard deviation ``pixel_noise`` on every pixel coordinate,
+then optional rounding. Vertex i is visible when it is in front of the camera (Z_i > 1e-6 m),
+the camera is above the ground plane (O_c,z > 0) and the pixel lies in the image,
+0 <= u_i <= width and 0 <= n_i <= height (u runs along x_cam and the image width). A vertex
+that is not in front keeps its last pixel values (u0, n0 before any), so no output is ever
+NaN or the result of a division by zero.
+
+Sample-and-hold: images are taken at t0 + k / frame_rate (t0 = start time, k = 0, 1, ...).
+The frame index is computed from the step end time, k = floor((t + dt - t0) frame_rate + 1e-6),
+never accumulated, so it does not drift; all outputs (pixels, flags, coverage area) change only
+when k changes, and ``frame`` outputs k. An image is computed from the inputs of the step in
+which its time falls (the pose at most one step earlier).
+
+Coverage area (section 4.2, from geometry instead of the garbled eq 34-35): the rays through
+the four image corners (0, 0), (width, 0), (width, height), (0, height),
+d = R_c ((u - u0) / (kx f), (n - n0) / (ky f), 1), are intersected with the ground z = 0:
+G = O_c - (O_c,z / d_z) d. The footprint is the quadrilateral G_1..G_4; (x_cca, y_cca) is its
+area centroid; dx_cov and dy_cov are its extents along the UAV heading h = (cos psi, sin psi)
+and the right-hand axis r = (sin psi, -cos psi); r_cca = min(dx_cov, dy_cov) / 2 (eq 36, the
+inscribed radius); in_cca when |(xt, yt) - (x_cca, y_cca)| <= r_cca. At level attitude
+dx_cov = 2 h tan(fov/2), tan(fov/2) = width / (2 kx f), and dy_cov = 2 h tan(fov'/2),
+tan(fov'/2) = height / (2 ky f), h the camera height. When the camera is not above the ground
+or a corner ray does not point down (the horizon is in the image) the footprint is unbounded:
+cca_valid = false, the centre is the point below the camera, the extents and r_cca are 0 and
+in_cca is false.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+from .model import (
+    OUTPUT,
+    PARAMETER,
+    Model,
+    Var,
+    inputs,
+    outputs,
+    require,
+    require_non_negative,
+    require_positive,
+)
+
+#: Smallest depth of a point counted as in front of the camera [m].
+Z_MIN = 1e-6
+#: Vertex signs in the target frame, paper order (eq 49 uses adjacent ones, D = 2 s).
+VERTEX_SIGNS = ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0))
+
+VARIABLES = (
+    *inputs("UAV true position (inertial)", "x y z", "m"),
+    *inputs("UAV true attitude (ZYX Euler angles)", "phi theta psi", "rad"),
+    *inputs("target position (inertial)", "xt yt zt", "m"),
+    Var("psit", "input", 0.0, "target heading", "rad"),
+    Var("f", PARAMETER, 0.004, "focal length", "m"),
+    Var("kx", PARAMETER, 125000.0, "pixels per metre along u (x_cam)", "px/m"),
+    Var("ky", PARAMETER, 125000.0, "pixels per metre along n (y_cam)", "px/m"),
+    Var("u0", PARAMETER, 320.0, "principal point u", "px"),
+    Var("n0", PARAMETER, 240.0, "principal point n", "px"),
+    Var("width", PARAMETER, 640, "image width: the range of u (along x_cam)", "px", type=int),
+    Var("height", PARAMETER, 480, "image height: the range of n (along y_cam)", "px", type=int),
+    Var("cam_x", PARAMETER, 0.0, "camera offset x in the body frame", "m"),
+    Var("cam_y", PARAMETER, 0.0, "camera offset y in the body frame", "m"),
+    Var("cam_z", PARAMETER, -0.05, "camera offset z in the body frame (below the CoM)", "m"),
+    Var("cam_roll", PARAMETER, 0.0, "mount angle about x_body (before the flip)", "rad"),
+    Var("cam_pitch", PARAMETER, 0.0, "mount angle about y_body (before the flip)", "rad"),
+    Var("cam_yaw", PARAMETER, 0.0, "mount angle about z_body (before the flip)", "rad"),
+    Var("pixel_noise", PARAMETER, 0.0, "pixel noise standard deviation, 0 = exact", "px"),
+    Var("round_pixels", PARAMETER, False, "round the pixel coordinates", type=bool),
+    Var("frame_rate", PARAMETER, 30.0, "images per second", "Hz"),
+    Var("seed", PARAMETER, 0, "seed of the pixel noise", type=int),
+    Var("half_size", PARAMETER, 0.2, "half side of the square target", "m"),
+    *outputs("vertex pixel coordinate u (along x_cam)", "u1 u2 u3 u4", "px", start=320.0),
+    *outputs("vertex pixel coordinate n (along y_cam)", "n1 n2 n3 n4", "px", start=240.0),
+    *outputs("vertex visible (in front and in the image)", "vis1 vis2 vis3 vis4", type=bool),
+    Var("visible", OUTPUT, False, "all four vertices visible", type=bool),
+    Var("frame", OUTPUT, 0, "index of the latest image (changes when a new one arrives)", type=int),
+    Var("x_cca", OUTPUT, 0.0, "coverage area centre x (footprint centroid)", "m"),
+    Var("y_cca", OUTPUT, 0.0, "coverage area centre y (footprint centroid)", "m"),
+    Var("dx_cov", OUTPUT, 0.0, "footprint extent along the UAV heading", "m"),
+    Var("dy_cov", OUTPUT, 0.0, "footprint extent along the UAV right axis", "m"),
+    Var("r_cca", OUTPUT, 0.0, "coverage circle radius min(dx_cov, dy_cov)/2 (eq 36)", "m"),
+    Var("in_cca", OUTPUT, False, "target centre inside the coverage circle", type=bool),
+    Var("cca_valid", OUTPUT, False, "footprint bounded (all corner rays hit z = 0)", type=bool),
+)
+
+
+def rotation_zyx(phi: float, theta: float, psi: float):
+    """R = Rz(psi) Ry(theta) Rx(phi) as a tuple of rows."""
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    return (
+        (cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf),
+        (sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf),
+        (-st, ct * sf, ct * cf),
+    )
+
+
+def _matmul(a, b):
+    return tuple(
+        tuple(sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)) for i in range(3)
+    )
+
+
+def _apply(m, v):
+    return tuple(m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2] for i in range(3))
+
+
+class CameraModel(Model):
+    """Pinhole camera (eq 31-33) below the UAV, sampled at frame_rate, and its coverage area."""
+
+    model_name = "Camera"
+    description = "Downward pinhole camera (eq 31-33) and camera coverage area (section 4.2)"
+    VARIABLES = VARIABLES
+
+    def initialize(self) -> None:
+        require_positive(self, "f", "kx", "ky", "frame_rate")
+        require(self.width > 0, "width", "an integer > 0", self.width)
+        require(self.height > 0, "height", "an integer > 0", self.height)
+        require_non_negative(self, "pixel_noise", "half_size")
+        for name in ("u0", "n0", "cam_x", "cam_y", "cam_z", "cam_roll", "cam_pitch", "cam_yaw"):
+            value = getattr(self, name)
+            require(math.isfinite(value), name, "a finite number", value)
+        self._rng = random.Random(self.seed)
+        self._mount = _matmul(
+            rotation_zyx(self.cam_roll, self.cam_pitch, self.cam_yaw),
+            ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0)),
+        )
+        self._pixels = [(self.u0, self.n0)] * 4
+        self._frame = 0
+        self._t0 = None
+        self.capture()
+
+    # -- geometry ------------------------------------------------------------------------------
+
+    def pose(self):
+        """(R_c, O_c): camera axes (columns) and camera origin in the inertial frame."""
+        r = rotation_zyx(self.phi, self.theta, self.psi)
+        rc = _matmul(r, self._mount)
+        off = _apply(r, (self.cam_x, self.cam_y, self.cam_z))
+        return rc, (self.x + off[0], self.y + off[1], self.z + off[2])
+
+    def vertices(self):
+        """The target's four vertices in the inertial frame, paper order."""
+        c, s = math.cos(self.psit), math.sin(self.psit)
+        h = self.half_size
+        return [
+            (self.xt + h * (c * sx - s * sy), self.yt + h * (s * sx + c * sy), self.zt)
+            for sx, sy in VERTEX_SIGNS
+        ]
+
+    def project(self, rc, oc, point):
+        """(eq 31) camera coordinates (X, Y, Z) of an inertial point: R_c^T (P - O_c)."""
+        d = (point[0] - oc[0], point[1] - oc[1], point[2] - oc[2])
+        return tuple(rc[0][j] * d[0] + rc[1][j] * d[1] + rc[2][j] * d[2] for j in range(3))
+
+    def capture(self) -> None:
+        """Take one image: pixels, visibility flags and the coverage area from the inputs."""
+        rc, oc = self.pose()
+        above = oc[2] > 0.0
+        noise, gauss = self.pixel_noise, self._rng.gauss
+        fu, fn = self.kx * self.f, self.ky * self.f
+        flags = []
+        for i, point in enumerate(self.vertices()):
+            X, Y, Z = self.project(rc, oc, point)
+            du = gauss(0.0, noise) if noise else 0.0
+            dn = gauss(0.0, noise) if noise else 0.0
+            if Z > Z_MIN:
+                u = fu * X / Z + self.u0 + du  # (eq 32-33) u = kx f X / Z + u0
+                n = fn * Y / Z + self.n0 + dn  # (eq 32-33) n = ky f Y / Z + n0
+                if self.round_pixels:
+                    u, n = float(round(u)), float(round(n))
+                self._pixels[i] = (u, n)
+                flags.append(above and 0.0 <= u <= self.width and 0.0 <= n <= self.height)
+            else:
+                flags.append(False)  # behind the camera: the pixels hold their last values
+        (self.u1, self.n1), (self.u2, self.n2), (self.u3, self.n3), (self.u4, self.n4) = (
+            self._pixels
+        )
+        self.vis1, self.vis2, self.vis3, self.vis4 = flags
+        self.visible = all(flags)
+        self.frame = self._frame
+        self._coverage(rc, oc)
+
+    def _coverage(self, rc, oc) -> None:
+        """Section 4.2 from geometry: the footprint of the image on z = 0 (module docstring)."""
+        corners = []
+        if oc[2] > 0.0:
+            fu, fn = self.kx * self.f, self.ky * self.f
+            for u, n in ((0, 0), (self.width, 0), (self.width, self.height), (0, self.height)):
+                d = _apply(rc, ((u - self.u0) / fu, (n - self.n0) / fn, 1.0))
+                if d[2] >= -1e-9:
+                    corners = []
+                    break
+                s = -oc[2] / d[2]
+                corners.append((oc[0] + s * d[0], oc[1] + s * d[1]))
+        cp, sp = math.cos(self.psi), math.sin(self.psi)
+        if len(corners) != 4:
+            self.x_cca, self.y_cca = oc[0], oc[1]
+            self.dx_cov = self.dy_cov = self.r_cca = 0.0
+            self.in_cca = self.cca_valid = False
+            return
+        # Area centroid of the quadrilateral (shoelace formula).
+        area = cx = cy = 0.0
+        for (x0, y0), (x1, y1) in zip(corners, corners[1:] + corners[:1]):
+            cross = x0 * y1 - x1 * y0
+            area += cross
+            cx += (x0 + x1) * cross
+            cy += (y0 + y1) * cross
+        if abs(area) > 1e-12:
+            self.x_cca, self.y_cca = cx / (3.0 * area), cy / (3.0 * area)
+        else:
+            self.x_cca = sum(c[0] for c in corners) / 4.0
+            self.y_cca = sum(c[1] for c in corners) / 4.0
+        along = [cp * gx + sp * gy for gx, gy in corners]  # heading axis (cos psi, sin psi)
+        right = [sp * gx - cp * gy for gx, gy in corners]  # right axis (sin psi, -cos psi)
+        self.dx_cov = max(along) - min(along)  # (eq 35, from geometry)
+        self.dy_cov = max(right) - min(right)
+        self.r_cca = 0.5 * min(self.dx_cov, self.dy_cov)  # (eq 36) inscribed radius
+        dist = math.hypot(self.xt - self.x_cca, self.yt - self.y_cca)
+        self.in_cca = dist <= self.r_cca
+        self.cca_valid = True
+
+    # -- stepping ------------------------------------------------------------------------------
+
+    def step(self, t: float, dt: float) -> None:
+        if self._t0 is None:
+            self._t0 = t
+        k = math.floor((t + dt - self._t0) * self.frame_rate + 1e-6)
+        if k > self._frame:
+            self._frame = k
+            self.capture()
