@@ -1,0 +1,294 @@
+"""The paper's figures (Fig. 7-14) for one mission run, a comparison overlay and an animation.
+
+Every function takes the recorded result (structured array, ``component.variable`` columns)
+and writes PNG (or GIF) files; axes carry units and the phases are shaded.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .metrics import CAMERA_OFFSET, DEFAULT_ROLES  # noqa: E402
+
+PHASE_NAMES = {0: "cross", 1: "search", 2: "track", 3: "lost"}
+PHASE_COLORS = {0: "tab:blue", 1: "tab:orange", 2: "tab:green", 3: "tab:red"}
+
+
+class _Columns:
+    def __init__(self, result, roles=None):
+        self.result = result
+        self.roles = {**DEFAULT_ROLES, **(roles or {})}
+        self.t = np.asarray(result["time"], dtype=float)
+
+    def __call__(self, role, name):
+        return np.asarray(self.result[f"{self.roles[role]}.{name}"], dtype=float)
+
+    def has(self, role, name):
+        return f"{self.roles[role]}.{name}" in (self.result.dtype.names or ())
+
+
+def _shade_phases(ax, c: _Columns):
+    phase = c("guidance", "phase").astype(int)
+    edges = np.flatnonzero(np.diff(phase)) + 1
+    starts = np.concatenate([[0], edges])
+    ends = np.concatenate([edges, [len(phase) - 1]])
+    for s, e in zip(starts, ends):
+        ax.axvspan(c.t[s], c.t[e], color=PHASE_COLORS.get(phase[s], "grey"), alpha=0.08, lw=0)
+
+
+def _phase_legend(fig):
+    handles = [plt.Rectangle((0, 0), 1, 1, color=PHASE_COLORS[p], alpha=0.3)
+               for p in sorted(PHASE_NAMES)]
+    fig.legend(handles, [PHASE_NAMES[p] for p in sorted(PHASE_NAMES)], loc="upper right",
+               ncol=4, fontsize=8)
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def _tracking(c):
+    return c("guidance", "phase") == 2
+
+
+def fig_visual_errors(c: _Columns, path: Path) -> Path:
+    """Fig. 7/8: estimated against true position and velocity errors during tracking."""
+    track = _tracking(c) & (c("vision", "valid") > 0.5)
+    truth = {"ex": c("target", "xt") - c("uav", "x"), "ey": c("target", "yt") - c("uav", "y"),
+             "dex": c("target", "vxt") - c("uav", "vx"),
+             "dey": c("target", "vyt") - c("uav", "vy"), "dez": -c("uav", "vz")}
+    z_rel = c("uav", "z") - CAMERA_OFFSET * np.cos(c("uav", "phi")) * np.cos(c("uav", "theta"))
+    truth["ez"] = c("vision", "z_d") - z_rel
+    fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
+    for ax, name, unit in zip(axes.T.flat, ["ex", "ey", "ez", "dex", "dey", "dez"],
+                              ["m"] * 3 + ["m/s"] * 3):
+        t = np.where(track, c.t, np.nan)
+        ax.plot(t, np.where(track, truth[name], np.nan), "k-", lw=1, label="true")
+        ax.plot(t, np.where(track, c("vision", name), np.nan), "tab:red", lw=0.8,
+                label="vision estimate")
+        ax.set_ylabel(f"{name} [{unit}]")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("Visual measurement: position and velocity errors (track phase)")
+    return _save(fig, path)
+
+
+def fig_vertical_distance(c: _Columns, path: Path) -> Path:
+    """Fig. 9/10: vision-based vertical distance against the truth, and z_d."""
+    track = _tracking(c) & (c("vision", "valid") > 0.5)
+    z_rel = c("uav", "z") - CAMERA_OFFSET * np.cos(c("uav", "phi")) * np.cos(c("uav", "theta"))
+    fig, ax = plt.subplots(figsize=(9, 4))
+    ax.plot(c.t, z_rel, "k-", lw=1, label="true camera height above target")
+    ax.plot(c.t, np.where(track, c("vision", "z_rel"), np.nan), "tab:red", lw=0.8,
+            label="vision z_rel (eq 49)")
+    ax.plot(c.t, np.where(track, c("vision", "z_d"), np.nan), "tab:blue", ls="--", lw=1,
+            label="desired z_d (eq 43)")
+    _shade_phases(ax, c)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("height [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.suptitle("Vision-based vertical distance")
+    _phase_legend(fig)
+    return _save(fig, path)
+
+
+def fig_flight_3d(c: _Columns, path: Path) -> Path:
+    """Fig. 11: the flight in 3-D coloured by phase, with the target's path."""
+    fig = plt.figure(figsize=(8, 6))
+    ax = fig.add_subplot(projection="3d")
+    phase = c("guidance", "phase").astype(int)
+    for p, name in PHASE_NAMES.items():
+        mask = phase == p
+        if mask.any():
+            ax.plot(np.where(mask, c("uav", "x"), np.nan), np.where(mask, c("uav", "y"), np.nan),
+                    np.where(mask, c("uav", "z"), np.nan), color=PHASE_COLORS[p], label=name)
+    ax.plot(c("target", "xt"), c("target", "yt"), np.zeros_like(c.t), "k--", lw=1,
+            label="target")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.legend(fontsize=8)
+    fig.suptitle("Flight in 3-D")
+    return _save(fig, path)
+
+
+def fig_top_view(c: _Columns, path: Path, centre=(8.0, 7.0)) -> Path:
+    """Fig. 12: top view with the search circle and camera coverage footprints."""
+    fig, ax = plt.subplots(figsize=(7, 7))
+    phase = c("guidance", "phase").astype(int)
+    for p, name in PHASE_NAMES.items():
+        mask = phase == p
+        if mask.any():
+            ax.plot(np.where(mask, c("uav", "x"), np.nan), np.where(mask, c("uav", "y"), np.nan),
+                    color=PHASE_COLORS[p], label=f"UAV, {name}")
+    ax.plot(c("target", "xt"), c("target", "yt"), "k--", lw=1, label="target")
+    search = phase == 1
+    if search.any():
+        radius = float(np.median(c("camera", "r_cca")[search]))
+        ax.add_patch(plt.Circle(centre, radius, fill=False, ls=":", color="tab:orange",
+                                label=f"search circle (R_cca = {radius:.1f} m)"))
+    step = max(1, int(len(c.t) / 12))
+    for k in range(0, len(c.t), step):
+        if phase[k] in (1, 2):
+            ax.add_patch(plt.Circle((c("camera", "x_cca")[k], c("camera", "y_cca")[k]),
+                                    c("camera", "r_cca")[k], fill=False, lw=0.5,
+                                    color=PHASE_COLORS[phase[k]], alpha=0.5))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    fig.suptitle("Top view: phases, search circle, camera coverage areas")
+    return _save(fig, path)
+
+
+def fig_attitude(c: _Columns, path: Path) -> Path:
+    """Fig. 13: roll, pitch and yaw against their references."""
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    refs = [("phi", "phi_ref", "controller"), ("theta", "theta_ref", "controller"),
+            ("psi", "psi_d", "guidance")]
+    for ax, (name, ref, role) in zip(axes, refs):
+        ax.plot(c.t, np.degrees(c("uav", name)), "k-", lw=1, label=name)
+        if c.has(role, ref):
+            ax.plot(c.t, np.degrees(c(role, ref)), "tab:red", ls="--", lw=0.8, label=ref)
+        _shade_phases(ax, c)
+        ax.set_ylabel(f"{name} [deg]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="lower right")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Attitude and yaw control")
+    _phase_legend(fig)
+    return _save(fig, path)
+
+
+def fig_translation(c: _Columns, path: Path) -> Path:
+    """Fig. 14: x, y, z against the target and the guidance references."""
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    for ax, axis in zip(axes, "xyz"):
+        ax.plot(c.t, c("uav", axis), "k-", lw=1, label=f"UAV {axis}")
+        ax.plot(c.t, c("guidance", f"{axis}_ref"), "tab:blue", ls="--", lw=0.8,
+                label=f"{axis}_ref")
+        if axis != "z":
+            ax.plot(c.t, c("target", f"{axis}t"), "tab:red", lw=0.8, label=f"target {axis}")
+        else:
+            ax.plot(c.t, np.where(_tracking(c), c("vision", "z_d"), np.nan), "tab:red",
+                    lw=0.8, label="z_d (vision)")
+        _shade_phases(ax, c)
+        ax.set_ylabel(f"{axis} [m]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8, loc="lower right")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Translation control")
+    _phase_legend(fig)
+    return _save(fig, path)
+
+
+FIGURES = {
+    "fig07_visual_errors.png": fig_visual_errors,
+    "fig09_vertical_distance.png": fig_vertical_distance,
+    "fig11_flight_3d.png": fig_flight_3d,
+    "fig12_top_view.png": fig_top_view,
+    "fig13_attitude.png": fig_attitude,
+    "fig14_translation.png": fig_translation,
+}
+
+
+def mission_figures(result: np.ndarray, out_dir: str | Path, roles: dict | None = None):
+    """Write every figure of :data:`FIGURES` into ``out_dir``; return their paths."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    c = _Columns(result, roles)
+    return [draw(c, out_dir / name) for name, draw in FIGURES.items()]
+
+
+def compare_figure(results: dict, out_path: str | Path, roles: dict | None = None) -> Path:
+    """Overlay several runs (label -> result): horizontal error, altitude, U2 and U3."""
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
+    for label, result in results.items():
+        c = _Columns(result, roles)
+        error = np.hypot(c("uav", "x") - c("target", "xt"), c("uav", "y") - c("target", "yt"))
+        axes[0].plot(c.t, error, lw=0.8, label=label)
+        axes[1].plot(c.t, c("uav", "z"), lw=0.8, label=label)
+        axes[2].plot(c.t, c("controller", "U2"), lw=0.6, label=label)
+        axes[3].plot(c.t, c("controller", "U3"), lw=0.6, label=label)
+    for ax, label in zip(axes, ["horizontal error [m]", "z [m]", "U2 [N m]", "U3 [N m]"]):
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Comparison of runs")
+    return _save(fig, Path(out_path))
+
+
+def animate(result: np.ndarray, out_path: str | Path, roles: dict | None = None,
+            fps: int = 10, speed: float = 4.0, camera_size=(640, 480)) -> Path:
+    """GIF: top view (UAV, target, footprint) beside the camera image with the four features.
+
+    One frame every ``speed / fps`` simulated seconds.
+    """
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    c = _Columns(result, roles)
+    dt = float(np.median(np.diff(c.t))) if len(c.t) > 1 else 1.0
+    stride = max(1, int(round(speed / fps / dt)))
+    frames = list(range(0, len(c.t), stride))
+    fig, (top, image) = plt.subplots(1, 2, figsize=(10, 4.6))
+    x, y = c("uav", "x"), c("uav", "y")
+    xt, yt = c("target", "xt"), c("target", "yt")
+    span = max(np.ptp(np.concatenate([x, xt])), np.ptp(np.concatenate([y, yt])), 10.0)
+    cx, cy = (np.min(np.concatenate([x, xt])) + np.max(np.concatenate([x, xt]))) / 2, \
+        (np.min(np.concatenate([y, yt])) + np.max(np.concatenate([y, yt]))) / 2
+    top.set_xlim(cx - span / 2 - 2, cx + span / 2 + 2)
+    top.set_ylim(cy - span / 2 - 2, cy + span / 2 + 2)
+    top.set_aspect("equal")
+    top.set_xlabel("x [m]")
+    top.set_ylabel("y [m]")
+    top.plot(xt, yt, "k:", lw=0.5)
+    (uav_path,) = top.plot([], [], "tab:blue", lw=1)
+    (uav_dot,) = top.plot([], [], "o", color="tab:blue", label="UAV")
+    (target_dot,) = top.plot([], [], "s", color="tab:red", label="target")
+    footprint = plt.Circle((0, 0), 1, fill=False, color="tab:green", label="CCA")
+    top.add_patch(footprint)
+    top.legend(fontsize=8, loc="upper left")
+    title = top.set_title("")
+    image.set_xlim(0, camera_size[0])
+    image.set_ylim(camera_size[1], 0)
+    image.set_aspect("equal")
+    image.set_xlabel("u [px]")
+    image.set_ylabel("n [px]")
+    image.set_title("camera image")
+    (features,) = image.plot([], [], "s-", color="tab:red")
+
+    def draw(k):
+        uav_path.set_data(x[: k + 1], y[: k + 1])
+        uav_dot.set_data([x[k]], [y[k]])
+        target_dot.set_data([xt[k]], [yt[k]])
+        footprint.center = (c("camera", "x_cca")[k], c("camera", "y_cca")[k])
+        footprint.set_radius(max(c("camera", "r_cca")[k], 1e-3))
+        phase = PHASE_NAMES.get(int(c("guidance", "phase")[k]), "?")
+        title.set_text(f"t = {c.t[k]:5.1f} s, {phase}, z = {c('uav', 'z')[k]:4.1f} m")
+        if c("camera", "visible")[k] > 0.5:
+            u = [c("camera", f"u{i}")[k] for i in (1, 2, 3, 4, 1)]
+            n = [c("camera", f"n{i}")[k] for i in (1, 2, 3, 4, 1)]
+            features.set_data(u, n)
+        else:
+            features.set_data([], [])
+        return uav_path, uav_dot, target_dot, footprint, features, title
+
+    animation = FuncAnimation(fig, draw, frames=frames, blit=False)
+    out_path = Path(out_path)
+    animation.save(out_path, writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return out_path

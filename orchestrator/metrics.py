@@ -1,0 +1,121 @@
+"""Mission metrics from a recorded result (a structured array with ``component.variable``).
+
+The component names of the mission default to those of ``configs/paper.yaml``
+(:data:`DEFAULT_ROLES`); a config may rename them under ``mission:``. Definitions:
+
+- ``t_first_detection``: first time the target centre is in the camera coverage area
+  (``camera.in_cca``); ``t_track``: first time the guidance is in its track phase.
+- ``t_lock``: first time after ``t_track`` with the true horizontal error (UAV centre of mass
+  over target centre) below ``lock_radius``; ``time_to_lock = t_lock - t_track``.
+- Tracking errors after lock and after ``settle`` seconds of tracking: RMS and maximum of
+  ``sqrt((x - xt)^2 + (y - yt)^2)`` (truth).
+- Visual estimate minus truth while the estimator is valid in track: ``ex`` against
+  ``xt - x``, ``ey`` against ``yt - y``, ``ez`` against ``z_d - z_rel_true`` (the camera's
+  height above the target), ``dex`` against ``vxt - vx``, ``dey`` against ``vyt - vy``,
+  ``dez`` against ``-vz`` (the target moves on the ground); ``z_rel`` against the truth.
+- ``altitude_error_rms``: ``z_rel_true - z_d`` after ``settle`` s of tracking.
+- ``in_view_share``: share of the recorded tracking samples with all four vertices in the
+  image; ``losses``: number of in-view -> out-of-view transitions in tracking.
+- ``control_effort``: integral of ``sum w_i^2`` over the run [rad^2/s].
+- ``chattering_index``: total variation of U2..U4 per second of tracking [N m/s].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+DEFAULT_ROLES = {"uav": "uav", "target": "target", "camera": "camera", "vision": "vision",
+                 "guidance": "guidance", "controller": "controller"}
+TRACK_PHASE = 2
+CAMERA_OFFSET = 0.05  # [m] camera below the centre of mass (body frame)
+
+
+def _col(result, role, roles, name):
+    return np.asarray(result[f"{roles[role]}.{name}"], dtype=float)
+
+
+def _rms(values) -> float:
+    values = np.asarray(values, dtype=float)
+    return float(np.sqrt(np.mean(values**2))) if values.size else math.nan
+
+
+def _first(times, mask) -> float:
+    index = np.flatnonzero(mask)
+    return float(times[index[0]]) if index.size else math.nan
+
+
+def mission_metrics(result: np.ndarray, roles: dict | None = None, lock_radius: float = 0.3,
+                    settle: float = 20.0) -> dict:
+    """Compute the metrics above; NaN where a quantity does not apply (e.g. never tracked)."""
+    roles = {**DEFAULT_ROLES, **(roles or {})}
+    t = np.asarray(result["time"], dtype=float)
+    col = lambda role, name: _col(result, role, roles, name)  # noqa: E731
+    x, y, z = col("uav", "x"), col("uav", "y"), col("uav", "z")
+    xt, yt = col("target", "xt"), col("target", "yt")
+    horizontal = np.hypot(x - xt, y - yt)
+    phase = col("guidance", "phase")
+    tracking = phase == TRACK_PHASE
+    metrics: dict[str, float | int] = {}
+    metrics["t_first_detection"] = _first(t, col("camera", "in_cca") > 0.5)
+    t_track = _first(t, tracking)
+    metrics["t_track"] = t_track
+    after_track = tracking & (t >= t_track) if not math.isnan(t_track) else tracking
+    t_lock = _first(t, after_track & (horizontal < lock_radius))
+    metrics["t_lock"] = t_lock
+    metrics["time_to_lock"] = t_lock - t_track
+    locked = after_track & (t >= t_lock) if not math.isnan(t_lock) else np.zeros_like(tracking)
+    settled = after_track & (t >= t_track + settle)
+    metrics["horizontal_error_rms_after_lock"] = _rms(horizontal[locked])
+    metrics["horizontal_error_max_after_lock"] = (float(horizontal[locked].max())
+                                                  if locked.any() else math.nan)
+    metrics["horizontal_error_rms_settled"] = _rms(horizontal[settled])
+    metrics["horizontal_error_max_settled"] = (float(horizontal[settled].max())
+                                               if settled.any() else math.nan)
+
+    phi, theta = col("uav", "phi"), col("uav", "theta")
+    z_rel_true = z - CAMERA_OFFSET * np.cos(phi) * np.cos(theta)
+    valid = after_track & (col("vision", "valid") > 0.5)
+    z_d = col("vision", "z_d")
+    truths = {
+        "ex": xt - x, "ey": yt - y, "ez": z_d - z_rel_true,
+        "dex": col("target", "vxt") - col("uav", "vx"),
+        "dey": col("target", "vyt") - col("uav", "vy"),
+        "dez": -col("uav", "vz"), "z_rel": z_rel_true,
+    }
+    for name, truth in truths.items():
+        metrics[f"vision_{name}_error_rms"] = _rms((col("vision", name) - truth)[valid])
+    metrics["altitude_error_rms"] = _rms((z_rel_true - z_d)[settled & valid])
+    metrics["altitude_error_relative"] = (metrics["altitude_error_rms"]
+                                          / float(np.mean(z_d[settled & valid]))
+                                          if (settled & valid).any() else math.nan)
+
+    visible = col("camera", "visible") > 0.5
+    in_track = visible[after_track]
+    metrics["in_view_share"] = float(in_track.mean()) if in_track.size else math.nan
+    metrics["in_view_share_settled"] = (float(visible[after_track & (t >= t_track + 10)].mean())
+                                        if (after_track & (t >= t_track + 10)).any()
+                                        else math.nan)
+    metrics["losses"] = int(np.sum(in_track[:-1] & ~in_track[1:])) if in_track.size else 0
+
+    squares = sum(col("uav", f"w{i}_actual") ** 2 for i in range(1, 5))
+    metrics["control_effort"] = float(np.trapezoid(squares, t)) if t.size > 1 else 0.0
+    duration = float(t[after_track][-1] - t[after_track][0]) if after_track.sum() > 1 else 0.0
+    if duration > 0:
+        variation = sum(np.abs(np.diff(col("controller", f"U{i}")[after_track])).sum()
+                        for i in (2, 3, 4))
+        metrics["chattering_index"] = float(variation / duration)
+    else:
+        metrics["chattering_index"] = math.nan
+    metrics["phases"] = _phase_order(phase)
+    return metrics
+
+
+def _phase_order(phase) -> list[int]:
+    """The sequence of distinct phases in order of appearance (e.g. [0, 1, 2])."""
+    order: list[int] = []
+    for value in phase.astype(int):
+        if not order or order[-1] != value:
+            order.append(int(value))
+    return order
