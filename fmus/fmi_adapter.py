@@ -26,7 +26,6 @@ _CAUSALITY = {
     OUTPUT: Fmi2Causality.output,
     PARAMETER: Fmi2Causality.parameter,
 }
-_FMI_TYPE = {float: Real, int: Integer, bool: Boolean}
 
 
 def _with_unit(fmi_class):
@@ -46,7 +45,8 @@ def _with_unit(fmi_class):
     return WithUnit
 
 
-_FMI_CLASS = {t: _with_unit(c) for t, c in _FMI_TYPE.items()}
+# FMI 2.0 allows a unit on Real variables only.
+_FMI_CLASS = {float: _with_unit(Real), int: Integer, bool: Boolean}
 
 
 def _variability(var: Var) -> Fmi2Variability:
@@ -59,10 +59,11 @@ def _register(slave: Fmi2Slave, model: Model, var: Var) -> None:
     name = var.name
     kind = var.type
     initial = {OUTPUT: Fmi2Initial.exact, PARAMETER: None, INPUT: None}[var.causality]
+    extra = {"unit": var.unit} if kind is float else {}
     slave.register_variable(
         _FMI_CLASS[kind](
             name,
-            unit=var.unit,
+            **extra,
             causality=_CAUSALITY[var.causality],
             variability=_variability(var),
             initial=initial,
@@ -109,7 +110,7 @@ class FmuAdapter(Fmi2Slave):
 
     def to_xml(self, model_options=None) -> Element:
         root = super().to_xml(model_options or {})
-        units = sorted({v.unit for v in self.model_class.VARIABLES if v.unit})
+        units = sorted({v.unit for v in self.model_class.VARIABLES if v.unit and v.type is float})
         if units:
             # FMI 2.0 orders UnitDefinitions right after the CoSimulation element.
             definitions = Element("UnitDefinitions")
