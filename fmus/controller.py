@@ -1,0 +1,329 @@
+"""Multi-loop sliding mode controller with exponential reaching law (section 3.2-3.3, Fig. 3).
+
+Signs follow NOTES section 2: every error is desired minus actual, ``e = x_d - x``, and every
+loop uses the sliding surface (eq 12-13)
+
+    S = e' + lambda e.
+
+For the control model ``x'' = f(x) + g(x) U + d`` (eq 14-15) we have
+``S' = x_d'' - f - g U - d + lambda e'``; imposing the exponential reaching law
+``S' = -K sat(S/Phi) - q S`` (eq 21) with the disturbance bound D (eq 18, 25) gives
+
+    U = (1/g) (x_d'' - f + lambda e' + (K + D) sat(S/Phi) + q S)                 (eq 22, 24)
+
+with ``sat(s) = clip(s, -1, 1)`` (boundary layer Phi; Phi = 0 is the paper's ``sign``).
+
+Outer loop (translation, inertial frame, eq 10 and 26): the target's acceleration x_d'' is
+unknown and left to D (eq 23-25), so it is taken as 0. With the drag terms from the measured
+velocity:
+
+    a_z = g + (kftz/m) vz + lambda_z ez' + (K_z + D_z) sat(S_z/Phi_z) + q_z S_z
+    U1  = m a_z / (cos(phi) cos(theta))                                          (eq 26)
+    a_x = (kftx/m) vx + lambda_x ex' + (K_x + D_x) sat(S_x/Phi_x) + q_x S_x
+    ux  = m a_x / U1,   uy likewise                                               (eq 26)
+
+The horizontal thrust direction (ux, uy) is scaled down (direction kept) to at most
+``sin(tilt_max)``, then eq (11) gives the attitude references with the arcsin arguments clamped:
+
+    phi_ref   = arcsin(ux sin(psi) - uy cos(psi))                                 (eq 11)
+    theta_ref = arcsin((ux cos(psi) + uy sin(psi)) / cos(phi_ref))                (eq 11)
+
+Eq (11) is written with psi_d; the measured psi is used here, which inverts eq (8) at the
+heading the vehicle actually has (the two coincide once the yaw loop has converged).
+
+Inner loop (attitude, eq 26 with the U2/U3 swap of the print corrected: U2 is roll, U3 pitch),
+with the small-angle kinematics of eq (9) (Euler rates = body rates) and the references' own
+derivatives taken as zero: ``e_phi = phi_ref - phi``, ``e_phi' = -p``, and
+
+    U2 = Ixx [lambda_phi e_phi' + (K+D) sat(S_phi/Phi) + q S_phi]
+         - (Iyy - Izz) q r + Jr Wr q + kfax p |p|                                  (eq 26)
+    U3 = Iyy [ ... theta ... ] - (Izz - Ixx) p r - Jr Wr p + kfay q |q|            (eq 26)
+    U4 = Izz [ ... psi ... ]   - (Ixx - Iyy) p q + kfaz r |r|                      (eq 26)
+
+(the plant's torque is U2 itself: eq 3 already carries l, so b1 = 1/Ixx). Wr is the rotor
+speed sum of eq (7) from the rotor speeds this controller commanded at its previous step.
+
+Rotor mixing inverts eq (3) and clips to [w_min, w_max] with the priority
+roll/pitch torque > thrust > yaw torque (see :func:`mix`). The model parameters (m, Ixx, ...)
+are the controller's own nominal copy, named as the plant's, so that a plant/controller
+mismatch is a parameter change.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .model import (
+    OUTPUT,
+    PARAMETER,
+    Model,
+    Var,
+    inputs,
+    outputs,
+    require,
+    require_non_negative,
+    require_positive,
+)
+
+#: Loops and their default gains (lambda, K, q, D, Phi): NOTES section 3, the prototype's values.
+LOOPS = ("x", "y", "z", "phi", "theta", "psi")
+DEFAULT_GAINS = {
+    "x": (1.0, 0.6, 1.0, 0.0, 0.3),
+    "y": (1.0, 0.6, 1.0, 0.0, 0.3),
+    "z": (2.0, 1.0, 3.0, 1.5, 0.15),
+    "phi": (12.0, 5.0, 15.0, 0.0, 0.08),
+    "theta": (12.0, 5.0, 15.0, 0.0, 0.08),
+    "psi": (5.0, 1.0, 6.0, 0.0, 0.08),
+}
+_GAIN_UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "theta": "rad", "psi": "rad"}
+
+
+def _gain_vars():
+    out = []
+    for loop in LOOPS:
+        lam, k, q, dd, phi = DEFAULT_GAINS[loop]
+        unit = _GAIN_UNITS[loop]
+        out += [
+            Var(f"lambda_{loop}", PARAMETER, lam, f"sliding surface slope, {loop} loop (eq 12)",
+                "1/s", tunable=True),
+            Var(f"K_{loop}", PARAMETER, k, f"constant reaching rate, {loop} loop (eq 21)",
+                f"{unit}/s2", tunable=True),
+            Var(f"q_{loop}", PARAMETER, q, f"proportional reaching rate, {loop} loop (eq 21)",
+                "1/s", tunable=True),
+            Var(f"D_{loop}", PARAMETER, dd, f"disturbance bound D, {loop} loop (eq 18, 25)",
+                f"{unit}/s2", tunable=True),
+            Var(f"Phi_{loop}", PARAMETER, phi,
+                f"boundary layer of sat(S/Phi), {loop} loop; 0 = sign(S)", f"{unit}/s",
+                tunable=True),
+        ]  # fmt: skip
+    return tuple(out)
+
+
+VARIABLES = (
+    *inputs("error desired minus actual, inertial frame (eq 13)", "ex ey ez", "m"),
+    *inputs("rate of the error, inertial frame (eq 13)", "dex dey dez", "m/s"),
+    Var("psi_d", "input", 0.0, "desired yaw", "rad"),
+    *inputs("measured attitude (IMU)", "phi theta psi", "rad"),
+    *inputs("measured body rates (IMU)", "p q r", "rad/s"),
+    *inputs("measured velocity, inertial frame (GPS)", "vx vy vz", "m/s"),
+    # nominal model (the controller's own copy; names as the plant's)
+    Var("m", PARAMETER, 0.65, "nominal mass", "kg"),
+    Var("l", PARAMETER, 0.23, "nominal arm length", "m"),
+    Var("Ixx", PARAMETER, 7.5e-3, "nominal moment of inertia about x_body", "kg.m2"),
+    Var("Iyy", PARAMETER, 7.5e-3, "nominal moment of inertia about y_body", "kg.m2"),
+    Var("Izz", PARAMETER, 1.3e-2, "nominal moment of inertia about z_body", "kg.m2"),
+    Var("Jr", PARAMETER, 6e-5, "nominal rotor inertia", "kg.m2"),
+    Var("b", PARAMETER, 3.13e-5, "nominal thrust coefficient (eq 1)", "N.s2"),
+    Var("d", PARAMETER, 7.5e-7, "nominal drag torque coefficient (eq 2)", "N.m.s2"),
+    Var("kfax", PARAMETER, 5.567e-4, "nominal aerodynamic friction about x_body", "N.m.s2"),
+    Var("kfay", PARAMETER, 5.567e-4, "nominal aerodynamic friction about y_body", "N.m.s2"),
+    Var("kfaz", PARAMETER, 6.354e-4, "nominal aerodynamic friction about z_body", "N.m.s2"),
+    Var("kftx", PARAMETER, 5.567e-4, "nominal translational drag along x", "N.s/m"),
+    Var("kfty", PARAMETER, 5.567e-4, "nominal translational drag along y", "N.s/m"),
+    Var("kftz", PARAMETER, 6.354e-4, "nominal translational drag along z", "N.s/m"),
+    Var("g", PARAMETER, 9.81, "gravitational acceleration", "m/s2"),
+    Var("w_min", PARAMETER, 0.0, "lowest rotor speed commanded", "rad/s"),
+    Var("w_max", PARAMETER, 320.0, "highest rotor speed commanded", "rad/s"),
+    Var(
+        "tilt_max",
+        PARAMETER,
+        0.35,
+        "largest tilt of the attitude references (eq 11)",
+        "rad",
+        tunable=True,
+    ),  # fmt: skip
+    *_gain_vars(),
+    *outputs("commanded rotor speed", "w1 w2 w3 w4", "rad/s"),
+    Var("U1", OUTPUT, 0.0, "total thrust after mixing and clipping (eq 3)", "N"),
+    Var("U2", OUTPUT, 0.0, "roll torque after mixing and clipping (eq 3)", "N.m"),
+    Var("U3", OUTPUT, 0.0, "pitch torque after mixing and clipping (eq 3)", "N.m"),
+    Var("U4", OUTPUT, 0.0, "yaw torque after mixing and clipping (eq 3)", "N.m"),
+    Var("phi_ref", OUTPUT, 0.0, "roll reference (eq 11)", "rad"),
+    Var("theta_ref", OUTPUT, 0.0, "pitch reference (eq 11)", "rad"),
+    *outputs("sliding surface, translation (eq 13)", "S_x S_y S_z", "m/s"),
+    *outputs("sliding surface, attitude (eq 12)", "S_phi S_theta S_psi", "rad/s"),
+)
+
+
+def sat(s: float, phi: float) -> float:
+    """``sat(s/phi)`` = clip(s/phi, -1, 1); ``phi = 0`` gives ``sign(s)`` (sign(0) = 0)."""
+    if phi > 0.0:
+        v = s / phi
+        return 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)
+    return 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
+
+
+def wrap_angle(a: float) -> float:
+    """``a`` wrapped to [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def mix(U1, U2, U3, U4, b, l, d, w_min, w_max):
+    """Rotor speeds from the wrenches, inverting eq (3), clipped with priorities.
+
+    With ``A = U1/b``, ``B = U2/(l b)``, ``C = U3/(l b)``, ``E = U4/d`` and ``s_i = w_i^2``,
+    eq (3) reads ``s3 - s1 = B``, ``s4 - s2 = C``, ``P + Q = A``, ``P - Q = E`` with the pair
+    sums ``P = s1 + s3``, ``Q = s2 + s4``; hence ``s1 = (P - B)/2``, ``s3 = (P + B)/2``,
+    ``s2 = (Q - C)/2``, ``s4 = (Q + C)/2``. Every ``s_i`` must lie in [lo, hi] = [w_min^2,
+    w_max^2]. Priorities, applied in this order so that the result is always feasible:
+
+    1. roll and pitch torque (attitude stability): |B|, |C| <= hi - lo;
+    2. thrust: A clipped to [Pmin + Qmin, Pmax + Qmax], where P must lie in
+       [2 lo + |B|, 2 hi - |B|] and Q in [2 lo + |C|, 2 hi - |C|];
+    3. yaw torque last: P = (A + E)/2 clipped so that P and Q = A - P stay feasible.
+
+    Returns ``(w1, w2, w3, w4, U1, U2, U3, U4)`` with the wrenches actually produced.
+    """
+    lo, hi = w_min * w_min, w_max * w_max
+    span = hi - lo
+    lb = l * b
+    B = min(max(U2 / lb, -span), span)
+    C = min(max(U3 / lb, -span), span)
+    p_min, p_max = 2.0 * lo + abs(B), 2.0 * hi - abs(B)
+    q_min, q_max = 2.0 * lo + abs(C), 2.0 * hi - abs(C)
+    A = min(max(U1 / b, p_min + q_min), p_max + q_max)
+    P = 0.5 * (A + U4 / d)
+    P = min(max(P, max(p_min, A - q_max)), min(p_max, A - q_min))
+    Q = A - P
+    s1 = min(max(0.5 * (P - B), lo), hi)
+    s3 = min(max(0.5 * (P + B), lo), hi)
+    s2 = min(max(0.5 * (Q - C), lo), hi)
+    s4 = min(max(0.5 * (Q + C), lo), hi)
+    return (
+        math.sqrt(s1),
+        math.sqrt(s2),
+        math.sqrt(s3),
+        math.sqrt(s4),
+        b * (s1 + s2 + s3 + s4),  # (eq 3)
+        lb * (s3 - s1),  # (eq 3)
+        lb * (s4 - s2),  # (eq 3)
+        d * (s1 - s2 + s3 - s4),  # (eq 3)
+    )
+
+
+class SlidingModeControllerModel(Model):
+    """ERL sliding mode controller of Fig. 3: outer position loop, inner attitude loop, mixer."""
+
+    model_name = "SlidingModeController"
+    description = "ERL sliding mode controller (ICINCO 2022, section 3.2-3.3) with rotor mixing"
+    VARIABLES = VARIABLES
+
+    def initialize(self) -> None:
+        require_positive(self, "m", "l", "Ixx", "Iyy", "Izz", "b", "d", "g", "w_max")
+        require_non_negative(self, "Jr", "kfax", "kfay", "kfaz", "kftx", "kfty", "kftz", "w_min")
+        require(self.w_max > self.w_min, "w_max", f"> w_min ({self.w_min})", self.w_max)
+        self._check_gains()
+        self._w = (0.0, 0.0, 0.0, 0.0)
+        self._compute()
+
+    def _check_gains(self) -> None:
+        for loop in LOOPS:
+            require_positive(self, f"lambda_{loop}")
+            require_non_negative(self, f"K_{loop}", f"q_{loop}", f"D_{loop}", f"Phi_{loop}")
+        require(0.0 < self.tilt_max < 0.5 * math.pi, "tilt_max", "in (0, pi/2)", self.tilt_max)
+
+    def step(self, t: float, dt: float) -> None:
+        self.check_inputs_finite()
+        self._compute()
+
+    def _compute(self) -> None:
+        m, g = self.m, self.g
+        p, q, r = self.p, self.q, self.r
+        phi, theta, psi = self.phi, self.theta, self.psi
+
+        # -- outer loop: altitude -> U1 ------------------------------------------------------
+        S_z = self.dez + self.lambda_z * self.ez  # (eq 13)
+        a_z = (
+            g
+            + self.kftz / m * self.vz
+            + self.lambda_z * self.dez
+            + (self.K_z + self.D_z) * sat(S_z, self.Phi_z)
+            + self.q_z * S_z
+        )  # (eq 24, 26) U1 line: -f = g + (kftz/m) vz
+        a_z = max(a_z, 0.0)  # thrust cannot pull downwards
+        cc = max(math.cos(phi) * math.cos(theta), 0.5)  # keep the tilt division bounded
+        U1_max = 4.0 * self.b * self.w_max * self.w_max
+        U1_min = 4.0 * self.b * self.w_min * self.w_min
+        U1 = min(max(m * a_z / cc, U1_min), U1_max)  # (eq 26) U1 = m a_z / (c(phi) c(theta))
+
+        # -- outer loop: horizontal -> ux, uy ------------------------------------------------
+        S_x = self.dex + self.lambda_x * self.ex  # (eq 13)
+        S_y = self.dey + self.lambda_y * self.ey  # (eq 13)
+        a_x = (
+            self.kftx / m * self.vx
+            + self.lambda_x * self.dex
+            + (self.K_x + self.D_x) * sat(S_x, self.Phi_x)
+            + self.q_x * S_x
+        )  # (eq 24, 26) ux line
+        a_y = (
+            self.kfty / m * self.vy
+            + self.lambda_y * self.dey
+            + (self.K_y + self.D_y) * sat(S_y, self.Phi_y)
+            + self.q_y * S_y
+        )  # (eq 24, 26) uy line
+        thrust = max(U1, 1e-9)
+        ux = m * a_x / thrust  # (eq 26) ux = m a_x / U1
+        uy = m * a_y / thrust  # (eq 26) uy = m a_y / U1
+        h_max = math.sin(self.tilt_max)
+        h = math.hypot(ux, uy)
+        if h > h_max:  # tilt limit, direction kept
+            ux *= h_max / h
+            uy *= h_max / h
+        spsi, cpsi = math.sin(psi), math.cos(psi)
+        phi_ref = math.asin(min(max(ux * spsi - uy * cpsi, -h_max), h_max))  # (eq 11)
+        st = (ux * cpsi + uy * spsi) / math.cos(phi_ref)
+        theta_ref = math.asin(min(max(st, -h_max), h_max))  # (eq 11)
+
+        # -- inner loop: attitude -> U2, U3, U4 ----------------------------------------------
+        Ixx, Iyy, Izz, Jr = self.Ixx, self.Iyy, self.Izz, self.Jr
+        w1, w2, w3, w4 = self._w
+        Wr = -w1 + w2 - w3 + w4  # (eq 7)
+        e_phi, de_phi = phi_ref - phi, -p  # (eq 12, eq 9: Euler rates ~ body rates)
+        e_th, de_th = theta_ref - theta, -q
+        e_psi, de_psi = wrap_angle(self.psi_d - psi), -r
+        S_phi = de_phi + self.lambda_phi * e_phi  # (eq 12)
+        S_th = de_th + self.lambda_theta * e_th  # (eq 12)
+        S_psi = de_psi + self.lambda_psi * e_psi  # (eq 12)
+        U2 = (
+            Ixx
+            * (
+                self.lambda_phi * de_phi
+                + (self.K_phi + self.D_phi) * sat(S_phi, self.Phi_phi)
+                + self.q_phi * S_phi
+            )
+            - (Iyy - Izz) * q * r
+            + Jr * Wr * q
+            + self.kfax * p * abs(p)
+        )  # (eq 26, corrected: U2 is roll)
+        U3 = (
+            Iyy
+            * (
+                self.lambda_theta * de_th
+                + (self.K_theta + self.D_theta) * sat(S_th, self.Phi_theta)
+                + self.q_theta * S_th
+            )
+            - (Izz - Ixx) * p * r
+            - Jr * Wr * p
+            + self.kfay * q * abs(q)
+        )  # (eq 26, corrected: U3 is pitch)
+        U4 = (
+            Izz
+            * (
+                self.lambda_psi * de_psi
+                + (self.K_psi + self.D_psi) * sat(S_psi, self.Phi_psi)
+                + self.q_psi * S_psi
+            )
+            - (Ixx - Iyy) * p * q
+            + self.kfaz * r * abs(r)
+        )  # (eq 26)
+
+        # -- mixing (eq 3 inverted) ----------------------------------------------------------
+        w1, w2, w3, w4, U1, U2, U3, U4 = mix(
+            U1, U2, U3, U4, self.b, self.l, self.d, self.w_min, self.w_max
+        )
+        self._w = (w1, w2, w3, w4)
+        self.w1, self.w2, self.w3, self.w4 = w1, w2, w3, w4
+        self.U1, self.U2, self.U3, self.U4 = U1, U2, U3, U4
+        self.phi_ref, self.theta_ref = phi_ref, theta_ref
+        self.S_x, self.S_y, self.S_z = S_x, S_y, S_z
+        self.S_phi, self.S_theta, self.S_psi = S_phi, S_th, S_psi

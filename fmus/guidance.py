@@ -1,0 +1,316 @@
+"""Mission guidance: the flight strategy of Fig. 1 (section 2.2) as a state machine.
+
+``phase`` (Integer output):
+
+* 0 CROSS: climb vertically to the cruise altitude ``z_cross`` (5 m), then fly to the search
+  start point (``x_search``, ``y_search``) = (8, 7).
+* 1 SEARCH: climb to ``z_search`` (20 m) above the search centre, fly out to the circle of
+  radius R (the Camera's ``r_cca`` latched when the climb ends; ``r_search`` when the input is
+  not positive) and follow it counter-clockwise.
+* 2 TRACK: vision-based tracking with the VisionEstimator's errors.
+* 3 LOST: the target was lost in TRACK: hold position and altitude; back to TRACK if it is
+  seen again, else after ``lost_hold_time`` back to SEARCH (climb and circle) centred at the
+  last estimated target position.
+
+In CROSS and SEARCH the reference (x_ref, y_ref, z_ref) moves at bounded speed and
+acceleration (``v_cross``, ``v_search``, ``v_climb``, ``a_max``); the errors are reference minus
+GPS position and reference velocity minus GPS velocity (desired minus actual, eq 12-15), so the
+controller tracks the moving reference smoothly.
+
+Transitions into TRACK (``track_mode``): 0 on detection only, 1 at ``t >= track_start_time``
+only (fires once), 2 whichever comes first. Detection is the Camera's ``visible`` (and
+``in_cca`` when ``detect_require_cca``) held without a break for ``confirm_time``; it is looked
+for in CROSS and SEARCH (and LOST).
+
+In TRACK the errors are the VisionEstimator's while ``vis_valid``:
+
+* horizontal (ex, ey) clipped in magnitude to ``e_h_max`` (2 m), direction kept, so that the
+  approach speed stays bounded (the SMC's sliding surface gives a speed of lambda e);
+* vertical ez clipped to +/- ``e_z_max`` (1.5 m), and no descent (ez <= 0 replaced by 0) while
+  the horizontal error exceeds ``centre_fraction`` (1/4) of the half-footprint (the Camera's
+  ``r_cca``, or ``z tan_half_fov`` if that is not positive): descending with the target off
+  centre shrinks the footprint and loses it;
+* the rates dex, dey, dez are the estimator's.
+
+When ``vis_valid`` drops in TRACK the target is dead-reckoned from its last estimate (position
++ velocity, altitude held); after ``lost_time`` without a valid estimate the phase is LOST.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .model import (
+    INPUT,
+    OUTPUT,
+    PARAMETER,
+    Model,
+    Var,
+    inputs,
+    outputs,
+    require,
+    require_non_negative,
+    require_positive,
+)
+
+CROSS, SEARCH, TRACK, LOST = 0, 1, 2, 3
+PHASE_NAMES = {CROSS: "cross", SEARCH: "search", TRACK: "track", LOST: "lost"}
+# sub-stages of CROSS and SEARCH
+_CLIMB, _FLY, _OUT, _CIRCLE = 0, 1, 2, 3
+
+VARIABLES = (
+    *inputs("GPS position", "x y z", "m"),
+    *inputs("GPS velocity", "vx vy vz", "m/s"),
+    Var("visible", INPUT, False, "Camera: all four target vertices in the image", type=bool),
+    Var("in_cca", INPUT, False, "Camera: target inside the camera coverage area", type=bool),
+    Var("r_cca", INPUT, 0.0, "Camera: radius of the camera coverage area", "m"),
+    *inputs("VisionEstimator horizontal error, target minus UAV", "vis_ex vis_ey", "m"),
+    Var("vis_ez", INPUT, 0.0, "VisionEstimator vertical error z_d - z_rel", "m"),
+    *inputs("VisionEstimator error rates", "vis_dex vis_dey vis_dez", "m/s"),
+    Var("vis_valid", INPUT, False, "VisionEstimator: estimate valid", type=bool),
+    Var("z_cross", PARAMETER, 5.0, "cruise altitude of the cross phase", "m"),
+    Var("x_search", PARAMETER, 8.0, "search start point / circle centre x", "m"),
+    Var("y_search", PARAMETER, 7.0, "search start point / circle centre y", "m"),
+    Var("z_search", PARAMETER, 20.0, "search altitude", "m"),
+    Var("r_search", PARAMETER, 9.6, "search circle radius when the r_cca input is <= 0", "m"),
+    Var("v_cross", PARAMETER, 2.0, "horizontal reference speed of the cross phase", "m/s"),
+    Var("v_search", PARAMETER, 2.0, "horizontal reference speed of the search phase", "m/s"),
+    Var("v_climb", PARAMETER, 1.5, "vertical reference speed", "m/s"),
+    Var("a_max", PARAMETER, 1.0, "reference acceleration limit", "m/s2"),
+    Var("arrive_tol", PARAMETER, 0.5, "distance at which a waypoint counts as reached", "m"),
+    Var("psi_d_ref", PARAMETER, 0.0, "desired yaw (held in every phase)", "rad", tunable=True),
+    Var("track_mode", PARAMETER, 2,
+        "0: track on detection, 1: at track_start_time, 2: whichever first", type=int),
+    Var("track_start_time", PARAMETER, 55.0, "forced start of tracking (track_mode 1, 2)", "s"),
+    Var("confirm_time", PARAMETER, 0.2, "detection must hold this long", "s"),
+    Var("detect_require_cca", PARAMETER, True, "detection also needs in_cca", type=bool),
+    Var("e_h_max", PARAMETER, 2.0, "clip of the horizontal error magnitude", "m"),
+    Var("e_z_max", PARAMETER, 1.5, "clip of the vertical error", "m"),
+    Var("centre_fraction", PARAMETER, 0.25,
+        "no descent while |e_h| > this fraction of the half-footprint"),
+    Var("tan_half_fov", PARAMETER, 0.48,
+        "tan of the smaller half field of view (half-footprint = z tan) if r_cca <= 0"),
+    Var("lost_time", PARAMETER, 0.5, "no valid estimate this long in track: lost", "s"),
+    Var("lost_hold_time", PARAMETER, 3.0, "hold this long when lost, then search again", "s"),
+    *outputs("error desired minus actual, inertial frame", "ex ey ez", "m"),
+    *outputs("rate of the error, inertial frame", "dex dey dez", "m/s"),
+    Var("psi_d", OUTPUT, 0.0, "desired yaw", "rad"),
+    Var("phase", OUTPUT, CROSS, "0 cross, 1 search, 2 track, 3 lost", type=int),
+    *outputs("reference position (target estimate in track)", "x_ref y_ref z_ref", "m"),
+)  # fmt: skip
+
+
+def _toward(p, v, goal, v_max, a_max, dt):
+    """Move a 1-D reference ``p`` (speed ``v``) toward ``goal``: |v| <= v_max, |v'| <= a_max,
+    braking in time (v <= sqrt(2 a d)). Returns ``(p, v)``."""
+    dist = goal - p
+    d = abs(dist)
+    speed = min(v_max, math.sqrt(2.0 * a_max * d), abs(v) + a_max * dt)
+    if speed * dt >= d:
+        return goal, 0.0
+    speed = math.copysign(speed, dist)
+    return p + speed * dt, speed
+
+
+def _toward_2d(px, py, vx, vy, gx, gy, v_max, a_max, dt):
+    """2-D :func:`_toward` along the straight line to (gx, gy)."""
+    dx, dy = gx - px, gy - py
+    d = math.hypot(dx, dy)
+    if d == 0.0:
+        return gx, gy, 0.0, 0.0
+    speed = min(v_max, math.sqrt(2.0 * a_max * d), math.hypot(vx, vy) + a_max * dt)
+    if speed * dt >= d:
+        return gx, gy, 0.0, 0.0
+    ux, uy = dx / d, dy / d
+    return px + speed * ux * dt, py + speed * uy * dt, speed * ux, speed * uy
+
+
+class MissionGuidanceModel(Model):
+    """State machine of Fig. 1: cross, search, track (and lost); errors for the SMC."""
+
+    model_name = "MissionGuidance"
+    description = "Mission guidance of Fig. 1 (ICINCO 2022): cross, search, track, lost"
+    VARIABLES = VARIABLES
+
+    def initialize(self) -> None:
+        require_positive(
+            self, "z_cross", "z_search", "r_search", "v_cross", "v_search", "v_climb", "a_max"
+        )
+        require_positive(self, "arrive_tol", "e_h_max", "e_z_max", "tan_half_fov")
+        require_non_negative(self, "confirm_time", "lost_time", "lost_hold_time")
+        require(0 < self.centre_fraction <= 1, "centre_fraction", "in (0, 1]", self.centre_fraction)
+        require(self.track_mode in (0, 1, 2), "track_mode", "0, 1 or 2", self.track_mode)
+        for name in ("x_search", "y_search", "track_start_time", "psi_d_ref"):
+            value = getattr(self, name)
+            require(math.isfinite(value), name, "a finite number", value)
+        self._started = False
+        self.phase = CROSS
+        self._stage = _CLIMB
+        self._ref = [self.x, self.y, self.z]
+        self._vref = [0.0, 0.0, 0.0]
+        self._centre = (self.x_search, self.y_search)
+        self._radius = self.r_search
+        self._angle = 0.0
+        self._omega_speed = 0.0
+        self._detect_since = None
+        self._forced_done = False
+        self._invalid_since = None
+        self._lost_since = 0.0
+        self._target = None  # last valid target estimate (x, y, vx, vy)
+        self._write_reference()
+
+    # -- helpers --------------------------------------------------------------------------
+
+    def _write_reference(self) -> None:
+        """Errors from the reference: reference minus GPS, clipped (eq 12-15 convention)."""
+        rx, ry, rz = self._ref
+        self._set_errors(
+            rx - self.x, ry - self.y, rz - self.z,
+            self._vref[0] - self.vx, self._vref[1] - self.vy, self._vref[2] - self.vz,
+        )  # fmt: skip
+        self.x_ref, self.y_ref, self.z_ref = rx, ry, rz
+
+    def _set_errors(self, ex, ey, ez, dex, dey, dez) -> None:
+        h = math.hypot(ex, ey)
+        if h > self.e_h_max:
+            ex *= self.e_h_max / h
+            ey *= self.e_h_max / h
+        self.ex, self.ey = ex, ey
+        self.ez = min(max(ez, -self.e_z_max), self.e_z_max)
+        self.dex, self.dey, self.dez = dex, dey, dez
+        self.psi_d = self.psi_d_ref
+
+    def _detected(self, now: float) -> bool:
+        seen = self.visible and (self.in_cca or not self.detect_require_cca)
+        if not seen:
+            self._detect_since = None
+            return False
+        if self._detect_since is None:
+            self._detect_since = now
+        return now - self._detect_since >= self.confirm_time - 1e-12
+
+    def _enter_track(self) -> None:
+        self.phase = TRACK
+        self._invalid_since = None
+
+    def _enter_search(self, centre) -> None:
+        """SEARCH from the current position: climb, fly out to the circle, circle."""
+        self.phase = SEARCH
+        self._centre = centre
+        self._stage = _CLIMB
+        self._ref = [self.x, self.y, self.z]
+        self._vref = [0.0, 0.0, 0.0]
+        self._detect_since = None
+
+    # -- step ---------------------------------------------------------------------------
+
+    def step(self, t: float, dt: float) -> None:
+        self.check_inputs_finite()
+        now = t + dt
+        if not self._started:
+            self._started = True
+            self._ref = [self.x, self.y, self.z]
+        detected = self._detected(now)
+        forced = (
+            self.track_mode in (1, 2) and not self._forced_done and now >= self.track_start_time
+        )
+        if self.phase in (CROSS, SEARCH):
+            if forced or (detected and self.track_mode in (0, 2)):
+                self._forced_done = self._forced_done or forced
+                self._enter_track()
+            else:
+                self._advance_reference(dt)
+        elif self.phase == LOST:
+            if self.vis_valid and (self.visible or detected):
+                self._enter_track()
+            elif now - self._lost_since >= self.lost_hold_time - 1e-12:
+                centre = self._target[:2] if self._target else (self.x, self.y)
+                self._enter_search(tuple(centre))
+                self._advance_reference(dt)
+            else:
+                self._vref = [0.0, 0.0, 0.0]
+                self._write_reference()
+        if forced:
+            self._forced_done = True
+        if self.phase == TRACK:
+            self._track(now)
+
+    def _advance_reference(self, dt: float) -> None:
+        r, v = self._ref, self._vref
+        a = self.a_max
+        if self.phase == CROSS:
+            if self._stage == _CLIMB:
+                r[2], v[2] = _toward(r[2], v[2], self.z_cross, self.v_climb, a, dt)
+                if r[2] == self.z_cross:
+                    self._stage = _FLY
+            else:
+                r[0], r[1], v[0], v[1] = _toward_2d(
+                    r[0], r[1], v[0], v[1], self.x_search, self.y_search, self.v_cross, a, dt
+                )
+                r[2], v[2] = _toward(r[2], v[2], self.z_cross, self.v_climb, a, dt)
+                near = math.hypot(self.x - self.x_search, self.y - self.y_search)
+                if v[0] == v[1] == 0.0 and near < self.arrive_tol:
+                    self._enter_search((self.x_search, self.y_search))
+                    r, v = self._ref, self._vref
+                    r[0], r[1] = self.x_search, self.y_search
+                    r[2] = self.z_cross
+        elif self._stage == _CLIMB:
+            r[0], r[1], v[0], v[1] = _toward_2d(
+                r[0], r[1], v[0], v[1], *self._centre, self.v_search, a, dt
+            )
+            r[2], v[2] = _toward(r[2], v[2], self.z_search, self.v_climb, a, dt)
+            if r[2] == self.z_search and abs(self.z - self.z_search) < self.arrive_tol:
+                self._radius = self.r_cca if self.r_cca > 0.0 else self.r_search
+                self._stage = _OUT
+        elif self._stage == _OUT:
+            gx, gy = self._centre[0] + self._radius, self._centre[1]
+            r[0], r[1], v[0], v[1] = _toward_2d(
+                r[0], r[1], v[0], v[1], gx, gy, self.v_search, a, dt
+            )
+            if v[0] == v[1] == 0.0:
+                self._stage = _CIRCLE
+                self._angle = 0.0
+                self._omega_speed = 0.0
+        else:  # circle, counter-clockwise, speed ramped up at a_max
+            self._omega_speed = min(self.v_search, self._omega_speed + a * dt)
+            w = self._omega_speed / self._radius
+            self._angle += w * dt
+            c, s = math.cos(self._angle), math.sin(self._angle)
+            R = self._radius
+            r[0], r[1] = self._centre[0] + R * c, self._centre[1] + R * s
+            v[0], v[1] = -R * w * s, R * w * c
+        self._write_reference()
+
+    def _track(self, now: float) -> None:
+        if self.vis_valid:
+            self._invalid_since = None
+            ex, ey, ez = self.vis_ex, self.vis_ey, self.vis_ez
+            half_footprint = self.r_cca if self.r_cca > 0.0 else self.z * self.tan_half_fov
+            if math.hypot(ex, ey) > self.centre_fraction * half_footprint:
+                ez = max(ez, 0.0)  # no descent while the target is off centre
+            self._target = (
+                self.x + ex,
+                self.y + ey,
+                self.vx + self.vis_dex,
+                self.vy + self.vis_dey,
+            )
+            self._set_errors(ex, ey, ez, self.vis_dex, self.vis_dey, self.vis_dez)
+            self.x_ref, self.y_ref, self.z_ref = self.x + ex, self.y + ey, self.z + self.ez
+            return
+        if self._invalid_since is None:
+            self._invalid_since = now
+            self._hold_z = self.z
+            self._dr_time = now
+        if self._target is None or now - self._invalid_since >= self.lost_time - 1e-12:
+            self.phase = LOST
+            self._lost_since = now
+            self._ref = [self.x, self.y, self.z]
+            self._vref = [0.0, 0.0, 0.0]
+            self._write_reference()
+            return
+        # dead reckoning of the target during a short dropout, altitude held
+        tx, ty, tvx, tvy = self._target
+        tau = now - self._invalid_since
+        self._ref = [tx + tvx * tau, ty + tvy * tau, self._hold_z]
+        self._vref = [tvx, tvy, 0.0]
+        self._write_reference()
