@@ -6,6 +6,9 @@ to this package). ``quadtrack build`` turns each entry into ``build/fmus/<ModelN
 
 MODELS: dict[str, str] = {
     "Quadrotor": "quadrotor:QuadrotorModel",
+    "SlidingModeController": "controller:SlidingModeControllerModel",
+    "MissionGuidance": "guidance:MissionGuidanceModel",
     "GroundTarget": "target:GroundTargetModel",
     "Camera": "camera:CameraModel",
+    "VisionEstimator": "vision_estimator:VisionEstimatorModel",
 }
