@@ -68,6 +68,92 @@ def cmd_validate(args) -> int:
     return 1 if failed else 0
 
 
+def cmd_run(args) -> int:
+    from pathlib import Path
+
+    from .config import load
+    from .run import simulate
+
+    system = load(args.config, args.set, stop=args.stop)
+    if not args.quiet:
+        for warning in system.warnings:
+            print(f"warning: {warning}", file=sys.stderr)
+    out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
+    exp = system.experiment
+    bar = None
+    progress = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        started = time.perf_counter()
+        bar = tqdm(
+            total=round(exp.stop - exp.start, 9),
+            unit="s",
+            unit_scale=False,
+            desc="simulated",
+            bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]",
+        )
+
+        def progress(tick):
+            bar.n = round(tick * exp.step, 9)
+            wall = time.perf_counter() - started
+            bar.set_postfix_str(f"RTF {bar.n / wall:.2f}" if wall > 0 else "", refresh=False)
+            bar.refresh()
+
+    try:
+        _result, info = simulate(system, out=out, progress=progress)
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.close()
+        print(f"interrupted: what was recorded is in {out}", file=sys.stderr)
+        return 130
+    except QuadtrackError:
+        if bar is not None:
+            bar.close()
+        print(f"partial result written to {out}", file=sys.stderr)
+        raise
+    if bar is not None:
+        bar.close()
+    if not args.quiet:
+        rtf = info.get("real_time_factor") or 0.0
+        print(f"{out}/result.csv: {info['wall_time']:.2f} s wall, real-time factor {rtf:.2f}")
+    return 0
+
+
+def cmd_info(args) -> int:
+    from pathlib import Path
+
+    from fmus import MODELS
+
+    from .slave import unpacked
+
+    target = args.fmu
+    if target in MODELS:
+        from fmus.build import fmu_path
+
+        target = fmu_path(target)
+    _folder, d = unpacked(Path(target))
+    print(f"{d.modelName}  (FMI {d.fmiVersion}, {d.generationTool or 'unknown tool'})")
+    print(f"file: {target}")
+    if d.description:
+        print(d.description)
+    if d.defaultExperiment is not None:
+        e = d.defaultExperiment
+        print(f"default experiment: start {e.startTime}, stop {e.stopTime}, step {e.stepSize}")
+    print(
+        f"{'name':20s} {'causality':11s} {'variability':11s} {'type':8s} {'start':>12s} "
+        f"{'unit':8s} description"
+    )
+    for v in d.modelVariables:
+        unit = v.unit or (v.declaredType.unit if v.declaredType is not None else "") or ""
+        start = "" if v.start is None else str(v.start)
+        print(
+            f"{v.name:20s} {v.causality:11s} {v.variability:11s} {v.type:8s} {start:>12s} "
+            f"{unit:8s} {v.description or ''}"
+        )
+    return 0
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="quadtrack", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -80,6 +166,24 @@ def make_parser() -> argparse.ArgumentParser:
     validate = sub.add_parser("validate", help="build, validate and briefly run every FMU")
     validate.add_argument("--build-dir", default=None, help="default: build/fmus")
     validate.set_defaults(func=cmd_validate)
+
+    run = sub.add_parser("run", help="run a co-simulation from a YAML config")
+    run.add_argument("config", help="YAML config (docs/config.md)")
+    run.add_argument("--out", default=None, help="output folder (default: runs/<config name>)")
+    run.add_argument("--stop", type=float, default=None, help="override experiment.stop [s]")
+    run.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="COMP.VAR=VALUE",
+        help="override a parameter or start value (or any dotted key); repeatable",
+    )
+    run.add_argument("--quiet", action="store_true", help="no progress bar, no warnings")
+    run.set_defaults(func=cmd_run)
+
+    info = sub.add_parser("info", help="print an FMU's variables")
+    info.add_argument("fmu", help="a project model name (e.g. Quadrotor) or a path to an .fmu")
+    info.set_defaults(func=cmd_info)
     return parser
 
 
@@ -89,7 +193,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except QuadtrackError as error:
-        print(f"error: {error}", file=sys.stderr)
+        for line in str(error).splitlines() or [type(error).__name__]:
+            print(f"error: {line}", file=sys.stderr)
         return error.exit_status
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

@@ -20,6 +20,17 @@ class ConfigError(QuadtrackError):
     exit_status = 2
 
 
+class ValidationError(ConfigError):
+    """Every problem found in a config at once (fmpy's ``ValidationError(problems)``).
+
+    ``str()`` gives one problem per line: ``<file>: <key path>: <what was expected>``.
+    """
+
+    def __init__(self, problems: list[str]):
+        super().__init__("\n".join(problems))
+        self.problems = list(problems)
+
+
 class FmuError(ConfigError):
     """A file that is not a usable FMI 2.0 co-simulation FMU, or an unsafe archive."""
 
@@ -30,6 +41,10 @@ class SimulationError(QuadtrackError):
     def __init__(self, message: str, time: float | None = None):
         super().__init__(message if time is None else f"{message} (at t = {time:.6g} s)")
         self.time = time
+
+
+class InitializationError(SimulationError):
+    """Connected values did not settle in initialization mode within the iteration limit."""
 
 
 class SlaveError(SimulationError):
@@ -53,3 +68,12 @@ class SlaveError(SimulationError):
         self.function = function
         self.status = status
         self.detail = detail
+
+
+class OutputError(SimulationError):
+    """An FMU produced a NaN or infinite output."""
+
+    def __init__(self, component: str, variable: str, value: float, time: float):
+        super().__init__(f"component {component}: output {variable} is {value!r}", time)
+        self.component = component
+        self.variable = variable

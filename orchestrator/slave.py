@@ -27,10 +27,14 @@ from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
+    fmi2Boolean,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
     fmi2Error,
     fmi2Fatal,
+    fmi2Integer,
+    fmi2Real,
+    fmi2ValueReference,
     fmi2Warning,
 )
 from fmpy.fmi2 import defaultCallbacks as _fmpy_callbacks
@@ -233,3 +237,45 @@ class Slave:
 
 def status_name(status: int | None) -> str:
     return _STATUS.get(status, "failed") if status is not None else "failed"
+
+
+_CTYPES = {"Real": fmi2Real, "Integer": fmi2Integer, "Boolean": fmi2Boolean}
+
+
+class Batch:
+    """One batched ``fmi2Get<Type>``/``fmi2Set<Type>`` on one slave, arrays preallocated.
+
+    ``values`` is a ctypes array (index it, or view it with ``numpy.ctypeslib.as_array``);
+    ``call()`` returns the raw FMI status (0 ok, 1 warning, 2 discard, 3 error, 4 fatal) and
+    is the hot-path call of the master: no list is built and no wrapper runs. Build it after
+    :meth:`Slave.instantiate`. Check a non-zero status with :meth:`Slave.check`.
+    """
+
+    __slots__ = ("function", "n", "refs", "vr", "values", "_raw", "_component")
+
+    def __init__(self, slave: Slave, kind: str, refs: list[int], setter: bool):
+        self.function = f"fmi2{'Set' if setter else 'Get'}{kind}"
+        self.n = len(refs)
+        self.refs = list(refs)
+        self.vr = (fmi2ValueReference * self.n)(*refs)
+        self.values = (_CTYPES[kind] * self.n)()
+        self._raw = slave._fmu._functions[self.function]
+        self._component = slave._fmu.component
+
+    def call(self) -> int:
+        return self._raw(self._component, self.vr, self.n, self.values)
+
+
+def raw_do_step(slave: Slave):
+    """``step(t, h) -> status``: the raw ``fmi2DoStep`` of ``slave`` (after instantiate)."""
+    raw = slave._fmu._functions["fmi2DoStep"]
+    component = slave._fmu.component
+    return lambda t, h: raw(component, t, h, 1)
+
+
+def check(slave: Slave, function: str, status: int, time: float | None = None) -> None:
+    """Raise :class:`SlaveError` for a status worse than warning (fatal marks it dead)."""
+    if status > fmi2Warning:
+        if status == fmi2Fatal:
+            slave.dead = True
+        raise SlaveError(slave.name, function, status, slave._errors(), time)

@@ -1,0 +1,180 @@
+"""Fixed-step master algorithms: Gauss-Seidel and Jacobi on an integer tick counter.
+
+Time is the integer number ``k`` of base steps since the start; a component with step
+multiple ``N`` steps at ticks ``k`` with ``k % N == 0`` over ``N`` base steps (libcosim's
+decimation), and holds its outputs in between. A component whose last step would end after the
+stop time is not stepped.
+
+Each component (a :class:`Node`) has, per FMI type, one preallocated batched set of its
+connected inputs and one batched get of the outputs that feed others or are recorded. A
+connection is a "pull": before the target is set, its input slot is written from the source's
+output slot (times factor plus offset).
+
+* **Gauss-Seidel** (default): components are stepped one after the other in the order of the
+  connection graph (sources first, :func:`gauss_seidel_order`), each taking the outputs its
+  sources computed in this very step. An open chain A -> B -> C has no delay. In a feedback
+  loop the cycle is broken at the component of the cycle declared first in the config: its
+  inputs from the cycle are taken from the previous step (one base step of delay there only).
+  Declare the plant first in a plant-controller loop.
+* **Jacobi**: every component is set from the outputs of the previous step, all are stepped,
+  then all outputs are read: every connection has one step of delay (a chain of n components
+  takes n steps to propagate), but the steps are independent of each other.
+
+Both cost the same per step: one set, one step and one get per component and FMI type.
+"""
+
+from __future__ import annotations
+
+import math
+from graphlib import CycleError, TopologicalSorter
+
+from .errors import OutputError
+from .slave import check
+
+_TYPES = ("Real", "Integer", "Boolean")
+
+
+class Node:
+    """The master's view of one component: its slave, schedule and preallocated batches.
+
+    ``sets``/``gets`` are lists of :class:`orchestrator.slave.Batch` (one per FMI type used),
+    ``pulls`` the connections into this node as ``(target_values, target_index,
+    source_values, source_index)`` and ``scaled`` those with a factor or offset as
+    ``(..., factor, offset)``. A fake slave for tests only needs ``name`` and these.
+    """
+
+    def __init__(self, name, slave, multiple, step_size, do_step):
+        self.name = name
+        self.slave = slave
+        self.multiple = multiple
+        self.h = multiple * step_size
+        self.do_step = do_step  # (t, h) -> status
+        self.sets: list = []
+        self.gets: list = []
+        self.real_get = None  # the Real get batch, checked for NaN/inf
+        self.real_names: list[str] = []
+        self.pulls: list[tuple] = []
+        self.scaled: list[tuple] = []
+
+
+def gauss_seidel_order(names: list[str], edges: list[tuple[str, str]]):
+    """``(order, delayed)``: a topological order of ``names`` over ``edges`` (source, target),
+    with every cycle broken at its member declared first in ``names`` (the edges from the
+    cycle into it are ``delayed``: they carry the previous step's value)."""
+    position = {n: i for i, n in enumerate(names)}
+    live = set(edges)
+    delayed: set[tuple[str, str]] = set()
+    while True:
+        graph = {n: set() for n in names}
+        for src, dst in live:
+            if src != dst:
+                graph[dst].add(src)
+        try:
+            order = list(TopologicalSorter(graph).static_order())
+            break
+        except CycleError as error:
+            cycle = set(error.args[1])
+            first = min(cycle, key=position.__getitem__)
+            cut = {(s, d) for s, d in live if d == first and s in cycle}
+            live -= cut
+            delayed |= cut
+    # static_order is deterministic but not declaration-stable: sort ties by declaration.
+    rank = {}
+    for n in order:
+        rank[n] = max([rank[s] + 1 for s in graph[n]], default=0)
+    order.sort(key=lambda n: (rank[n], position[n]))
+    delayed |= {(s, d) for s, d in live if s == d}
+    return order, delayed
+
+
+def check_finite(node: Node, time: float) -> None:
+    """Raise :class:`OutputError` naming the first NaN/infinite Real output of ``node``."""
+    for name, value in zip(node.real_names, node.real_get.values):
+        if not math.isfinite(value):
+            raise OutputError(node.name, name, value, time)
+
+
+def _pull(node: Node) -> None:
+    for target, i, source, j in node.pulls:
+        target[i] = source[j]
+    for target, i, source, j, factor, offset in node.scaled:
+        target[i] = source[j] * factor + offset
+
+
+def schedule(nodes: list[Node], period: int) -> list[list[Node]]:
+    """The nodes active at each tick modulo ``period`` (the lcm of the multiples)."""
+    return [[n for n in nodes if k % n.multiple == 0] for k in range(period)]
+
+
+class FixedStep:
+    """Base class: ``step(k)`` advances every due node over tick ``k``."""
+
+    name = ""
+
+    def __init__(self, nodes: list[Node], start: float, step_size: float, ticks: int):
+        self.nodes = nodes
+        self.start = start
+        self.step_size = step_size
+        self.ticks = ticks
+        period = math.lcm(*[n.multiple for n in nodes]) if nodes else 1
+        self.table = schedule(nodes, period) if period <= 100_000 else None
+        self.period = period
+        self.tail = ticks - max((n.multiple for n in nodes), default=1)
+
+    def active(self, k: int) -> list[Node]:
+        table = self.table
+        nodes = (
+            table[k % self.period]
+            if table is not None
+            else [n for n in self.nodes if k % n.multiple == 0]
+        )
+        if k > self.tail:  # near the end: no step may end after the stop time
+            nodes = [n for n in nodes if k + n.multiple <= self.ticks]
+        return nodes
+
+    def _get(self, node: Node, k: int) -> None:
+        for batch in node.gets:
+            status = batch.call()
+            if status > 1:
+                check(node.slave, batch.function, status, self.start + k * self.step_size)
+        values = node.real_get
+        if values is not None:
+            total = sum(values.values)
+            if total - total != 0.0:  # NaN or infinity somewhere
+                check_finite(node, self.start + (k + node.multiple) * self.step_size)
+
+    def _set_and_step(self, node: Node, t: float) -> None:
+        if node.pulls or node.scaled:
+            _pull(node)
+        for batch in node.sets:
+            status = batch.call()
+            if status > 1:
+                check(node.slave, batch.function, status, t)
+        status = node.do_step(t, node.h)
+        if status > 1:
+            check(node.slave, "fmi2DoStep", status, t)
+
+
+class GaussSeidel(FixedStep):
+    name = "gauss-seidel"
+
+    def step(self, k: int) -> None:
+        t = self.start + k * self.step_size
+        for node in self.active(k):
+            self._set_and_step(node, t)
+            self._get(node, k)
+
+
+class Jacobi(FixedStep):
+    name = "jacobi"
+
+    def step(self, k: int) -> None:
+        t = self.start + k * self.step_size
+        nodes = self.active(k)
+        for node in nodes:  # every pull reads the previous step's outputs
+            self._set_and_step(node, t)
+        for node in nodes:
+            self._get(node, k)
+
+
+ALGORITHMS = {GaussSeidel.name: GaussSeidel, Jacobi.name: Jacobi}

@@ -1,0 +1,232 @@
+"""The execution (libcosim's): slaves, initialization, the tick loop, failure handling.
+
+``Execution(system).run()``:
+
+1. instantiate every FMU, ``fmi2SetupExperiment``, set parameters and start values;
+2. enter initialization mode and propagate connected values (get every source, set every
+   target) until no target changes (Reals within ``init_tolerance`` relative), at most
+   ``init_iterations`` rounds, else :class:`InitializationError` naming the inputs that still
+   change; exit initialization mode; record the first row;
+3. for each tick ``k`` of the base step: manipulators (``step_commencing``), the algorithm's
+   step, the recorder every ``record_every`` ticks. Time is ``start + k * step``.
+4. terminate and free every instance (never one that returned fatal).
+
+A failure (FMU error/discard/fatal status, an exception, a NaN or infinite output) stops the
+loop; the rows recorded so far are kept (``.result`` on the raised error) and the error names
+the component, the variable where known, and the simulated time. Ctrl-C likewise stops and
+keeps the result (``interrupted`` in the run info), then re-raises ``KeyboardInterrupt``.
+"""
+
+from __future__ import annotations
+
+import time as clock
+
+import numpy as np
+
+from .algorithm import ALGORITHMS, Node, gauss_seidel_order
+from .config import System
+from .errors import InitializationError, QuadtrackError, SimulationError
+from .manipulators import Scheduler
+from .observers import Recorder
+from .slave import Batch, Slave, check, raw_do_step
+
+_TYPES = ("Real", "Integer", "Boolean")
+
+
+class Execution:
+    def __init__(self, system: System, logging: bool = True):
+        self.system = system
+        self.logging = logging
+        self.slaves: list[Slave] = []
+        self.nodes: dict[str, Node] = {}
+        self.recorder: Recorder | None = None
+        self.info: dict = {}
+
+    # -- setup ------------------------------------------------------------------------------
+
+    def _build(self) -> None:
+        system = self.system
+        exp = system.experiment
+        for comp in system.components:
+            slave = Slave(comp.name, comp.fmu, logging=self.logging)
+            slave.instantiate()
+            self.slaves.append(slave)
+            node = Node(comp.name, slave, comp.multiple, exp.step, raw_do_step(slave))
+            self.nodes[comp.name] = node
+        recorded = {v.full for v in system.record}
+        sources: dict[str, list] = {name: [] for name in self.nodes}
+        targets: dict[str, list] = {name: [] for name in self.nodes}
+        for conn in system.connections:
+            if conn.source.full not in recorded:
+                sources[conn.source.component].append(conn.source)
+            targets[conn.target.component].append(conn.target)
+        # batched gets: recorded variables first (the recorder views a prefix), then sources
+        out_slot: dict[str, tuple] = {}
+        self.slots: dict[str, tuple] = {}
+        slices = []
+        columns = []
+        for name, node in self.nodes.items():
+            mine = [v for v in system.record if v.component == name]
+            for kind in _TYPES:
+                rec = [v for v in mine if v.type == kind]
+                extra = list({v.full: v for v in sources[name] if v.type == kind}.values())
+                chosen = rec + extra
+                if chosen:
+                    batch = Batch(node.slave, kind, [v.reference for v in chosen], setter=False)
+                    node.gets.append(batch)
+                    for i, v in enumerate(chosen):
+                        out_slot[v.full] = (batch.values, i)
+                    if kind == "Real":
+                        node.real_get = batch
+                        node.real_names = [v.name for v in chosen]
+                    if rec:
+                        view = np.ctypeslib.as_array(batch.values)[: len(rec)]
+                        slices.append((view, 1 + len(columns), 1 + len(columns) + len(rec)))
+                        columns.extend(rec)
+                ins = [v for v in targets[name] if v.type == kind]
+                if ins:
+                    batch = Batch(node.slave, kind, [v.reference for v in ins], setter=True)
+                    node.sets.append(batch)
+                    for i, v in enumerate(ins):
+                        self.slots[v.full] = (batch.values, i)
+        for conn in system.connections:
+            node = self.nodes[conn.target.component]
+            values, i = self.slots[conn.target.full]
+            src_values, j = out_slot[conn.source.full]
+            if (conn.factor, conn.offset) == (1.0, 0.0):
+                node.pulls.append((values, i, src_values, j))
+            else:
+                node.scaled.append((values, i, src_values, j, conn.factor, conn.offset))
+        rows = exp.ticks // system.record_every + 1
+        self.recorder = Recorder(columns, slices, rows, system.record_every, exp.start, exp.step)
+
+    def _initialize(self) -> None:
+        system = self.system
+        exp = system.experiment
+        for comp, slave in zip(system.components, self.slaves):
+            slave.setup(exp.start, exp.stop)
+            slave.set_values(dict(comp.values))
+        for slave in self.slaves:
+            slave.enter_initialization()
+        nodes = list(self.nodes.values())
+        previous = None
+        for _round in range(exp.init_iterations + 1):
+            for node in nodes:
+                for batch in node.gets:
+                    check(node.slave, batch.function, batch.call(), exp.start)
+            for node in nodes:
+                for pull in node.pulls:
+                    pull[0][pull[1]] = pull[2][pull[3]]
+                for values, i, src, j, factor, offset in node.scaled:
+                    values[i] = src[j] * factor + offset
+            current = {f: values[i] for f, (values, i) in self.slots.items()}
+            if previous is not None:
+                moving = [f for f, v in current.items() if not _same(previous[f], v, exp)]
+                if not moving:
+                    break
+            for node in nodes:
+                for batch in node.sets:
+                    check(node.slave, batch.function, batch.call(), exp.start)
+            previous = current
+        else:
+            detail = ", ".join(f"{f} ({previous[f]!r} -> {current[f]!r})" for f in moving[:3])
+            raise InitializationError(
+                f"initialization did not converge in {exp.init_iterations} iterations "
+                f"(experiment.init_iterations): still changing: {detail}",
+                exp.start,
+            )
+        self.info["init_iterations"] = _round
+        for slave in self.slaves:
+            slave.exit_initialization()
+        for node in nodes:
+            for batch in node.gets:
+                check(node.slave, batch.function, batch.call(), exp.start)
+
+    # -- the loop ---------------------------------------------------------------------------
+
+    def run(self, progress=None, chunk: int = 2000) -> np.ndarray:
+        """Run to the stop time; ``progress(tick)`` is called every ``chunk`` ticks.
+
+        Returns the structured result; raises :class:`SimulationError` (with ``.result``
+        and ``.info``) on failure, ``KeyboardInterrupt`` (after cleaning up) on Ctrl-C."""
+        system = self.system
+        exp = system.experiment
+        started = clock.perf_counter()
+        failure: BaseException | None = None
+        tick = 0
+        try:
+            self._build()
+            self._initialize()
+            order, delayed = gauss_seidel_order(
+                list(self.nodes),
+                [(c.source.component, c.target.component) for c in system.connections],
+            )
+            self.info["order"] = order if exp.algorithm == "gauss-seidel" else list(self.nodes)
+            self.info["delayed"] = sorted(f"{s} -> {d}" for s, d in delayed)
+            nodes = [self.nodes[n] for n in self.info["order"]]
+            algorithm = ALGORITHMS[exp.algorithm](nodes, exp.start, exp.step, exp.ticks)
+            scheduler = Scheduler(system.events, self.nodes, self.slots)
+            recorder = self.recorder
+            recorder.record(0)
+            every = system.record_every
+            step = algorithm.step
+            n = exp.ticks
+            while tick < n:
+                if scheduler.next_tick == tick:
+                    scheduler.step_commencing(tick)
+                end = min(n, tick + chunk)
+                if scheduler.next_tick is not None:
+                    end = min(end, max(scheduler.next_tick, tick + 1))
+                while tick < end:
+                    step(tick)
+                    tick += 1
+                    if tick % every == 0:
+                        recorder.record(tick)
+                if progress is not None:
+                    progress(tick)
+        except KeyboardInterrupt as error:
+            failure = error
+        except QuadtrackError as error:
+            failure = error
+        except Exception as error:  # a bug or an FMU that raised through ctypes
+            failure = SimulationError(f"{type(error).__name__}: {error}", exp.time(tick))
+        finally:
+            self._cleanup()
+        wall = clock.perf_counter() - started
+        simulated = tick * exp.step
+        self.info.update(
+            status="completed"
+            if failure is None
+            else ("interrupted" if isinstance(failure, KeyboardInterrupt) else "failed"),
+            message=None if failure is None else str(failure) or "interrupted",
+            ticks_done=tick,
+            simulated_time=exp.time(tick),
+            wall_time=wall,
+            real_time_factor=simulated / wall if wall > 0 else None,
+        )
+        result = self.recorder.result() if self.recorder is not None else None
+        if failure is not None:
+            failure.result = result
+            failure.info = self.info
+            raise failure
+        return result
+
+    def _cleanup(self) -> None:
+        """Terminate and free every instance; nothing on one that returned fatal."""
+        for slave in self.slaves:
+            if slave.dead:
+                continue
+            try:
+                slave.terminate()
+            except QuadtrackError:
+                pass
+            try:
+                slave.free()
+            except Exception:
+                pass
+
+
+def _same(old, new, exp) -> bool:
+    if isinstance(old, float):
+        return abs(new - old) <= exp.init_tolerance * (1.0 + abs(old)) or old == new
+    return old == new
