@@ -1,0 +1,450 @@
+"""Target position and velocity estimation from the image (paper section 5, eq 37-49).
+
+Frames (docs/helpers_brief.md, docs/vision.md):
+
+* inertial I: x, y horizontal, z up; body: x forward, y left, z up; ``R = Rz(psi) Ry(theta)
+  Rx(phi)`` maps body to inertial coordinates;
+* camera c: ``x_c = x_b``, ``y_c = -y_b``, ``z_c = -z_b`` (optical axis down), i.e.
+  ``p_b = C p_c`` with ``C = diag(1, -1, -1)`` (``C = C^T = C^-1``); pixels (eq 33)
+  ``u = fu X/Z + u0``, ``n = fn Y/Z + n0`` with ``fu = kx f``, ``fn = ky f``;
+* virtual camera v: same origin as the camera, yaw only: ``x_v`` = heading (horizontal),
+  ``y_v`` = right (horizontal), ``z_v`` = down, i.e. ``p_I = Rz(psi) C p_v``.
+
+Virtual rotation (eq 37). A ray in the real camera, ``p_c``, is ``R C p_c`` in the inertial
+frame and ``C Rz(psi)^T R C p_c = C Ry(theta) Rx(phi) C p_c`` in the virtual frame. Since
+``C Rx(phi) C = Rx(phi)`` and ``C Ry(theta) C = Ry(-theta)``::
+
+    R_vc = Ry(-theta) Rx(phi)          (p_v = R_vc p_c)
+
+All errors are desired minus actual, refer to the camera's optical centre (5 cm below the
+centre of mass; :func:`camera_to_com` shifts them to the centre of mass) and are expressed in
+the inertial frame: ``ex, ey`` = target minus camera horizontally, ``ez = z_d - z_rel`` with
+``z_rel`` the height of the camera above the target plane, ``(dex, dey)`` = target minus
+camera horizontal velocity and ``dez = -z_rel'``. The target is assumed horizontal (its
+plane parallel to the ground), as the paper does.
+
+Every function raises :class:`VisionError` for degenerate input; :class:`VisionPipeline`
+(the per-frame logic of the VisionEstimator FMU) turns that into ``valid = False``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .optic_flow import FeatureFlowKalman, finite_difference_flow
+
+
+class VisionError(ValueError):
+    """The image features cannot give an estimate (not visible, degenerate, non-finite)."""
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics with the Camera FMU's names: f [m], kx, ky [px/m], u0, n0, width,
+    height [px]. ``fu = kx f`` and ``fn = ky f`` are the focal lengths in pixels; ``u`` is
+    bounded by ``width`` and ``n`` by ``height``."""
+
+    f: float = 0.004
+    kx: float = 125000.0
+    ky: float = 125000.0
+    u0: float = 320.0
+    n0: float = 240.0
+    width: float = 640.0
+    height: float = 480.0
+
+    @property
+    def fu(self) -> float:
+        return self.kx * self.f
+
+    @property
+    def fn(self) -> float:
+        return self.ky * self.f
+
+
+def rot_x(a: float) -> np.ndarray:
+    """Rotation about x by ``a``: ``[[1, 0, 0], [0, c, -s], [0, s, c]]``."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def rot_y(a: float) -> np.ndarray:
+    """Rotation about y by ``a``: ``[[c, 0, s], [0, 1, 0], [-s, 0, c]]``."""
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def virtual_rotation(phi: float, theta: float) -> np.ndarray:
+    """Rotation from the real to the virtual camera frame (eq 37): ``R_vc = Ry(-theta) Rx(phi)``.
+
+    Derivation: ``p_v = C Rz(psi)^T Rz(psi) Ry(theta) Rx(phi) C p_c`` with ``C = diag(1,-1,-1)``,
+    and ``C Ry(theta) C = Ry(-theta)``, ``C Rx(phi) C = Rx(phi)``. It is the paper's
+    ``R_phi_theta^t`` written in these frames.
+    """
+    return rot_y(-theta) @ rot_x(phi)
+
+
+def reproject_virtual(u, n, phi: float, theta: float, cam: CameraIntrinsics):
+    """Virtual-camera pixel coordinates of real pixel features (eq 37).
+
+    ``m_c = ((u - u0)/fu, (n - n0)/fn, 1)`` is the ray in the real camera,
+    ``m_v = R_vc m_c`` (``R_vc`` of :func:`virtual_rotation`), ``beta = 1 / m_v[2]`` and::
+
+        vu = u0 + fu beta m_v[0],   vn = n0 + fn beta m_v[1]        (eq 37)
+
+    Raises :class:`VisionError` if a ray does not point below the virtual image plane.
+
+    Returns ``(vu, vn)``, arrays of the shape of ``u``.
+    """
+    u = np.asarray(u, dtype=float)
+    n = np.asarray(n, dtype=float)
+    rays = np.stack([(u - cam.u0) / cam.fu, (n - cam.n0) / cam.fn, np.ones_like(u)])
+    mv = virtual_rotation(phi, theta) @ rays.reshape(3, -1)
+    if not np.all(mv[2] > 1e-9):
+        raise VisionError("a feature ray does not point below the virtual image plane")
+    beta = 1.0 / mv[2]  # (eq 37) beta = 1 / ([0 0 1] R m)
+    vu = cam.u0 + cam.fu * beta * mv[0]
+    vn = cam.n0 + cam.fn * beta * mv[1]
+    return vu.reshape(u.shape), vn.reshape(n.shape)
+
+
+def centroid(vu, vn):
+    """Feature centroid in the virtual image (eq 38): ``vug = mean(vu_i)``, ``vng = mean(vn_i)``.
+
+    For a horizontal planar target the virtual image is a similarity image of the target
+    plane (all points at the same depth), so this is exactly the image of the target's
+    vertex centroid.
+    """
+    return float(np.mean(vu)), float(np.mean(vn))  # (eq 38)
+
+
+def relative_height(vu, vn, D: float, cam: CameraIntrinsics, pairs=None) -> float:
+    """Height of the camera above the target plane by model matching (eq 49).
+
+    For two target points of known real distance ``D`` at the same depth::
+
+        z = f D / sqrt(((u_i - u_j)/kx)^2 + ((n_i - n_j)/ky)^2)                (eq 49)
+
+    evaluated in the VIRTUAL image: its plane is parallel to the (horizontal) target, so all
+    target points share the depth ``z`` and (49) is exact at any roll and pitch (in the real,
+    tilted image it is not). The default ``pairs`` are the square's adjacent vertices
+    1-2, 2-3, 3-4, 4-1 (D = 2 half_size apart); the estimate is
+    ``z = f D * npairs / sum(distance_k)``.
+    """
+    vu = np.asarray(vu, dtype=float)
+    vn = np.asarray(vn, dtype=float)
+    k = len(vu)
+    if pairs is None:
+        pairs = [(i, (i + 1) % k) for i in range(k)]
+    i, j = np.asarray(pairs).T
+    # metric image-plane distances ((u_i-u_j)/kx, (n_i-n_j)/ky), divided by f: f cancels
+    d = np.hypot((vu[i] - vu[j]) / cam.fu, (vn[i] - vn[j]) / cam.fn)
+    total = float(np.sum(d))
+    if not (math.isfinite(total) and total > 0.0) or np.min(d) <= 1e-12:
+        raise VisionError("coincident features: no relative height")
+    return D * len(d) / total  # (eq 49) z = f D / |p_i - p_j|
+
+
+def horizontal_errors(vug: float, vng: float, z_rel: float, psi: float, cam: CameraIntrinsics):
+    """Horizontal position errors, target minus camera, in the inertial frame (eq 39).
+
+    In the virtual frame (``x_v`` heading, ``y_v`` right)::
+
+        ex_v = z (vug - u0) / fu,   ey_v = z (vng - n0) / fn                   (eq 39)
+
+    and in the inertial frame (``p_I = Rz(psi) C p_v``, C = diag(1, -1, -1))::
+
+        ex = cos(psi) ex_v + sin(psi) ey_v,   ey = sin(psi) ex_v - cos(psi) ey_v
+    """
+    exv = z_rel * (vug - cam.u0) / cam.fu  # (eq 39) ex = z (u_g - u0) / f
+    eyv = z_rel * (vng - cam.n0) / cam.fn  # (eq 39) ey = z (n_g - n0) / f
+    c, s = math.cos(psi), math.sin(psi)
+    return c * exv + s * eyv, s * exv - c * eyv
+
+
+def target_radius(vu, vn, vug: float, vng: float) -> float:
+    """Radius of the circle about the centroid through the farthest feature (eq 40) [px]:
+    ``r_trg = max_i sqrt((vu_i - vug)^2 + (vn_i - vng)^2)``."""
+    return float(np.max(np.hypot(np.asarray(vu) - vug, np.asarray(vn) - vng)))  # (eq 40)
+
+
+def desired_height(r_trg: float, z_rel: float, r_opt: float, upsilon: float) -> float:
+    """Desired height above the target (eq 41-43).
+
+    ``r_d = upsilon r_opt`` (41) and ``r_d = f d_trg / z_d`` (42), with ``f d_trg = r_trg z``
+    from the current image, give ``z_d = r_trg z / (upsilon r_opt)`` (43).
+    """
+    return r_trg * z_rel / (upsilon * r_opt)  # (eq 43)
+
+
+def image_jacobian(vu, vn, z_rel: float, cam: CameraIntrinsics):
+    """Image Jacobian of the virtual features (eq 46-47, derived in these frames).
+
+    With ``P_v = C Rz(psi)^T (P_I - O)`` (target point relative to the camera, virtual
+    frame), ``P_v' = dV + psi' (-Y, X, 0)`` where ``dV = C Rz(psi)^T (V_p - V_c)`` (target
+    minus camera velocity, virtual frame), and ``u = u0 + fu X/Z``, ``n = n0 + fn Y/Z``::
+
+        vu' = (1/Z) [fu, 0, -(vu-u0)] dV - (fu/fn) (vn - n0) psi'
+        vn' = (1/Z) [0, fn, -(vn-n0)] dV + (fn/fu) (vu - u0) psi'           (eq 46-47)
+
+    i.e. ``p' = A dV / Z + B psi'``. The translational part is the negative of the printed
+    (46) (there dV = V_c - V_p), the yaw part has the opposite sign too (z_v down here).
+
+    Returns ``A`` (shape (2N, 3), rows u1, n1, u2, n2, ...) and ``B`` (shape (2N,)).
+    """
+    ub = np.asarray(vu, dtype=float) - cam.u0
+    nb = np.asarray(vn, dtype=float) - cam.n0
+    N = len(ub)
+    A = np.zeros((2 * N, 3))
+    A[0::2, 0] = cam.fu
+    A[0::2, 2] = -ub
+    A[1::2, 1] = cam.fn
+    A[1::2, 2] = -nb
+    B = np.empty(2 * N)
+    B[0::2] = -(cam.fu / cam.fn) * nb
+    B[1::2] = (cam.fn / cam.fu) * ub
+    return A, B
+
+
+def velocity_errors(vu, vn, dvu, dvn, z_rel, psi, psi_dot, cam: CameraIntrinsics):
+    """Velocity errors, target minus camera, in the inertial frame (eq 48).
+
+    ``dV = Z A^+ (p' - B psi')`` (Moore-Penrose pseudo-inverse of the stacked Jacobian of
+    :func:`image_jacobian`, yaw-rate part removed), then ``(dex, dey, dez) = Rz(psi) C dV``::
+
+        dex = cos(psi) dVx + sin(psi) dVy,  dey = sin(psi) dVx - cos(psi) dVy,  dez = -dVz
+
+    ``dez = -dVz = -z_rel'`` (the vertical error rate with z_d slowly varying). ``vu, vn``
+    and ``z_rel, psi`` must refer to the same instant as the rates ``dvu, dvn``.
+    """
+    A, B = image_jacobian(vu, vn, z_rel, cam)
+    pdot = np.empty(A.shape[0])
+    pdot[0::2] = dvu
+    pdot[1::2] = dvn
+    dV = z_rel * (np.linalg.pinv(A) @ (pdot - B * psi_dot))  # (eq 48) dV = z A^+ (p' - B psi')
+    if not np.all(np.isfinite(dV)):
+        raise VisionError("velocity errors not finite")
+    c, s = math.cos(psi), math.sin(psi)
+    return c * dV[0] + s * dV[1], s * dV[0] - c * dV[1], -dV[2]
+
+
+def polygon_area(vu, vn) -> float:
+    """Absolute shoelace area of the feature polygon (in the order given) [px^2]."""
+    x = np.asarray(vu, dtype=float)
+    y = np.asarray(vn, dtype=float)
+    return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def camera_to_com(ex, ey, z_rel, z_d, phi, theta, psi, offset):
+    """Shift camera-referenced errors to the centre of mass.
+
+    The camera sits at ``(0, 0, -offset)`` in the body frame, so the centre of mass is at
+    ``O + offset R e_z`` with ``R e_z = (ux, uy, uz)`` of eq (8). Target minus CoM is
+    ``ex - offset ux``, ``ey - offset uy``; the CoM's height above the target is
+    ``z_rel + offset uz``; the desired CoM height is ``z_d + offset`` (level hover).
+    """
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    cth, sth = math.cos(theta), math.sin(theta)
+    cpsi, spsi = math.cos(psi), math.sin(psi)
+    ux = cphi * sth * cpsi + spsi * sphi  # (eq 8)
+    uy = cphi * sth * spsi - sphi * cpsi  # (eq 8)
+    uz = cphi * cth
+    return ex - offset * ux, ey - offset * uy, z_rel + offset * uz, z_d + offset
+
+
+@dataclass(frozen=True)
+class PositionEstimate:
+    """Per-frame position estimate (camera-referenced unless stated): virtual features
+    ``vu, vn`` [px], ``ex, ey`` [m] (eq 39, inertial), ``z_rel`` [m] (eq 49, clamped),
+    ``r_trg`` [px] (eq 40), ``z_d`` [m] (eq 43), ``ez = z_d - z_rel`` [m]."""
+
+    vu: np.ndarray
+    vn: np.ndarray
+    ex: float
+    ey: float
+    ez: float
+    z_rel: float
+    z_d: float
+    r_trg: float
+
+
+def estimate_position(
+    u,
+    n,
+    phi: float,
+    theta: float,
+    psi: float,
+    cam: CameraIntrinsics,
+    half_size: float = 0.2,
+    r_opt: float = 40.0,
+    upsilon: float = 0.8,
+    min_area: float = 1.0,
+    z_rel_min: float = 0.05,
+    z_rel_max: float = 500.0,
+) -> PositionEstimate:
+    """Eq (37)-(43), (49) for one frame of the square target's four vertices (paper order).
+
+    Checks (each failure raises :class:`VisionError`): finite pixels and attitude, pixels
+    inside the image ``[0, width] x [0, height]``, ``|phi|, |theta| < pi/2``, rays below the
+    virtual image plane, virtual polygon area >= ``min_area`` px^2 (coincident or collinear
+    points). ``z_rel`` is clamped to ``[z_rel_min, z_rel_max]``.
+    """
+    u = np.asarray(u, dtype=float)
+    n = np.asarray(n, dtype=float)
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(n))):
+        raise VisionError("non-finite pixel coordinates")
+    if not all(math.isfinite(a) for a in (phi, theta, psi)):
+        raise VisionError("non-finite attitude")
+    if abs(phi) >= 0.5 * math.pi or abs(theta) >= 0.5 * math.pi:
+        raise VisionError("roll or pitch beyond 90 deg")
+    if np.any(u < 0) or np.any(u > cam.width) or np.any(n < 0) or np.any(n > cam.height):
+        raise VisionError("a feature lies outside the image")
+    vu, vn = reproject_virtual(u, n, phi, theta, cam)  # (eq 37)
+    if not polygon_area(vu, vn) >= min_area:
+        raise VisionError("degenerate features (coincident or collinear, zero area)")
+    vug, vng = centroid(vu, vn)  # (eq 38)
+    z_rel = relative_height(vu, vn, 2.0 * half_size, cam)  # (eq 49) D = 2 s
+    z_rel = min(max(z_rel, z_rel_min), z_rel_max)
+    ex, ey = horizontal_errors(vug, vng, z_rel, psi, cam)  # (eq 39)
+    r_trg = target_radius(vu, vn, vug, vng)  # (eq 40)
+    z_d = desired_height(r_trg, z_rel, r_opt, upsilon)  # (eq 41-43)
+    return PositionEstimate(vu, vn, ex, ey, z_d - z_rel, z_rel, z_d, r_trg)
+
+
+def wrap_angle(a: float) -> float:
+    """``a`` wrapped to [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class FrameEstimate:
+    """Result of :meth:`VisionPipeline.process`: ``valid`` is true when every field was
+    computed from this frame (position and rates); ``reason`` says why not."""
+
+    valid: bool
+    reason: str
+    ex: float = 0.0
+    ey: float = 0.0
+    ez: float = 0.0
+    dex: float = 0.0
+    dey: float = 0.0
+    dez: float = 0.0
+    z_rel: float = 0.0
+    z_d: float = 0.0
+    r_trg: float = 0.0
+
+
+class VisionPipeline:
+    """Per-frame estimator: eq (37)-(49) plus the optic flow, with the frame-to-frame state.
+
+    ``process(t, u, n, visible, phi, theta, psi, psi_dot)`` is called once per camera frame.
+    The rates need two consecutive valid frames no more than ``max_gap`` seconds apart: the
+    first valid frame after a loss (or the very first) only initializes the flow and returns
+    ``valid = False``.
+
+    ``flow_method`` 0, finite differences: rates at the midpoint of the two frames, the
+    Jacobian at the midpoint features, ``z_rel`` and ``psi`` averaged (second-order exact).
+    1, Kalman (:class:`~estimators.optic_flow.FeatureFlowKalman`): filtered features and
+    rates at the current frame.
+
+    ``com_reference``: refer the position errors to the centre of mass instead of the
+    camera (``cam_offset`` below it; :func:`camera_to_com`). Rates stay those of the camera.
+    """
+
+    def __init__(
+        self,
+        cam: CameraIntrinsics,
+        half_size: float = 0.2,
+        r_opt: float = 40.0,
+        upsilon: float = 0.8,
+        flow_method: int = 0,
+        kf_meas_noise: float = 0.5,
+        kf_accel_noise: float = 30.0,
+        kf_init_vel_std: float = 300.0,
+        min_area: float = 1.0,
+        z_rel_min: float = 0.05,
+        z_rel_max: float = 500.0,
+        max_gap: float = 0.5,
+        com_reference: bool = False,
+        cam_offset: float = 0.05,
+    ):
+        if flow_method not in (0, 1):
+            raise ValueError(f"flow_method = {flow_method}: expected 0 or 1")
+        self.cam = cam
+        self.half_size = half_size
+        self.r_opt = r_opt
+        self.upsilon = upsilon
+        self.flow_method = flow_method
+        self.min_area = min_area
+        self.z_rel_min = z_rel_min
+        self.z_rel_max = z_rel_max
+        self.max_gap = max_gap
+        self.com_reference = com_reference
+        self.cam_offset = cam_offset
+        self.kalman = FeatureFlowKalman(8, kf_meas_noise, kf_accel_noise, kf_init_vel_std)
+        self._prev = None  # (t, vu, vn, z_rel, psi) of the last valid frame
+
+    def reset(self) -> None:
+        """Forget the previous frame (the next valid frame re-initializes the flow)."""
+        self._prev = None
+        self.kalman.initialized = False
+
+    def process(self, t, u, n, visible, phi, theta, psi, psi_dot) -> FrameEstimate:
+        """Estimate from one frame; never raises for bad image data (``valid = False``)."""
+        if not visible:
+            self.reset()
+            return FrameEstimate(False, "target not visible")
+        try:
+            if not math.isfinite(psi_dot):
+                raise VisionError("non-finite yaw rate")
+            pos = estimate_position(
+                u,
+                n,
+                phi,
+                theta,
+                psi,
+                self.cam,
+                self.half_size,
+                self.r_opt,
+                self.upsilon,
+                self.min_area,
+                self.z_rel_min,
+                self.z_rel_max,
+            )
+            rates = self._rates(t, pos, psi, psi_dot)
+        except (VisionError, ValueError, np.linalg.LinAlgError) as error:
+            self.reset()
+            return FrameEstimate(False, str(error))
+        if rates is None:
+            return FrameEstimate(False, "first frame: no optic flow yet")
+        ex, ey, z_rel, z_d = pos.ex, pos.ey, pos.z_rel, pos.z_d
+        if self.com_reference:
+            ex, ey, z_rel, z_d = camera_to_com(ex, ey, z_rel, z_d, phi, theta, psi, self.cam_offset)
+        values = (ex, ey, z_d - z_rel, *rates, z_rel, z_d, pos.r_trg)
+        if not all(math.isfinite(v) for v in values):
+            self.reset()
+            return FrameEstimate(False, "non-finite estimate")
+        return FrameEstimate(True, "", *values)
+
+    def _rates(self, t, pos: PositionEstimate, psi, psi_dot):
+        prev = self._prev
+        p = np.empty(8)
+        p[0::2] = pos.vu
+        p[1::2] = pos.vn
+        self._prev = (t, p, pos.z_rel, psi)
+        if prev is None or not (0.0 < t - prev[0] <= self.max_gap):
+            self.kalman.reset(p)
+            return None
+        dt = t - prev[0]
+        if self.flow_method == 0:
+            p_mid, p_dot = finite_difference_flow(prev[1], p, dt)
+            z = 0.5 * (prev[2] + pos.z_rel)
+            psi_mid = prev[3] + 0.5 * wrap_angle(psi - prev[3])
+        else:
+            p_mid, p_dot = self.kalman.update(p, dt)
+            z, psi_mid = pos.z_rel, psi
+        return velocity_errors(
+            p_mid[0::2], p_mid[1::2], p_dot[0::2], p_dot[1::2], z, psi_mid, psi_dot, self.cam
+        )

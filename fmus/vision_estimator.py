@@ -1,0 +1,166 @@
+"""VisionEstimator: position and velocity errors from the camera's target features (section 5).
+
+Inputs are the Camera FMU's pixel coordinates of the target's four vertices (paper order),
+its ``visible`` flag and ``frame`` counter, and the measured attitude and yaw rate (the
+Quadrotor's IMU outputs). Once per new ``frame`` it runs :class:`estimators.vision.
+VisionPipeline`:
+
+    virtual reprojection with the measured roll and pitch        (eq 37)
+    centroid, relative height by model matching (D = 2 s)         (eq 38, 49)
+    horizontal errors rotated to the inertial frame by psi       (eq 39)
+    r_trg, z_d = r_trg z_rel / (upsilon r_opt), ez = z_d - z_rel  (eq 40-43)
+    optic flow (finite differences or Kalman), velocity errors    (eq 45-48)
+
+Errors are desired minus actual in the inertial frame (ex, ey = target minus UAV). They refer
+to the camera's optical centre (5 cm below the centre of mass; ``z_rel`` = camera height above
+the target plane), unless ``com_reference`` is set: then ex, ey, z_rel, z_d refer to the
+centre of mass, ``cam_offset`` above the camera along z_body (rates stay the camera's).
+
+Between frames the outputs hold. When the target is not visible, or the features are
+degenerate (coincident, collinear, zero area, outside the image, NaN), ``valid`` is false and
+the outputs hold their last valid values: never NaN, never an exception. The first valid frame
+after a loss only initializes the optic flow (``valid`` stays false for that frame).
+"""
+
+from __future__ import annotations
+
+from estimators.vision import CameraIntrinsics, VisionPipeline
+
+from .model import (
+    INPUT,
+    OUTPUT,
+    PARAMETER,
+    Model,
+    Var,
+    inputs,
+    outputs,
+    require,
+    require_non_negative,
+    require_positive,
+)
+
+VARIABLES = (
+    *inputs("pixel column of target vertex, along x_cam", "u1 u2 u3 u4", "px"),
+    *inputs("pixel row of target vertex, along y_cam", "n1 n2 n3 n4", "px"),
+    Var("visible", INPUT, False, "all four target vertices are in the image", type=bool),
+    Var("frame", INPUT, 0, "camera frame counter: a new value is a new image", type=int),
+    Var("phi", INPUT, 0.0, "measured roll", "rad"),
+    Var("theta", INPUT, 0.0, "measured pitch", "rad"),
+    Var("psi", INPUT, 0.0, "measured yaw", "rad"),
+    Var("psi_dot", INPUT, 0.0, "measured yaw rate (Euler rate)", "rad/s"),
+    Var("f", PARAMETER, 0.004, "focal length", "m"),
+    Var("kx", PARAMETER, 125000.0, "pixels per metre along u (x_cam)", "px/m"),
+    Var("ky", PARAMETER, 125000.0, "pixels per metre along n (y_cam)", "px/m"),
+    Var("u0", PARAMETER, 320.0, "principal point, u", "px"),
+    Var("n0", PARAMETER, 240.0, "principal point, n", "px"),
+    Var("width", PARAMETER, 640.0, "image width (bounds u)", "px"),
+    Var("height", PARAMETER, 480.0, "image height (bounds n)", "px"),
+    Var("half_size", PARAMETER, 0.2, "target half side s; adjacent vertices D = 2 s (eq 49)", "m"),
+    Var("r_opt", PARAMETER, 40.0, "radius of the optimal observation circle (eq 41)", "px"),
+    Var("upsilon", PARAMETER, 0.8, "radius-scaling factor, 0 < upsilon <= 1 (eq 41)"),
+    Var("flow_method", PARAMETER, 0, "optic flow: 0 finite difference, 1 Kalman", type=int),
+    Var("kf_meas_noise", PARAMETER, 0.5, "Kalman: feature measurement noise std", "px"),
+    Var("kf_accel_noise", PARAMETER, 30.0, "Kalman: feature acceleration noise std", "px/s2"),
+    Var("kf_init_vel_std", PARAMETER, 300.0, "Kalman: initial feature rate std", "px/s"),
+    Var("min_area", PARAMETER, 1.0, "smallest virtual feature polygon area accepted", "px2"),
+    Var("z_rel_min", PARAMETER, 0.05, "lower clamp of the relative height", "m"),
+    Var("z_rel_max", PARAMETER, 500.0, "upper clamp of the relative height", "m"),
+    Var("max_gap", PARAMETER, 0.5, "longest frame interval over which flow is computed", "s"),
+    Var(
+        "com_reference",
+        PARAMETER,
+        False,
+        "refer ex, ey, z_rel, z_d to the centre of mass instead of the camera",
+        type=bool,
+    ),
+    Var("cam_offset", PARAMETER, 0.05, "camera distance below the centre of mass", "m"),
+    *outputs("horizontal position error, target minus UAV, inertial (eq 39)", "ex ey", "m"),
+    Var("ez", OUTPUT, 0.0, "vertical error z_d - z_rel", "m"),
+    *outputs("horizontal velocity error, target minus UAV, inertial (eq 48)", "dex dey", "m/s"),
+    Var("dez", OUTPUT, 0.0, "vertical error rate, -d(z_rel)/dt (eq 48)", "m/s"),
+    Var("z_rel", OUTPUT, 0.0, "height above the target plane (eq 49)", "m"),
+    Var("z_d", OUTPUT, 0.0, "desired height above the target (eq 43)", "m"),
+    Var("r_trg", OUTPUT, 0.0, "target radius in the virtual image (eq 40)", "px"),
+    Var("valid", OUTPUT, False, "outputs computed from the current frame", type=bool),
+)
+
+_HELD = ("ex", "ey", "ez", "dex", "dey", "dez", "z_rel", "z_d", "r_trg")
+
+
+class VisionEstimatorModel(Model):
+    """Vision estimator of section 5 (eq 37-49), updated once per camera frame."""
+
+    model_name = "VisionEstimator"
+    description = "Target position/velocity errors from the image, virtual camera (eq 37-49)"
+    VARIABLES = VARIABLES
+
+    def initialize(self) -> None:
+        require_positive(
+            self,
+            "f",
+            "kx",
+            "ky",
+            "width",
+            "height",
+            "half_size",
+            "r_opt",
+            "kf_meas_noise",
+            "kf_init_vel_std",
+            "z_rel_min",
+            "max_gap",
+        )
+        require_non_negative(self, "u0", "n0", "kf_accel_noise", "min_area", "cam_offset")
+        require(0.0 < self.upsilon <= 1.0, "upsilon", "0 < upsilon <= 1", self.upsilon)
+        require(self.flow_method in (0, 1), "flow_method", "0 or 1", self.flow_method)
+        require(
+            self.z_rel_max > self.z_rel_min,
+            "z_rel_max",
+            f"> z_rel_min ({self.z_rel_min})",
+            self.z_rel_max,
+        )
+        cam = CameraIntrinsics(self.f, self.kx, self.ky, self.u0, self.n0, self.width, self.height)
+        self._pipeline = VisionPipeline(
+            cam,
+            half_size=self.half_size,
+            r_opt=self.r_opt,
+            upsilon=self.upsilon,
+            flow_method=self.flow_method,
+            kf_meas_noise=self.kf_meas_noise,
+            kf_accel_noise=self.kf_accel_noise,
+            kf_init_vel_std=self.kf_init_vel_std,
+            min_area=self.min_area,
+            z_rel_min=self.z_rel_min,
+            z_rel_max=self.z_rel_max,
+            max_gap=self.max_gap,
+            com_reference=self.com_reference,
+            cam_offset=self.cam_offset,
+        )
+        self._last_frame = None  # the first step processes whatever frame is present
+        self.valid = False
+        for name in _HELD:
+            setattr(self, name, 0.0)
+        self.reason = "no frame yet"
+
+    def check_inputs_finite(self) -> None:
+        """Accept NaN/inf inputs: a non-finite feature or attitude gives ``valid = False``
+        (outputs held) instead of a failed step."""
+
+    def step(self, t: float, dt: float) -> None:
+        if self.frame == self._last_frame:
+            return  # (hold) no new image
+        self._last_frame = self.frame
+        est = self._pipeline.process(
+            t,
+            (self.u1, self.u2, self.u3, self.u4),
+            (self.n1, self.n2, self.n3, self.n4),
+            self.visible,
+            self.phi,
+            self.theta,
+            self.psi,
+            self.psi_dot,
+        )
+        self.valid = est.valid
+        self.reason = est.reason
+        if est.valid:
+            for name in _HELD:
+                setattr(self, name, getattr(est, name))
