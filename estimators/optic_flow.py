@@ -17,8 +17,6 @@ Units: pixels and pixels per second (any consistent units work).
 from __future__ import annotations
 
 import numpy as np
-from filterpy.common import Q_discrete_white_noise
-from filterpy.kalman import KalmanFilter
 
 
 def finite_difference_flow(p_prev, p_cur, dt: float):
@@ -85,6 +83,10 @@ class FeatureFlowKalman:
         self.meas_noise = float(meas_noise)
         self.accel_noise = float(accel_noise)
         self.init_vel_std = float(init_vel_std)
+        # filterpy is imported here, not at module level: it costs ~0.7 s (it pulls in scipy
+        # and matplotlib), which the finite-difference option does not need to pay.
+        from filterpy.kalman import KalmanFilter
+
         kf = KalmanFilter(dim_x=2 * m, dim_z=m)
         kf.H = np.zeros((m, 2 * m))
         kf.H[np.arange(m), 2 * np.arange(m)] = 1.0  # z = H x: positions only
@@ -108,6 +110,8 @@ class FeatureFlowKalman:
         block = np.array([[1.0, dt], [0.0, 1.0]])
         F = np.kron(np.eye(self.m), block)
         if self.accel_noise > 0.0:
+            from filterpy.common import Q_discrete_white_noise
+
             Q = Q_discrete_white_noise(2, dt=dt, var=self.accel_noise**2, block_size=self.m)
         else:
             Q = np.zeros((2 * self.m, 2 * self.m))

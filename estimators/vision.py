@@ -383,13 +383,19 @@ class VisionPipeline:
         self.max_gap = max_gap
         self.com_reference = com_reference
         self.cam_offset = cam_offset
-        self.kalman = FeatureFlowKalman(8, kf_meas_noise, kf_accel_noise, kf_init_vel_std)
+        # the Kalman filter exists only for flow_method 1 (filterpy is slow to import)
+        self.kalman = (
+            FeatureFlowKalman(8, kf_meas_noise, kf_accel_noise, kf_init_vel_std)
+            if flow_method == 1
+            else None
+        )
         self._prev = None  # (t, vu, vn, z_rel, psi) of the last valid frame
 
     def reset(self) -> None:
         """Forget the previous frame (the next valid frame re-initializes the flow)."""
         self._prev = None
-        self.kalman.initialized = False
+        if self.kalman is not None:
+            self.kalman.initialized = False
 
     def process(self, t, u, n, visible, phi, theta, psi, psi_dot) -> FrameEstimate:
         """Estimate from one frame; never raises for bad image data (``valid = False``)."""
@@ -435,7 +441,8 @@ class VisionPipeline:
         p[1::2] = pos.vn
         self._prev = (t, p, pos.z_rel, psi)
         if prev is None or not (0.0 < t - prev[0] <= self.max_gap):
-            self.kalman.reset(p)
+            if self.kalman is not None:
+                self.kalman.reset(p)
             return None
         dt = t - prev[0]
         if self.flow_method == 0:

@@ -280,17 +280,23 @@ def test_kalman_halves_the_rms_velocity_error_at_half_pixel_noise():
     rms = {}
     for method in (0, 1):
         rows = run_pipeline(scn, 20.0, noise=0.5, seed=1, flow_method=method)
+        assert all(r[1].valid for r in rows[1:])
         errs = []
         for _, est, (_, d), (_, dmid) in rows[30:]:  # after 1 s
-            truth = dmid if method == 0 else d
+            truth = dmid if method == 0 else d  # each compared at the instant it refers to
             errs.append(np.array([est.dex, est.dey, est.dez]) - truth)
-        rms[method] = float(np.sqrt(np.mean(np.sum(np.square(errs), axis=1))))
-    print(
-        f"\nRMS velocity-error estimate error, 0.5 px noise, 30 frames/s, 20 s: "
-        f"finite difference {rms[0]:.4f} m/s, Kalman {rms[1]:.4f} m/s, "
-        f"ratio {rms[0] / rms[1]:.2f}"
-    )
-    assert rms[0] >= 2.0 * rms[1]
+        errs = np.array(errs)
+        rms[method] = (
+            float(np.sqrt(np.mean(np.sum(errs**2, axis=1)))),  # 3-D
+            float(np.sqrt(np.mean(np.sum(errs[:, :2] ** 2, axis=1)))),  # horizontal
+            float(np.sqrt(np.mean(errs[:, 2] ** 2))),  # vertical
+        )
+    print("\nRMS error of (dex, dey, dez), 0.5 px noise, 30 frames/s, 20 s, z = 5 m [m/s]:")
+    for label, k in (("3-D", 0), ("horizontal", 1), ("vertical", 2)):
+        fd, kf = rms[0][k], rms[1][k]
+        print(f"  {label:10s} finite difference {fd:.4f}  Kalman {kf:.4f}  ratio {fd / kf:.1f}")
+    for k in range(3):
+        assert rms[0][k] >= 2.0 * rms[1][k]
 
 
 def test_optic_flow_pieces():
