@@ -86,6 +86,8 @@ VARIABLES = (
     Var("detect_require_cca", PARAMETER, True, "detection also needs in_cca", type=bool),
     Var("e_h_max", PARAMETER, 2.0, "clip of the horizontal error magnitude", "m"),
     Var("e_z_max", PARAMETER, 1.5, "clip of the vertical error", "m"),
+    Var("e_h_ramp", PARAMETER, 1.0,
+        "growth rate of the horizontal clip from 0 on entering track; 0 = no ramp", "m/s"),
     Var("centre_fraction", PARAMETER, 0.25,
         "no descent while |e_h| > this fraction of the half-footprint"),
     Var("tan_half_fov", PARAMETER, 0.48,
@@ -137,7 +139,7 @@ class MissionGuidanceModel(Model):
             self, "z_cross", "z_search", "r_search", "v_cross", "v_search", "v_climb", "a_max"
         )
         require_positive(self, "arrive_tol", "e_h_max", "e_z_max", "tan_half_fov")
-        require_non_negative(self, "confirm_time", "lost_time", "lost_hold_time")
+        require_non_negative(self, "confirm_time", "lost_time", "lost_hold_time", "e_h_ramp")
         require(0 < self.centre_fraction <= 1, "centre_fraction", "in (0, 1]", self.centre_fraction)
         require(self.track_mode in (0, 1, 2), "track_mode", "0, 1 or 2", self.track_mode)
         for name in ("x_search", "y_search", "track_start_time", "psi_d_ref"):
@@ -157,6 +159,7 @@ class MissionGuidanceModel(Model):
         self._invalid_since = None
         self._lost_since = 0.0
         self._target = None  # last valid target estimate (x, y, vx, vy)
+        self._track_since = 0.0
         self._write_reference()
 
     # -- helpers --------------------------------------------------------------------------
@@ -170,11 +173,12 @@ class MissionGuidanceModel(Model):
         )  # fmt: skip
         self.x_ref, self.y_ref, self.z_ref = rx, ry, rz
 
-    def _set_errors(self, ex, ey, ez, dex, dey, dez) -> None:
+    def _set_errors(self, ex, ey, ez, dex, dey, dez, e_h_max=None) -> None:
+        e_h_max = self.e_h_max if e_h_max is None else e_h_max
         h = math.hypot(ex, ey)
-        if h > self.e_h_max:
-            ex *= self.e_h_max / h
-            ey *= self.e_h_max / h
+        if h > e_h_max:
+            ex *= e_h_max / h
+            ey *= e_h_max / h
         self.ex, self.ey = ex, ey
         self.ez = min(max(ez, -self.e_z_max), self.e_z_max)
         self.dex, self.dey, self.dez = dex, dey, dez
@@ -189,9 +193,10 @@ class MissionGuidanceModel(Model):
             self._detect_since = now
         return now - self._detect_since >= self.confirm_time - 1e-12
 
-    def _enter_track(self) -> None:
+    def _enter_track(self, now: float) -> None:
         self.phase = TRACK
         self._invalid_since = None
+        self._track_since = now
 
     def _enter_search(self, centre) -> None:
         """SEARCH from the current position: climb, fly out to the circle, circle."""
@@ -217,12 +222,12 @@ class MissionGuidanceModel(Model):
         if self.phase in (CROSS, SEARCH):
             if forced or (detected and self.track_mode in (0, 2)):
                 self._forced_done = self._forced_done or forced
-                self._enter_track()
+                self._enter_track(now)
             else:
                 self._advance_reference(dt)
         elif self.phase == LOST:
             if self.vis_valid and (self.visible or detected):
-                self._enter_track()
+                self._enter_track(now)
             elif now - self._lost_since >= self.lost_hold_time - 1e-12:
                 centre = self._target[:2] if self._target else (self.x, self.y)
                 self._enter_search(tuple(centre))
@@ -294,7 +299,10 @@ class MissionGuidanceModel(Model):
                 self.vx + self.vis_dex,
                 self.vy + self.vis_dey,
             )
-            self._set_errors(ex, ey, ez, self.vis_dex, self.vis_dey, self.vis_dez)
+            clip = self.e_h_max
+            if self.e_h_ramp > 0.0:  # soft start: the tilt of the first approach stays small
+                clip = min(clip, self.e_h_ramp * (now - self._track_since))
+            self._set_errors(ex, ey, ez, self.vis_dex, self.vis_dey, self.vis_dez, clip)
             self.x_ref, self.y_ref, self.z_ref = self.x + ex, self.y + ey, self.z + self.ez
             return
         if self._invalid_since is None:
