@@ -25,7 +25,9 @@ for in CROSS and SEARCH (and LOST).
 In TRACK the errors are the VisionEstimator's while ``vis_valid``:
 
 * horizontal (ex, ey) clipped in magnitude to ``e_h_max`` (2 m), direction kept, so that the
-  approach speed stays bounded (the SMC's sliding surface gives a speed of lambda e);
+  approach speed stays bounded (the SMC's sliding surface gives a speed of lambda e); on
+  entering TRACK the clip grows from 0 at ``e_h_ramp`` (soft start: the first tilt towards a
+  target near the image edge would otherwise swing the camera away from it);
 * vertical ez clipped to +/- ``e_z_max`` (1.5 m), and no descent (ez <= 0 replaced by 0) while
   the horizontal error exceeds ``centre_fraction`` (1/4) of the half-footprint (the Camera's
   ``r_cca``, or ``z tan_half_fov`` if that is not positive): descending with the target off
