@@ -204,7 +204,7 @@ class Execution:
             wall_time=wall,
             real_time_factor=simulated / wall if wall > 0 else None,
         )
-        result = self.recorder.result() if self.recorder is not None else None
+        result = self.recorder.result(system.record) if self.recorder is not None else None
         if failure is not None:
             failure.result = result
             failure.info = self.info

@@ -43,10 +43,16 @@ def _shade_phases(ax, c: _Columns):
 
 
 def _phase_legend(fig):
-    handles = [plt.Rectangle((0, 0), 1, 1, color=PHASE_COLORS[p], alpha=0.3)
-               for p in sorted(PHASE_NAMES)]
-    fig.legend(handles, [PHASE_NAMES[p] for p in sorted(PHASE_NAMES)], loc="upper right",
-               ncol=4, fontsize=8)
+    handles = [
+        plt.Rectangle((0, 0), 1, 1, color=PHASE_COLORS[p], alpha=0.3) for p in sorted(PHASE_NAMES)
+    ]
+    fig.legend(
+        handles,
+        [PHASE_NAMES[p] for p in sorted(PHASE_NAMES)],
+        loc="upper right",
+        ncol=4,
+        fontsize=8,
+    )
 
 
 def _save(fig, path: Path) -> Path:
@@ -63,18 +69,28 @@ def _tracking(c):
 def fig_visual_errors(c: _Columns, path: Path) -> Path:
     """Fig. 7/8: estimated against true position and velocity errors during tracking."""
     track = _tracking(c) & (c("vision", "valid") > 0.5)
-    truth = {"ex": c("target", "xt") - c("uav", "x"), "ey": c("target", "yt") - c("uav", "y"),
-             "dex": c("target", "vxt") - c("uav", "vx"),
-             "dey": c("target", "vyt") - c("uav", "vy"), "dez": -c("uav", "vz")}
+    truth = {
+        "ex": c("target", "xt") - c("uav", "x"),
+        "ey": c("target", "yt") - c("uav", "y"),
+        "dex": c("target", "vxt") - c("uav", "vx"),
+        "dey": c("target", "vyt") - c("uav", "vy"),
+        "dez": -c("uav", "vz"),
+    }
     z_rel = c("uav", "z") - CAMERA_OFFSET * np.cos(c("uav", "phi")) * np.cos(c("uav", "theta"))
     truth["ez"] = c("vision", "z_d") - z_rel
     fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
-    for ax, name, unit in zip(axes.T.flat, ["ex", "ey", "ez", "dex", "dey", "dez"],
-                              ["m"] * 3 + ["m/s"] * 3):
+    for ax, name, unit in zip(
+        axes.T.flat, ["ex", "ey", "ez", "dex", "dey", "dez"], ["m"] * 3 + ["m/s"] * 3
+    ):
         t = np.where(track, c.t, np.nan)
         ax.plot(t, np.where(track, truth[name], np.nan), "k-", lw=1, label="true")
-        ax.plot(t, np.where(track, c("vision", name), np.nan), "tab:red", lw=0.8,
-                label="vision estimate")
+        ax.plot(
+            t,
+            np.where(track, c("vision", name), np.nan),
+            "tab:red",
+            lw=0.8,
+            label="vision estimate",
+        )
         ax.set_ylabel(f"{name} [{unit}]")
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
@@ -90,10 +106,21 @@ def fig_vertical_distance(c: _Columns, path: Path) -> Path:
     z_rel = c("uav", "z") - CAMERA_OFFSET * np.cos(c("uav", "phi")) * np.cos(c("uav", "theta"))
     fig, ax = plt.subplots(figsize=(9, 4))
     ax.plot(c.t, z_rel, "k-", lw=1, label="true camera height above target")
-    ax.plot(c.t, np.where(track, c("vision", "z_rel"), np.nan), "tab:red", lw=0.8,
-            label="vision z_rel (eq 49)")
-    ax.plot(c.t, np.where(track, c("vision", "z_d"), np.nan), "tab:blue", ls="--", lw=1,
-            label="desired z_d (eq 43)")
+    ax.plot(
+        c.t,
+        np.where(track, c("vision", "z_rel"), np.nan),
+        "tab:red",
+        lw=0.8,
+        label="vision z_rel (eq 49)",
+    )
+    ax.plot(
+        c.t,
+        np.where(track, c("vision", "z_d"), np.nan),
+        "tab:blue",
+        ls="--",
+        lw=1,
+        label="desired z_d (eq 43)",
+    )
     _shade_phases(ax, c)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("height [m]")
@@ -112,10 +139,14 @@ def fig_flight_3d(c: _Columns, path: Path) -> Path:
     for p, name in PHASE_NAMES.items():
         mask = phase == p
         if mask.any():
-            ax.plot(np.where(mask, c("uav", "x"), np.nan), np.where(mask, c("uav", "y"), np.nan),
-                    np.where(mask, c("uav", "z"), np.nan), color=PHASE_COLORS[p], label=name)
-    ax.plot(c("target", "xt"), c("target", "yt"), np.zeros_like(c.t), "k--", lw=1,
-            label="target")
+            ax.plot(
+                np.where(mask, c("uav", "x"), np.nan),
+                np.where(mask, c("uav", "y"), np.nan),
+                np.where(mask, c("uav", "z"), np.nan),
+                color=PHASE_COLORS[p],
+                label=name,
+            )
+    ax.plot(c("target", "xt"), c("target", "yt"), np.zeros_like(c.t), "k--", lw=1, label="target")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
@@ -131,20 +162,39 @@ def fig_top_view(c: _Columns, path: Path, centre=(8.0, 7.0)) -> Path:
     for p, name in PHASE_NAMES.items():
         mask = phase == p
         if mask.any():
-            ax.plot(np.where(mask, c("uav", "x"), np.nan), np.where(mask, c("uav", "y"), np.nan),
-                    color=PHASE_COLORS[p], label=f"UAV, {name}")
+            ax.plot(
+                np.where(mask, c("uav", "x"), np.nan),
+                np.where(mask, c("uav", "y"), np.nan),
+                color=PHASE_COLORS[p],
+                label=f"UAV, {name}",
+            )
     ax.plot(c("target", "xt"), c("target", "yt"), "k--", lw=1, label="target")
     search = phase == 1
     if search.any():
         radius = float(np.median(c("camera", "r_cca")[search]))
-        ax.add_patch(plt.Circle(centre, radius, fill=False, ls=":", color="tab:orange",
-                                label=f"search circle (R_cca = {radius:.1f} m)"))
+        ax.add_patch(
+            plt.Circle(
+                centre,
+                radius,
+                fill=False,
+                ls=":",
+                color="tab:orange",
+                label=f"search circle (R_cca = {radius:.1f} m)",
+            )
+        )
     step = max(1, int(len(c.t) / 12))
     for k in range(0, len(c.t), step):
         if phase[k] in (1, 2):
-            ax.add_patch(plt.Circle((c("camera", "x_cca")[k], c("camera", "y_cca")[k]),
-                                    c("camera", "r_cca")[k], fill=False, lw=0.5,
-                                    color=PHASE_COLORS[phase[k]], alpha=0.5))
+            ax.add_patch(
+                plt.Circle(
+                    (c("camera", "x_cca")[k], c("camera", "y_cca")[k]),
+                    c("camera", "r_cca")[k],
+                    fill=False,
+                    lw=0.5,
+                    color=PHASE_COLORS[phase[k]],
+                    alpha=0.5,
+                )
+            )
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
@@ -157,8 +207,11 @@ def fig_top_view(c: _Columns, path: Path, centre=(8.0, 7.0)) -> Path:
 def fig_attitude(c: _Columns, path: Path) -> Path:
     """Fig. 13: roll, pitch and yaw against their references."""
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
-    refs = [("phi", "phi_ref", "controller"), ("theta", "theta_ref", "controller"),
-            ("psi", "psi_d", "guidance")]
+    refs = [
+        ("phi", "phi_ref", "controller"),
+        ("theta", "theta_ref", "controller"),
+        ("psi", "psi_d", "guidance"),
+    ]
     for ax, (name, ref, role) in zip(axes, refs):
         ax.plot(c.t, np.degrees(c("uav", name)), "k-", lw=1, label=name)
         if c.has(role, ref):
@@ -178,13 +231,17 @@ def fig_translation(c: _Columns, path: Path) -> Path:
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     for ax, axis in zip(axes, "xyz"):
         ax.plot(c.t, c("uav", axis), "k-", lw=1, label=f"UAV {axis}")
-        ax.plot(c.t, c("guidance", f"{axis}_ref"), "tab:blue", ls="--", lw=0.8,
-                label=f"{axis}_ref")
+        ax.plot(c.t, c("guidance", f"{axis}_ref"), "tab:blue", ls="--", lw=0.8, label=f"{axis}_ref")
         if axis != "z":
             ax.plot(c.t, c("target", f"{axis}t"), "tab:red", lw=0.8, label=f"target {axis}")
         else:
-            ax.plot(c.t, np.where(_tracking(c), c("vision", "z_d"), np.nan), "tab:red",
-                    lw=0.8, label="z_d (vision)")
+            ax.plot(
+                c.t,
+                np.where(_tracking(c), c("vision", "z_d"), np.nan),
+                "tab:red",
+                lw=0.8,
+                label="z_d (vision)",
+            )
         _shade_phases(ax, c)
         ax.set_ylabel(f"{axis} [m]")
         ax.grid(alpha=0.3)
@@ -232,8 +289,14 @@ def compare_figure(results: dict, out_path: str | Path, roles: dict | None = Non
     return _save(fig, Path(out_path))
 
 
-def animate(result: np.ndarray, out_path: str | Path, roles: dict | None = None,
-            fps: int = 10, speed: float = 4.0, camera_size=(640, 480)) -> Path:
+def animate(
+    result: np.ndarray,
+    out_path: str | Path,
+    roles: dict | None = None,
+    fps: int = 10,
+    speed: float = 4.0,
+    camera_size=(640, 480),
+) -> Path:
     """GIF: top view (UAV, target, footprint) beside the camera image with the four features.
 
     One frame every ``speed / fps`` simulated seconds.
@@ -248,8 +311,10 @@ def animate(result: np.ndarray, out_path: str | Path, roles: dict | None = None,
     x, y = c("uav", "x"), c("uav", "y")
     xt, yt = c("target", "xt"), c("target", "yt")
     span = max(np.ptp(np.concatenate([x, xt])), np.ptp(np.concatenate([y, yt])), 10.0)
-    cx, cy = (np.min(np.concatenate([x, xt])) + np.max(np.concatenate([x, xt]))) / 2, \
-        (np.min(np.concatenate([y, yt])) + np.max(np.concatenate([y, yt]))) / 2
+    cx, cy = (
+        (np.min(np.concatenate([x, xt])) + np.max(np.concatenate([x, xt]))) / 2,
+        (np.min(np.concatenate([y, yt])) + np.max(np.concatenate([y, yt]))) / 2,
+    )
     top.set_xlim(cx - span / 2 - 2, cx + span / 2 + 2)
     top.set_ylim(cy - span / 2 - 2, cy + span / 2 + 2)
     top.set_aspect("equal")

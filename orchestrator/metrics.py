@@ -26,8 +26,14 @@ import math
 
 import numpy as np
 
-DEFAULT_ROLES = {"uav": "uav", "target": "target", "camera": "camera", "vision": "vision",
-                 "guidance": "guidance", "controller": "controller"}
+DEFAULT_ROLES = {
+    "uav": "uav",
+    "target": "target",
+    "camera": "camera",
+    "vision": "vision",
+    "guidance": "guidance",
+    "controller": "controller",
+}
 TRACK_PHASE = 2
 CAMERA_OFFSET = 0.05  # [m] camera below the centre of mass (body frame)
 
@@ -46,8 +52,9 @@ def _first(times, mask) -> float:
     return float(times[index[0]]) if index.size else math.nan
 
 
-def mission_metrics(result: np.ndarray, roles: dict | None = None, lock_radius: float = 0.3,
-                    settle: float = 20.0) -> dict:
+def mission_metrics(
+    result: np.ndarray, roles: dict | None = None, lock_radius: float = 0.3, settle: float = 20.0
+) -> dict:
     """Compute the metrics above; NaN where a quantity does not apply (e.g. never tracked)."""
     roles = {**DEFAULT_ROLES, **(roles or {})}
     t = np.asarray(result["time"], dtype=float)
@@ -68,43 +75,53 @@ def mission_metrics(result: np.ndarray, roles: dict | None = None, lock_radius: 
     locked = after_track & (t >= t_lock) if not math.isnan(t_lock) else np.zeros_like(tracking)
     settled = after_track & (t >= t_track + settle)
     metrics["horizontal_error_rms_after_lock"] = _rms(horizontal[locked])
-    metrics["horizontal_error_max_after_lock"] = (float(horizontal[locked].max())
-                                                  if locked.any() else math.nan)
+    metrics["horizontal_error_max_after_lock"] = (
+        float(horizontal[locked].max()) if locked.any() else math.nan
+    )
     metrics["horizontal_error_rms_settled"] = _rms(horizontal[settled])
-    metrics["horizontal_error_max_settled"] = (float(horizontal[settled].max())
-                                               if settled.any() else math.nan)
+    metrics["horizontal_error_max_settled"] = (
+        float(horizontal[settled].max()) if settled.any() else math.nan
+    )
 
     phi, theta = col("uav", "phi"), col("uav", "theta")
     z_rel_true = z - CAMERA_OFFSET * np.cos(phi) * np.cos(theta)
     valid = after_track & (col("vision", "valid") > 0.5)
     z_d = col("vision", "z_d")
     truths = {
-        "ex": xt - x, "ey": yt - y, "ez": z_d - z_rel_true,
+        "ex": xt - x,
+        "ey": yt - y,
+        "ez": z_d - z_rel_true,
         "dex": col("target", "vxt") - col("uav", "vx"),
         "dey": col("target", "vyt") - col("uav", "vy"),
-        "dez": -col("uav", "vz"), "z_rel": z_rel_true,
+        "dez": -col("uav", "vz"),
+        "z_rel": z_rel_true,
     }
     for name, truth in truths.items():
         metrics[f"vision_{name}_error_rms"] = _rms((col("vision", name) - truth)[valid])
     metrics["altitude_error_rms"] = _rms((z_rel_true - z_d)[settled & valid])
-    metrics["altitude_error_relative"] = (metrics["altitude_error_rms"]
-                                          / float(np.mean(z_d[settled & valid]))
-                                          if (settled & valid).any() else math.nan)
+    metrics["altitude_error_relative"] = (
+        metrics["altitude_error_rms"] / float(np.mean(z_d[settled & valid]))
+        if (settled & valid).any()
+        else math.nan
+    )
 
     visible = col("camera", "visible") > 0.5
     in_track = visible[after_track]
     metrics["in_view_share"] = float(in_track.mean()) if in_track.size else math.nan
-    metrics["in_view_share_settled"] = (float(visible[after_track & (t >= t_track + 10)].mean())
-                                        if (after_track & (t >= t_track + 10)).any()
-                                        else math.nan)
+    metrics["in_view_share_settled"] = (
+        float(visible[after_track & (t >= t_track + 10)].mean())
+        if (after_track & (t >= t_track + 10)).any()
+        else math.nan
+    )
     metrics["losses"] = int(np.sum(in_track[:-1] & ~in_track[1:])) if in_track.size else 0
 
     squares = sum(col("uav", f"w{i}_actual") ** 2 for i in range(1, 5))
     metrics["control_effort"] = float(np.trapezoid(squares, t)) if t.size > 1 else 0.0
     duration = float(t[after_track][-1] - t[after_track][0]) if after_track.sum() > 1 else 0.0
     if duration > 0:
-        variation = sum(np.abs(np.diff(col("controller", f"U{i}")[after_track])).sum()
-                        for i in (2, 3, 4))
+        variation = sum(
+            np.abs(np.diff(col("controller", f"U{i}")[after_track])).sum() for i in (2, 3, 4)
+        )
         metrics["chattering_index"] = float(variation / duration)
     else:
         metrics["chattering_index"] = math.nan

@@ -44,11 +44,16 @@ class Recorder:
             row[first:last] = view
         self.rows += 1
 
-    def result(self) -> np.ndarray:
-        dtype = [("time", np.float64)] + [(v.full, _DTYPES[v.type]) for v in self.columns]
+    def result(self, order=None) -> np.ndarray:
+        """The rows so far as a structured array, columns in ``order`` (Variables; default:
+        the recording order)."""
+        index = {v.full: 1 + i for i, v in enumerate(self.columns)}
+        chosen = list(order) if order is not None else self.columns
+        dtype = [("time", np.float64)] + [(v.full, _DTYPES[v.type]) for v in chosen]
         out = np.zeros(self.rows, dtype=dtype)
-        for i, (name, _) in enumerate(dtype):
-            out[name] = self.data[: self.rows, i]
+        out["time"] = self.data[: self.rows, 0]
+        for v in chosen:
+            out[v.full] = self.data[: self.rows, index[v.full]]
         return out
 
 

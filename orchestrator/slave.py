@@ -84,10 +84,9 @@ def unpacked(fmu: str | Path):
             description = read_model_description(str(folder / "modelDescription.xml"))
         except Exception as error:  # fmpy raises plain exceptions for bad XML
             shutil.rmtree(folder, ignore_errors=True)
-            raise FmuError(
-                f"{path}: invalid modelDescription.xml: "
-                f"{str(error).splitlines()[0] if str(error) else error!r}"
-            ) from None
+            problems = getattr(error, "problems", None)  # fmpy's ValidationError
+            detail = problems[0] if problems else (str(error).splitlines() or [repr(error)])[0]
+            raise FmuError(f"{path}: invalid modelDescription.xml: {detail}") from None
         if description.fmiVersion != "2.0":
             shutil.rmtree(folder, ignore_errors=True)
             raise FmuError(f"{path}: FMI version {description.fmiVersion}, expected 2.0")

@@ -68,7 +68,7 @@ def _build_c(dest: Path) -> Path:
 
 
 @functools.cache
-def test_fmus() -> dict[str, Path]:
+def build_test_fmus() -> dict[str, Path]:
     dest = Path(tempfile.mkdtemp(prefix="quadtrack_test_fmus_"))
     out = {name: _build_python(HERE / script, dest) for name, script in SCRIPTS.items()}
     if os.name == "posix" and (shutil.which("cc") or shutil.which("gcc")):
