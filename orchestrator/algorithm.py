@@ -3,8 +3,8 @@
 Time is the integer number ``k`` of base steps since the start; a component with step
 multiple ``N`` steps at ticks ``k`` with ``k % N == 0`` over ``N`` base steps (libcosim's
 decimation), and holds its outputs in between: after its step at tick ``k`` its outputs are
-those at ``k + N`` and the others see them from tick ``k + 1`` on. A component whose last step would end after the
-stop time is not stepped.
+those at ``k + N`` and the others see them from tick ``k + 1`` on. A component whose last
+step would end after the stop time is not stepped.
 
 Each component (a :class:`Node`) has, per FMI type, one preallocated batched set of its
 connected inputs and one batched get of the outputs that feed others or are recorded. A
