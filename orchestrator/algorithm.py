@@ -18,8 +18,8 @@ output slot (times factor plus offset).
   inputs from the cycle are taken from the previous step (one base step of delay there only).
   Declare the plant first in a plant-controller loop.
 * **Jacobi**: every component is set from the outputs of the previous step, all are stepped,
-  then all outputs are read: every connection has one step of delay (a chain of n components
-  takes n steps to propagate), but the steps are independent of each other.
+  then all outputs are read: every connection has one step of delay (the end of a chain of n
+  components lags its start by n - 1 steps), but the steps are independent of each other.
 
 Both cost the same per step: one set, one step and one get per component and FMI type.
 """

@@ -12,19 +12,16 @@ The schema is documented in ``docs/config.md``.
 from __future__ import annotations
 
 import copy
-import difflib
 import fnmatch
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from .errors import ConfigError, FmuError, ValidationError
+from .errors import FmuError, ValidationError
+from .loader import TOP_KEYS, Origins, absolute_fmus, apply_overrides, close, load_file, merge
+from .structure import Component, Connection, Event, Experiment, System, Variable
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
-TOP_KEYS = ("extends", "include", "experiment", "components", "connections", "record", "events")
 EXPERIMENT_KEYS = (
     "start",
     "stop",
@@ -49,213 +46,11 @@ DEFAULTS = {
 }
 
 
-# -- the resolved system --------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Experiment:
-    start: float
-    stop: float
-    step: float
-    ticks: int  # number of base steps from start to stop
-    seed: int
-    algorithm: str
-    init_iterations: int
-    init_tolerance: float
-
-    def time(self, tick: int) -> float:
-        """Simulated time of ``tick`` (never accumulated: no drift)."""
-        return self.start + tick * self.step
-
-
-@dataclass(frozen=True)
-class Variable:
-    component: str
-    name: str
-    type: str
-    causality: str
-    variability: str
-    reference: int
-
-    @property
-    def full(self) -> str:
-        return f"{self.component}.{self.name}"
-
-
-@dataclass(frozen=True)
-class Component:
-    name: str
-    fmu: Path
-    multiple: int
-    values: tuple[tuple[str, Any], ...]  # parameters and start values, in order
-    variables: dict = field(compare=False, repr=False)  # name -> Variable
-    description: Any = field(compare=False, repr=False)  # fmpy ModelDescription
-
-
-@dataclass(frozen=True)
-class Connection:
-    source: Variable
-    target: Variable
-    factor: float = 1.0
-    offset: float = 0.0
-
-
-@dataclass(frozen=True)
-class Event:
-    tick: int
-    end_tick: int | None  # None: the value stays
-    variable: Variable
-    value: Any
-    connected: bool  # an input fed by a connection: the event overrides the connection
-
-
-@dataclass(frozen=True)
-class System:
-    source: str
-    experiment: Experiment
-    components: tuple[Component, ...]
-    connections: tuple[Connection, ...]
-    record: tuple[Variable, ...]
-    record_every: int  # ticks between recorded rows
-    events: tuple[Event, ...]
-    warnings: tuple[str, ...]
-    resolved: dict = field(compare=False, repr=False)  # the merged config, as data
-
-    def component(self, name: str) -> Component:
-        return next(c for c in self.components if c.name == name)
-
-
-# -- loading and merging --------------------------------------------------------------------
-
-
-class _Origins:
-    """Which file set each key path (for messages)."""
-
-    def __init__(self):
-        self.files: dict[tuple, str] = {}
-
-    def mark(self, data, where: str, prefix: tuple = ()) -> None:
-        self.files[prefix] = where
-        if isinstance(data, dict):
-            for key, value in data.items():
-                self.mark(value, where, (*prefix, str(key)))
-        elif isinstance(data, list):
-            for i, value in enumerate(data):
-                self.mark(value, where, (*prefix, str(i)))
-
-    def of(self, path: tuple) -> str:
-        while path and path not in self.files:
-            path = path[:-1]
-        return self.files.get(path, "<config>")
-
-
-def _merge(base: dict, over: dict) -> dict:
-    """Deep merge: mappings merge key by key, anything else in ``over`` replaces."""
-    out = dict(base)
-    for key, value in over.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
-
-
-def _read_yaml(path: Path) -> dict:
-    try:
-        text = path.read_text()
-    except OSError as error:
-        raise ConfigError(f"{path}: cannot read: {error.strerror or error}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
-        raise ConfigError(f"{path}: {where}YAML syntax error: {problem}") from None
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: expected a mapping at the top level")
-    return data
-
-
-def _absolute_fmus(data: dict, folder: Path) -> None:
-    """Make FMU paths (not project model names) relative to the file that names them."""
-    for spec in (data.get("components") or {}).values():
-        if isinstance(spec, dict) and isinstance(spec.get("fmu"), str):
-            fmu = spec["fmu"]
-            if ("/" in fmu or fmu.endswith(".fmu")) and not Path(fmu).is_absolute():
-                spec["fmu"] = str((folder / fmu).resolve())
-
-
-def _load_file(path: Path, origins: _Origins, seen: tuple = ()) -> dict:
-    path = path.resolve() if path.exists() else path
-    if path in seen:
-        raise ConfigError(f"{path}: extends itself (through {' -> '.join(map(str, seen))})")
-    data = _read_yaml(path)
-    _absolute_fmus(data, path.parent)
-    merged: dict = {}
-    for key in ("extends", "include"):
-        parents = data.pop(key, None)
-        if parents is None:
-            continue
-        for parent in [parents] if isinstance(parents, str) else list(parents):
-            merged = _merge(merged, _load_file(path.parent / str(parent), origins, (*seen, path)))
-    origins.mark(data, str(path))
-    return _merge(merged, data)
-
-
-def parse_value(text: str):
-    """A ``--set`` value: YAML scalar syntax (``0.7``, ``true``, ``3``, ``[1, 2]``)."""
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError:
-        return text
-
-
-def apply_overrides(data: dict, overrides, origins: _Origins) -> dict:
-    """``comp.var=value`` sets a component's parameter or start value; ``experiment.stop=5``
-    (or any other top-level dotted path) sets that key. ``overrides`` is a list of strings or
-    a mapping of dotted keys to values."""
-    items = overrides.items() if isinstance(overrides, dict) else None
-    if items is None:
-        items = []
-        for text in overrides or ():
-            key, sep, value = str(text).partition("=")
-            if not sep or "." not in key:
-                raise ConfigError(f"--set {text}: expected comp.var=value")
-            items.append((key.strip(), parse_value(value.strip())))
-    data = copy.deepcopy(data)
-    for key, value in items:
-        head, _, rest = key.partition(".")
-        if head in TOP_KEYS:
-            path = [head, *rest.split(".")]
-        else:
-            known = data.get("components") or {}
-            if head not in known:
-                raise ValidationError(
-                    [f"--set: {key}: unknown component {head!r}{_close(head, known)}"]
-                )
-            path = ["components", head, "set", rest]  # classified later by causality
-        node = data
-        for part in path[:-1]:
-            node = node.setdefault(part, {}) if isinstance(node, dict) else {}
-        if isinstance(node, dict):
-            node[path[-1]] = value
-        origins.files[tuple(path)] = "--set"
-    return data
-
-
 # -- checking -------------------------------------------------------------------------------
 
 
-def _close(word: str, choices) -> str:
-    found = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
-    return f" (did you mean {found[0]}?)" if found else ""
-
-
 class _Checker:
-    def __init__(self, origins: _Origins):
+    def __init__(self, origins: Origins):
         self.origins = origins
         self.problems: list[str] = []
         self.warnings: list[str] = []
@@ -272,7 +67,7 @@ class _Checker:
             return {}
         for key in data:
             if key not in allowed:
-                self.problem((*path, str(key)), f"unknown key{_close(key, allowed)}")
+                self.problem((*path, str(key)), f"unknown key{close(key, allowed)}")
         return data
 
     def number(self, data, key, path, default=None, positive=False):
@@ -345,7 +140,7 @@ def _resolve_fmu(spec, path: tuple, check: _Checker):
         check.problem(
             path,
             f"unknown model {spec!r}: expected one of {sorted(MODELS)} "
-            f"or a path to an .fmu file{_close(spec, MODELS)}",
+            f"or a path to an .fmu file{close(spec, MODELS)}",
         )
         return None, None
     try:
@@ -370,7 +165,7 @@ def _lookup(text, path: tuple, comps: dict, check: _Checker) -> Variable | None:
         return None
     comp, _, name = text.partition(".")
     if comp not in comps:
-        check.problem(path, f"unknown component {comp!r}{_close(comp, comps)}")
+        check.problem(path, f"unknown component {comp!r}{close(comp, comps)}")
         return None
     component = comps[comp]
     if component is None:  # its FMU already failed to load
@@ -378,7 +173,7 @@ def _lookup(text, path: tuple, comps: dict, check: _Checker) -> Variable | None:
     var = component.variables.get(name)
     if var is None:
         check.problem(
-            path, f"component {comp} has no variable {name!r}{_close(name, component.variables)}"
+            path, f"component {comp} has no variable {name!r}{close(name, component.variables)}"
         )
     return var
 
@@ -389,7 +184,7 @@ def _ticks(value: float, start: float, step: float) -> int | None:
     return whole if abs(ticks - whole) <= 1e-9 * max(1.0, abs(ticks)) else None
 
 
-def check_system(data: dict, origins: _Origins, source: str) -> System:  # noqa: C901
+def check_system(data: dict, origins: Origins, source: str) -> System:  # noqa: C901
     check = _Checker(origins)
     check.keys(data, TOP_KEYS, ())
 
@@ -407,7 +202,7 @@ def check_system(data: dict, origins: _Origins, source: str) -> System:  # noqa:
         check.problem(
             (*p, "algorithm"),
             f"expected one of {', '.join(ALGORITHMS)}, got "
-            f"{algorithm!r}{_close(algorithm, ALGORITHMS)}",
+            f"{algorithm!r}{close(algorithm, ALGORITHMS)}",
         )
     ticks = None
     if start is not None and stop is not None:
@@ -493,7 +288,7 @@ def _component_values(name, index, spec, variables, seed, check) -> tuple:
             if var is None:
                 check.problem(
                     vp,
-                    f"component {name} has no variable {var_name!r}{_close(var_name, variables)}",
+                    f"component {name} has no variable {var_name!r}{close(var_name, variables)}",
                 )
                 continue
             kind = {"parameters": ("parameter",), "start": ("input", "local")}.get(
@@ -619,7 +414,7 @@ def _record(raw, comps, step, check):
         matched = [v for v in everything if fnmatch.fnmatchcase(v.full, pattern)]
         if not matched:
             head = pattern.partition(".")[0]
-            hint = _close(head, comps) if head not in comps else _close(pattern, names)
+            hint = close(head, comps) if head not in comps else close(pattern, names)
             check.problem(path, f"pattern {pattern!r} matches no variable{hint}")
         for v in matched:
             chosen.setdefault(v.full, v)
@@ -686,19 +481,19 @@ def load(config, overrides=None, **updates) -> System:
     """Load and check ``config`` (a YAML path or a dict) with ``overrides`` (``--set``
     strings or a dict of dotted keys) and keyword ``updates`` (``stop=5.0`` sets
     ``experiment.stop``). Raises :class:`ConfigError` / :class:`ValidationError`."""
-    origins = _Origins()
+    origins = Origins()
     if isinstance(config, dict):
         source = "<dict>"
         data = copy.deepcopy(config)
         for key in ("extends", "include"):
             parents = data.pop(key, None)
             for parent in [parents] if isinstance(parents, str) else list(parents or ()):
-                data = _merge(_load_file(Path(parent), origins), data)
-        _absolute_fmus(data, Path.cwd())
+                data = merge(load_file(Path(parent), origins), data)
+        absolute_fmus(data, Path.cwd())
         origins.mark(data, source)
     else:
         source = str(config)
-        data = _load_file(Path(config), origins)
+        data = load_file(Path(config), origins)
     data = apply_overrides(data, overrides or [], origins)
     exp_updates = {f"experiment.{k}": v for k, v in updates.items() if v is not None}
     if exp_updates:

@@ -1,0 +1,138 @@
+"""Reading config files: YAML, ``extends``/``include`` merging, ``--set`` overrides, and the
+file each key came from (for the one-line messages of :mod:`orchestrator.config`)."""
+
+from __future__ import annotations
+
+import copy
+import difflib
+from pathlib import Path
+
+import yaml
+
+from .errors import ConfigError, ValidationError
+
+TOP_KEYS = ("extends", "include", "experiment", "components", "connections", "record", "events")
+
+
+def close(word: str, choices) -> str:
+    """`` (did you mean X?)`` for the closest of ``choices``, or ``""``."""
+    found = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f" (did you mean {found[0]}?)" if found else ""
+
+
+class Origins:
+    """Which file set each key path (for messages)."""
+
+    def __init__(self):
+        self.files: dict[tuple, str] = {}
+
+    def mark(self, data, where: str, prefix: tuple = ()) -> None:
+        self.files[prefix] = where
+        if isinstance(data, dict):
+            for key, value in data.items():
+                self.mark(value, where, (*prefix, str(key)))
+        elif isinstance(data, list):
+            for i, value in enumerate(data):
+                self.mark(value, where, (*prefix, str(i)))
+
+    def of(self, path: tuple) -> str:
+        while path and path not in self.files:
+            path = path[:-1]
+        return self.files.get(path, "<config>")
+
+
+def merge(base: dict, over: dict) -> dict:
+    """Deep merge: mappings merge key by key, anything else in ``over`` replaces."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _read_yaml(path: Path) -> dict:
+    try:
+        text = path.read_text()
+    except OSError as error:
+        raise ConfigError(f"{path}: cannot read: {error.strerror or error}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        raise ConfigError(f"{path}: {where}YAML syntax error: {problem}") from None
+    if data is None:
+        data = {}
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level")
+    return data
+
+
+def absolute_fmus(data: dict, folder: Path) -> None:
+    """Make FMU paths (not project model names) relative to the file that names them."""
+    for spec in (data.get("components") or {}).values():
+        if isinstance(spec, dict) and isinstance(spec.get("fmu"), str):
+            fmu = spec["fmu"]
+            if ("/" in fmu or fmu.endswith(".fmu")) and not Path(fmu).is_absolute():
+                spec["fmu"] = str((folder / fmu).resolve())
+
+
+def load_file(path: Path, origins: Origins, seen: tuple = ()) -> dict:
+    path = path.resolve() if path.exists() else path
+    if path in seen:
+        raise ConfigError(f"{path}: extends itself (through {' -> '.join(map(str, seen))})")
+    data = _read_yaml(path)
+    absolute_fmus(data, path.parent)
+    merged: dict = {}
+    for key in ("extends", "include"):
+        parents = data.pop(key, None)
+        if parents is None:
+            continue
+        for parent in [parents] if isinstance(parents, str) else list(parents):
+            merged = merge(merged, load_file(path.parent / str(parent), origins, (*seen, path)))
+    origins.mark(data, str(path))
+    return merge(merged, data)
+
+
+def parse_value(text: str):
+    """A ``--set`` value: YAML scalar syntax (``0.7``, ``true``, ``3``, ``[1, 2]``)."""
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+
+
+def apply_overrides(data: dict, overrides, origins: Origins) -> dict:
+    """``comp.var=value`` sets a component's parameter or start value; ``experiment.stop=5``
+    (or any other top-level dotted path) sets that key. ``overrides`` is a list of strings or
+    a mapping of dotted keys to values."""
+    items = overrides.items() if isinstance(overrides, dict) else None
+    if items is None:
+        items = []
+        for text in overrides or ():
+            key, sep, value = str(text).partition("=")
+            if not sep or "." not in key:
+                raise ConfigError(f"--set {text}: expected comp.var=value")
+            items.append((key.strip(), parse_value(value.strip())))
+    data = copy.deepcopy(data)
+    for key, value in items:
+        head, _, rest = key.partition(".")
+        if head in TOP_KEYS:
+            path = [head, *rest.split(".")]
+        else:
+            known = data.get("components") or {}
+            if head not in known:
+                raise ValidationError(
+                    [f"--set: {key}: unknown component {head!r}{close(head, known)}"]
+                )
+            path = ["components", head, "set", rest]  # classified later by causality
+        node = data
+        for part in path[:-1]:
+            node = node.setdefault(part, {}) if isinstance(node, dict) else {}
+        if isinstance(node, dict):
+            node[path[-1]] = value
+        origins.files[tuple(path)] = "--set"
+    return data

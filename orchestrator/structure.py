@@ -1,0 +1,81 @@
+"""The resolved system (libcosim's ``system_structure``): frozen dataclasses that
+:func:`orchestrator.config.load` produces once everything is checked."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Experiment:
+    start: float
+    stop: float
+    step: float
+    ticks: int  # number of base steps from start to stop
+    seed: int
+    algorithm: str
+    init_iterations: int
+    init_tolerance: float
+
+    def time(self, tick: int) -> float:
+        """Simulated time of ``tick`` (never accumulated: no drift)."""
+        return self.start + tick * self.step
+
+
+@dataclass(frozen=True)
+class Variable:
+    component: str
+    name: str
+    type: str
+    causality: str
+    variability: str
+    reference: int
+
+    @property
+    def full(self) -> str:
+        return f"{self.component}.{self.name}"
+
+
+@dataclass(frozen=True)
+class Component:
+    name: str
+    fmu: Path
+    multiple: int
+    values: tuple[tuple[str, Any], ...]  # parameters and start values, in order
+    variables: dict = field(compare=False, repr=False)  # name -> Variable
+    description: Any = field(compare=False, repr=False)  # fmpy ModelDescription
+
+
+@dataclass(frozen=True)
+class Connection:
+    source: Variable
+    target: Variable
+    factor: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class Event:
+    tick: int
+    end_tick: int | None  # None: the value stays
+    variable: Variable
+    value: Any
+    connected: bool  # an input fed by a connection: the event overrides the connection
+
+
+@dataclass(frozen=True)
+class System:
+    source: str
+    experiment: Experiment
+    components: tuple[Component, ...]
+    connections: tuple[Connection, ...]
+    record: tuple[Variable, ...]
+    record_every: int  # ticks between recorded rows
+    events: tuple[Event, ...]
+    warnings: tuple[str, ...]
+    resolved: dict = field(compare=False, repr=False)  # the merged config, as data
+
+    def component(self, name: str) -> Component:
+        return next(c for c in self.components if c.name == name)
