@@ -1,0 +1,157 @@
+# The paper's evaluation scenario (ICINCO 2022, section 6).
+#
+# The UAV starts level at (0, 0, 0.1) m, crosses at 5 m to the search start point (8, 7),
+# climbs to 20 m and searches on the circle of radius R_cca around it; tracking is forced at
+# t = 55 s (track_mode 1) with the target in view, as in the paper's evaluation. Sensor and
+# pixel noise are on, and the controller uses the saturation function sat(S/Phi).
+#
+# Parameter mismatch: the PLANT is 15 % heavier and 15 % more inert than the controller's
+# nominal model (m, Ixx, Iyy, Izz +15 %), i.e. the controller underestimates the plant; this
+# is the harder side of the paper's +/-15 % for hover thrust.
+#
+# Target: a person walking at 1.2 m/s who keeps turning (motion 2: a circle of 6 m radius,
+# turn rate 0.2 rad/s, round the search start point). It is fair: walking pace, a turn that
+# never stops (so the target's acceleration, unknown to the UAV, is never zero), and the UAV
+# knows neither its path nor its speed. Its phase puts it in view when tracking starts at
+# 55 s, as in the paper's evaluation ("the target is always visible").
+experiment:
+  start: 0.0
+  stop: 120.0
+  step: 0.001
+  seed: 7
+  algorithm: gauss-seidel
+
+components:
+  uav:
+    fmu: Quadrotor
+    parameters:
+      m: 0.7475          # 0.65 kg + 15 %
+      Ixx: 0.008625      # +15 %
+      Iyy: 0.008625      # +15 %
+      Izz: 0.01495       # +15 %
+      z0: 0.1
+      gps_pos_noise: 0.02
+      gps_vel_noise: 0.02
+      imu_att_noise: 0.001
+      imu_rate_noise: 0.005
+      alt_noise: 0.02
+  target:
+    fmu: GroundTarget
+    parameters:
+      motion: 2
+      xt0: 13.86
+      yt0: 8.29
+      psit0: 1.787
+      speed: 1.2
+      turn_rate: 0.2
+  camera:
+    fmu: Camera
+    parameters:
+      pixel_noise: 0.5
+  vision:
+    fmu: VisionEstimator
+    parameters:
+      flow_method: 1     # Kalman-smoothed optic flow
+  guidance:
+    fmu: MissionGuidance
+    parameters:
+      track_mode: 1      # forced at track_start_time (the paper's evaluation setting)
+      track_start_time: 55.0
+  controller:
+    fmu: SlidingModeController
+
+connections:
+  # the camera sees the true poses
+  - uav.x -> camera.x
+  - uav.y -> camera.y
+  - uav.z -> camera.z
+  - uav.phi -> camera.phi
+  - uav.theta -> camera.theta
+  - uav.psi -> camera.psi
+  - target.xt -> camera.xt
+  - target.yt -> camera.yt
+  - target.zt -> camera.zt
+  - target.psit -> camera.psit
+  # the estimator: image features and the IMU
+  - camera.u1 -> vision.u1
+  - camera.u2 -> vision.u2
+  - camera.u3 -> vision.u3
+  - camera.u4 -> vision.u4
+  - camera.n1 -> vision.n1
+  - camera.n2 -> vision.n2
+  - camera.n3 -> vision.n3
+  - camera.n4 -> vision.n4
+  - camera.visible -> vision.visible
+  - camera.frame -> vision.frame
+  - uav.imu_phi -> vision.phi
+  - uav.imu_theta -> vision.theta
+  - uav.imu_psi -> vision.psi
+  - uav.imu_psi_dot -> vision.psi_dot
+  # the guidance: GPS, camera detection, vision errors
+  - uav.gps_x -> guidance.x
+  - uav.gps_y -> guidance.y
+  - uav.gps_z -> guidance.z
+  - uav.gps_vx -> guidance.vx
+  - uav.gps_vy -> guidance.vy
+  - uav.gps_vz -> guidance.vz
+  - camera.visible -> guidance.visible
+  - camera.in_cca -> guidance.in_cca
+  - camera.r_cca -> guidance.r_cca
+  - vision.ex -> guidance.vis_ex
+  - vision.ey -> guidance.vis_ey
+  - vision.ez -> guidance.vis_ez
+  - vision.dex -> guidance.vis_dex
+  - vision.dey -> guidance.vis_dey
+  - vision.dez -> guidance.vis_dez
+  - vision.valid -> guidance.vis_valid
+  # the controller: errors from the guidance, IMU attitude and rates, GPS velocity
+  - guidance.ex -> controller.ex
+  - guidance.ey -> controller.ey
+  - guidance.ez -> controller.ez
+  - guidance.dex -> controller.dex
+  - guidance.dey -> controller.dey
+  - guidance.dez -> controller.dez
+  - guidance.psi_d -> controller.psi_d
+  - uav.imu_phi -> controller.phi
+  - uav.imu_theta -> controller.theta
+  - uav.imu_psi -> controller.psi
+  - uav.imu_p -> controller.p
+  - uav.imu_q -> controller.q
+  - uav.imu_r -> controller.r
+  - uav.gps_vx -> controller.vx
+  - uav.gps_vy -> controller.vy
+  - uav.gps_vz -> controller.vz
+  # the rotors
+  - controller.w1 -> uav.w1
+  - controller.w2 -> uav.w2
+  - controller.w3 -> uav.w3
+  - controller.w4 -> uav.w4
+
+record:
+  interval: 0.01
+  variables:
+    - uav.x
+    - uav.y
+    - uav.z
+    - uav.vx
+    - uav.vy
+    - uav.vz
+    - uav.phi
+    - uav.theta
+    - uav.psi
+    - uav.w*_actual
+    - target.*
+    - camera.u?
+    - camera.n?
+    - camera.visible
+    - camera.frame
+    - camera.x_cca
+    - camera.y_cca
+    - camera.r_cca
+    - camera.in_cca
+    - vision.*
+    - guidance.*
+    - controller.U?
+    - controller.phi_ref
+    - controller.theta_ref
+    - controller.S_*
