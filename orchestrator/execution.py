@@ -60,7 +60,14 @@ class Execution:
             if conn.source.full not in recorded:
                 sources[conn.source.component].append(conn.source)
             targets[conn.target.component].append(conn.target)
-        # batched gets: recorded variables first (the recorder views a prefix), then sources
+        for comp in system.components:  # every Real output is read: NaN/inf stop the run
+            sources[comp.name].extend(
+                v
+                for v in comp.variables.values()
+                if v.causality == "output" and v.type == "Real" and v.full not in recorded
+            )
+        # batched gets: recorded variables first (the recorder views a prefix), then the
+        # connected sources and the other Real outputs
         out_slot: dict[str, tuple] = {}
         self.slots: dict[str, tuple] = {}
         slices = []

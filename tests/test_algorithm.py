@@ -125,8 +125,11 @@ def test_million_integer_ticks_land_exactly_on_the_stop_time():
 def test_failure_status_names_component_and_time():
     node, _ = counter("a", fail_at=3.0)
     master = GaussSeidel([node], 0.0, 1.0, 10)
-    with pytest.raises(SlaveError, match=r"component a: fmi2DoStep returned error: fake "
-                                         r"failure \(at t = 3 s\)"):  # fmt: skip
+    with pytest.raises(
+        SlaveError,
+        match=r"component a: fmi2DoStep returned error: fake "
+        r"failure \(at t = 3 s\)",
+    ):
         for k in range(10):
             master.step(k)
 

@@ -125,13 +125,19 @@ def test_input_connected_twice(tmp_path, capsys, fmus):
 def test_parameter_set_on_an_output(tmp_path, capsys, fmus):
     data = base(fmus)
     data["components"]["gain"]["parameters"] = {"y": 1.0}
-    expect(tmp_path, capsys, data, "components.gain.parameters.y", "expected a parameter",
-           "output")  # fmt: skip
+    expect(tmp_path, capsys, data, "components.gain.parameters.y", "expected a parameter", "output")
 
 
 def test_set_on_an_output_from_the_command_line(tmp_path, capsys, fmus):
-    expect(tmp_path, capsys, base(fmus), "components.gain.set.y", "--set", "output",
-           extra=("--set", "gain.y=3"))  # fmt: skip
+    expect(
+        tmp_path,
+        capsys,
+        base(fmus),
+        "components.gain.set.y",
+        "--set",
+        "output",
+        extra=("--set", "gain.y=3"),
+    )
 
 
 @pytest.mark.parametrize("step", [0.0, -0.001])
@@ -185,8 +191,15 @@ def test_every_problem_at_once(tmp_path, capsys, fmus):
     data = base(fmus)
     data["experiment"]["step"] = 0
     data["connections"] = ["src.u -> gain.y", "nope.y -> gain.u"]
-    err = expect(tmp_path, capsys, data, "experiment.step", "src.u is an input",
-                 "gain.y is an output", "unknown component 'nope'")  # fmt: skip
+    err = expect(
+        tmp_path,
+        capsys,
+        data,
+        "experiment.step",
+        "src.u is an input",
+        "gain.y is an output",
+        "unknown component 'nope'",
+    )
     assert len(err.strip().splitlines()) >= 4
 
 

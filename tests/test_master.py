@@ -96,8 +96,11 @@ def test_integer_boolean_connections_factor_offset_and_seed(fmus):
     result = run(data)
     assert list(result["b.n_out"]) == [0, 12, 12, 12]  # 2 * (2 * 3)
     assert result.dtype["b.flag_out"] == np.bool_ and list(result["b.flag_out"]) == [
-        False, True, True, True,
-    ]  # fmt: skip
+        False,
+        True,
+        True,
+        True,
+    ]
     assert np.allclose(result["g.y"], 10.0 * result["time"] + 1.0)
     assert list(result["a.seed"]) == [40] * 4  # experiment.seed + index 0
     assert list(result["b.seed"]) == [5] * 4  # an explicit value wins
@@ -191,14 +194,23 @@ def test_failures_stop_with_a_clear_message_and_a_partial_result(
     assert isinstance(info.value.result, np.ndarray)
 
 
-def test_cli_failure_exit_status_1(fmus, tmp_path, capsys):
+@pytest.mark.parametrize(
+    "mode, message",
+    [
+        (1, "error: component bad: fmi2DoStep returned fatal: "),
+        (2, "error: component bad: output y is nan (at t = 0.005 s)"),
+    ],
+)
+def test_cli_failure_exit_status_1(fmus, tmp_path, capsys, mode, message):
     path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(faulty(fmus, 1)))
+    path.write_text(yaml.safe_dump(faulty(fmus, mode)))
     code = main(["run", str(path), "--quiet", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert code == 1, err
-    assert "error: component bad: fmi2DoStep returned fatal" in err and "Traceback" not in err
-    assert (tmp_path / "o" / "result.csv").exists()
+    assert message in err and "Traceback" not in err
+    if mode == 1:  # the FMU's own message reaches the user
+        assert "deliberate failure in do_step" in err
+    assert len(read_csv(tmp_path / "o" / "result.csv")) == 5
     # the process survives a fatal instance: more runs work afterwards
     assert len(run(chain(fmus))) == 6
 
@@ -220,6 +232,7 @@ def test_result_files_and_cli_run(fmus, tmp_path, capsys):
     path.write_text(yaml.safe_dump(chain(fmus)))
     out = tmp_path / "out"
     assert main(["run", str(path), "--out", str(out), "--set", "gain.k=3", "--stop", "0.004"]) == 0
+    assert "warning: component src: unconnected inputs u, n_in, flag_in" in capsys.readouterr().err
     csv = read_csv(out / "result.csv")
     assert csv.dtype.names == ("time", "src.y", "src.count", "gain.y")
     assert np.allclose(csv["gain.y"], 3 * csv["time"]) and csv["time"][-1] == 0.004
@@ -256,3 +269,10 @@ def test_quadrotor_runs_in_a_system(fmu):
     }
     result = run(data)
     assert len(result) == 21 and np.all(np.isfinite(result["plant.z"]))
+
+
+def test_nan_in_an_output_neither_recorded_nor_connected(fmus):
+    data = faulty(fmus, 2)
+    data["record"] = {"variables": ["src.y"]}
+    with pytest.raises(OutputError, match=r"component bad: output y is nan \(at t = 0.005 s\)"):
+        run(data)
