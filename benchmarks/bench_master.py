@@ -43,18 +43,10 @@ def config(fmu: Path, n: int, steps: int) -> dict:
 
 
 def bench_master(fmu: Path, n: int, steps: int) -> float:
-    system = load(config(fmu, n, steps))
-    execution = Execution(system)
-    timings = {}
-    original = execution._initialize
-
-    def initialize():
-        original()
-        timings["start"] = time.perf_counter()
-
-    execution._initialize = initialize
+    """Wall time of the master's loop (setup and initialization excluded)."""
+    execution = Execution(load(config(fmu, n, steps)))
     execution.run()
-    return time.perf_counter() - timings["start"]
+    return execution.info["wall_time"] - execution.info["setup_wall_time"]
 
 
 def _slaves(fmu: Path, n: int) -> list[Slave]:

@@ -175,6 +175,7 @@ class Execution:
             scheduler = Scheduler(system.events, self.nodes, self.slots)
             recorder = self.recorder
             recorder.record(0)
+            self.info["setup_wall_time"] = clock.perf_counter() - started
             every = system.record_every
             step = algorithm.step
             n = exp.ticks

@@ -5,11 +5,17 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
 
+_GLOBALS_REFS = [globals()]
+
+
 class QttFaulty(Fmi2Slave):
     description = "fails at fail_at: raise (1), NaN output (2) or discard (3)"
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        # pythonfmu 0.7.0 drops one reference to this module's dict per fmi2Instantiate that it
+        # never took (see fmus/fmi_adapter.py): hold one per instance, or the process crashes.
+        _GLOBALS_REFS.append(globals())
         self.fail_at = 0.01
         self.mode = 1
         self.y = 0.0

@@ -5,11 +5,17 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
 
+_GLOBALS_REFS = [globals()]
+
+
 class QttGain(Fmi2Slave):
     description = "gain y = k u + b with an optional delay of whole steps"
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        # pythonfmu 0.7.0 drops one reference to this module's dict per fmi2Instantiate that it
+        # never took (see fmus/fmi_adapter.py): hold one per instance, or the process crashes.
+        _GLOBALS_REFS.append(globals())
         self.k = 1.0
         self.b = 0.0
         self.u = 0.0

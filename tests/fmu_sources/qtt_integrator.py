@@ -4,11 +4,17 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
 
+_GLOBALS_REFS = [globals()]
+
+
 class QttIntegrator(Fmi2Slave):
     description = "integrator y' = k u; count of steps; flag_out = flag_in; n_out = 2 n_in"
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        # pythonfmu 0.7.0 drops one reference to this module's dict per fmi2Instantiate that it
+        # never took (see fmus/fmi_adapter.py): hold one per instance, or the process crashes.
+        _GLOBALS_REFS.append(globals())
         self.k = 1.0
         self.y0 = 0.0
         self.y = 0.0
