@@ -4,7 +4,6 @@
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-
 _GLOBALS_REFS = [globals()]
 
 

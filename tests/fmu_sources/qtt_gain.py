@@ -4,7 +4,6 @@ delayed by ``delay`` steps (then y is the value of k * u + b from ``delay`` step
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.variables import Integer, Real
 
-
 _GLOBALS_REFS = [globals()]
 
 

@@ -3,7 +3,6 @@
 from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
-
 _GLOBALS_REFS = [globals()]
 
 
