@@ -57,6 +57,11 @@ components:
     parameters:
       track_mode: 1      # forced at track_start_time (the paper's evaluation setting)
       track_start_time: 55.0
+      # The vertical rate in track from the altimeter/GPS (-vz, exact for a ground target):
+      # the paper combines the visual measurements with the IMU and the altimeter in this
+      # phase (section 2.2). The optic-flow dez of a 40 px target is noisy and, fed to the z
+      # loop, drove a 1 Hz vertical oscillation of +/-7 cm (guidance.track_dez_source: 0).
+      track_dez_source: 1
   controller:
     fmu: SlidingModeController
 
@@ -155,3 +160,6 @@ record:
     - controller.phi_ref
     - controller.theta_ref
     - controller.S_*
+
+mission:          # after the run: metrics.json and the paper's figures in the output folder
+  figures: true

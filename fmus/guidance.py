@@ -32,7 +32,10 @@ In TRACK the errors are the VisionEstimator's while ``vis_valid``:
   the horizontal error exceeds ``centre_fraction`` (1/4) of the half-footprint (the Camera's
   ``r_cca``, or ``z tan_half_fov`` if that is not positive): descending with the target off
   centre shrinks the footprint and loses it;
-* the rates dex, dey, dez are the estimator's.
+* the rates dex, dey are the estimator's; dez is the estimator's (``track_dez_source`` 0) or
+  ``-vz`` from the GPS/altimeter velocity (1): for a target on flat ground the relative vertical
+  velocity is the UAV's own, and the sensor's is far less noisy than the optic flow of a
+  40 px target (the paper combines the vision with the altimeter in this phase).
 
 When ``vis_valid`` drops in TRACK the target is dead-reckoned from its last estimate (position
 + velocity, altitude held); after ``lost_time`` without a valid estimate the phase is LOST.
@@ -96,6 +99,8 @@ VARIABLES = (
         "tan of the smaller half field of view (half-footprint = z tan) if r_cca <= 0"),
     Var("lost_time", PARAMETER, 0.5, "no valid estimate this long in track: lost", "s"),
     Var("lost_hold_time", PARAMETER, 3.0, "hold this long when lost, then search again", "s"),
+    Var("track_dez_source", PARAMETER, 0,
+        "vertical error rate in track: 0 the estimator's, 1 -vz (ground target)", type=int),
     *outputs("error desired minus actual, inertial frame", "ex ey ez", "m"),
     *outputs("rate of the error, inertial frame", "dex dey dez", "m/s"),
     Var("psi_d", OUTPUT, 0.0, "desired yaw", "rad"),
@@ -144,6 +149,9 @@ class MissionGuidanceModel(Model):
         require_non_negative(self, "confirm_time", "lost_time", "lost_hold_time", "e_h_ramp")
         require(0 < self.centre_fraction <= 1, "centre_fraction", "in (0, 1]", self.centre_fraction)
         require(self.track_mode in (0, 1, 2), "track_mode", "0, 1 or 2", self.track_mode)
+        require(
+            self.track_dez_source in (0, 1), "track_dez_source", "0 or 1", self.track_dez_source
+        )
         for name in ("x_search", "y_search", "track_start_time", "psi_d_ref"):
             value = getattr(self, name)
             require(math.isfinite(value), name, "a finite number", value)
@@ -304,7 +312,8 @@ class MissionGuidanceModel(Model):
             clip = self.e_h_max
             if self.e_h_ramp > 0.0:  # soft start: the tilt of the first approach stays small
                 clip = min(clip, self.e_h_ramp * (now - self._track_since))
-            self._set_errors(ex, ey, ez, self.vis_dex, self.vis_dey, self.vis_dez, clip)
+            dez = self.vis_dez if self.track_dez_source == 0 else -self.vz
+            self._set_errors(ex, ey, ez, self.vis_dex, self.vis_dey, dez, clip)
             self.x_ref, self.y_ref, self.z_ref = self.x + ex, self.y + ey, self.z + self.ez
             return
         if self._invalid_since is None:

@@ -78,7 +78,7 @@ def cmd_run(args) -> int:
     if not args.quiet:
         for warning in system.warnings:
             print(f"warning: {warning}", file=sys.stderr)
-    out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
+    out = Path(args.out) if args.out else Path("results") / Path(args.config).stem
     exp = system.experiment
     bar = None
     progress = None
@@ -117,6 +117,87 @@ def cmd_run(args) -> int:
     if not args.quiet:
         rtf = info.get("real_time_factor") or 0.0
         print(f"{out}/result.csv: {info['wall_time']:.2f} s wall, real-time factor {rtf:.2f}")
+    return 0
+
+
+def _load_run(folder: str):
+    """``(result, run_info)`` of a run folder written by ``quadtrack run``."""
+    import json
+    from pathlib import Path
+
+    from fmpy.util import read_csv
+
+    from .errors import ConfigError
+
+    folder = Path(folder)
+    csv = folder / "result.csv"
+    if not csv.is_file():
+        raise ConfigError(f"{folder}: no result.csv (expected a folder written by quadtrack run)")
+    info_path = folder / "run.json"
+    info = json.loads(info_path.read_text()) if info_path.is_file() else {}
+    return read_csv(str(csv)), info
+
+
+def _mission_of(info: dict) -> dict:
+    from .metrics import DEFAULT_ROLES
+
+    mission = (info.get("resolved") or {}).get("mission") or {}
+    return {
+        "roles": {**DEFAULT_ROLES, **(mission.get("roles") or {})},
+        "lock_radius": mission.get("lock_radius", 0.3),
+        "settle": mission.get("settle", 20.0),
+        "figures": True,
+    }
+
+
+def cmd_plot(args) -> int:
+    from .run import write_mission
+
+    result, info = _load_run(args.dir)
+    write_mission(args.dir, result, _mission_of(info))
+    print(f"figures and metrics.json written to {args.dir}")
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from pathlib import Path
+
+    from .figures import compare_figure
+    from .metrics import mission_metrics
+
+    runs, metrics = {}, {}
+    for folder in args.dirs:
+        result, info = _load_run(folder)
+        mission = _mission_of(info)
+        label = Path(folder).name
+        runs[label] = result
+        metrics[label] = mission_metrics(
+            result, mission["roles"], mission["lock_radius"], mission["settle"]
+        )
+    out = (
+        Path(args.out) if args.out else Path(args.dirs[0]).parent / ("compare_" + "_vs_".join(runs))
+    )
+    out.mkdir(parents=True, exist_ok=True)
+    figure = compare_figure(runs, out / "compare.png", mission["roles"])
+    labels = list(runs)
+    names = [k for k in metrics[labels[0]] if k != "phases"]
+    print(f"{'metric':36s}" + "".join(f"{label:>22s}" for label in labels))
+    for name in names:
+        cells = "".join(f"{metrics[label][name]:22.5g}" for label in labels)
+        print(f"{name:36s}{cells}")
+    print(f"figure: {figure}")
+    return 0
+
+
+def cmd_animate(args) -> int:
+    from pathlib import Path
+
+    from .figures import animate
+
+    result, info = _load_run(args.dir)
+    out = Path(args.out) if args.out else Path(args.dir) / "animation.gif"
+    animate(result, out, _mission_of(info)["roles"], fps=args.fps, speed=args.speed)
+    print(f"animation written to {out}")
     return 0
 
 
@@ -169,7 +250,7 @@ def make_parser() -> argparse.ArgumentParser:
 
     run = sub.add_parser("run", help="run a co-simulation from a YAML config")
     run.add_argument("config", help="YAML config (docs/config.md)")
-    run.add_argument("--out", default=None, help="output folder (default: runs/<config name>)")
+    run.add_argument("--out", default=None, help="output folder (default: results/<config name>)")
     run.add_argument("--stop", type=float, default=None, help="override experiment.stop [s]")
     run.add_argument(
         "--set",
@@ -180,6 +261,24 @@ def make_parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar, no warnings")
     run.set_defaults(func=cmd_run)
+
+    plot = sub.add_parser("plot", help="redraw the figures and metrics of a run folder")
+    plot.add_argument("dir", help="a folder written by quadtrack run")
+    plot.set_defaults(func=cmd_plot)
+
+    compare = sub.add_parser("compare", help="overlay runs and print their metrics side by side")
+    compare.add_argument("dirs", nargs="+", help="folders written by quadtrack run")
+    compare.add_argument("--out", default=None, help="folder for compare.png")
+    compare.set_defaults(func=cmd_compare)
+
+    anim = sub.add_parser("animate", help="GIF: top view beside the camera image")
+    anim.add_argument("dir", help="a folder written by quadtrack run")
+    anim.add_argument("--out", default=None, help="default: DIR/animation.gif")
+    anim.add_argument("--fps", type=int, default=10, help="frames per second of the GIF")
+    anim.add_argument(
+        "--speed", type=float, default=4.0, help="simulated seconds per second of GIF"
+    )
+    anim.set_defaults(func=cmd_animate)
 
     info = sub.add_parser("info", help="print an FMU's variables")
     info.add_argument("fmu", help="a project model name (e.g. Quadrotor) or a path to an .fmu")

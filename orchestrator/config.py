@@ -250,6 +250,7 @@ def check_system(data: dict, origins: Origins, source: str) -> System:  # noqa: 
     connections = _connections(data.get("connections"), comps, check)
     record, record_every = _record(data.get("record"), comps, step, check)
     events = _events(data.get("events"), comps, connections, start, step, ticks, check)
+    mission = _mission(data.get("mission"), comps, check)
 
     fed = {c.target.full for c in connections}
     for comp in parts:
@@ -271,7 +272,38 @@ def check_system(data: dict, origins: Origins, source: str) -> System:  # noqa: 
         tuple(events),
         tuple(check.warnings),
         data,
+        mission,
     )
+
+
+MISSION_KEYS = ("roles", "figures", "lock_radius", "settle")
+
+
+def _mission(raw, comps, check) -> dict | None:
+    """``mission: {roles: {uav: name, ...}, figures: true, lock_radius: 0.3, settle: 20}``."""
+    if raw is None:
+        return None
+    from .metrics import DEFAULT_ROLES
+
+    raw = check.keys(raw, MISSION_KEYS, ("mission",))
+    roles = {**DEFAULT_ROLES, **(raw.get("roles") or {})}
+    for role, name in roles.items():
+        path = ("mission", "roles", role)
+        if role not in DEFAULT_ROLES:
+            check.problem(path, f"unknown role {role!r}{close(role, DEFAULT_ROLES)}")
+        elif name not in comps:
+            check.problem(path, f"expected a component name, got {name!r}{close(name, comps)}")
+    figures = raw.get("figures", True)
+    if not isinstance(figures, bool):
+        check.problem(("mission", "figures"), f"expected true or false, got {figures!r}")
+    lock_radius = check.number(raw, "lock_radius", ("mission",), 0.3, positive=True)
+    settle = check.number(raw, "settle", ("mission",), 20.0)
+    return {
+        "roles": roles,
+        "figures": figures is True,
+        "lock_radius": lock_radius,
+        "settle": settle,
+    }
 
 
 def _component_values(name, index, spec, variables, seed, check) -> tuple:

@@ -11,7 +11,10 @@ import yaml
 
 from .errors import ConfigError, ValidationError
 
-TOP_KEYS = ("extends", "include", "experiment", "components", "connections", "record", "events")
+TOP_KEYS = (
+    "extends", "include", "experiment", "components", "connections", "record", "events",
+    "mission",
+)  # fmt: skip
 
 
 def close(word: str, choices) -> str:

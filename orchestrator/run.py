@@ -7,11 +7,14 @@
 ``step``, ``seed``, ``algorithm``, ...); ``set`` holds ``comp.var`` (or any dotted key)
 overrides, as a dict or a list of ``"comp.var=value"`` strings. With ``out``, the result is
 written to ``<out>/result.csv`` and ``<out>/run.json``, also when the run fails or is
-interrupted (then with what was recorded until then).
+interrupted (then with what was recorded until then); a config with a ``mission:`` section
+also gets ``metrics.json`` and the paper's figures after a completed run.
 """
 
 from __future__ import annotations
 
+import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +32,30 @@ def write_outputs(out: str | Path, system, result, info: dict) -> None:
     write_run_json(out / "run.json", system, info)
 
 
+def _json_safe(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None  # JSON has no NaN: a metric that does not apply is null
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def write_mission(out: str | Path, result: np.ndarray, mission: dict) -> dict:
+    """Write ``metrics.json`` (and the figures, unless ``mission["figures"]`` is false)."""
+    from .metrics import mission_metrics
+
+    out = Path(out)
+    metrics = mission_metrics(result, mission["roles"], mission["lock_radius"], mission["settle"])
+    (out / "metrics.json").write_text(json.dumps(_json_safe(metrics), indent=2) + "\n")
+    if mission["figures"]:
+        from .figures import mission_figures
+
+        mission_figures(result, out, mission["roles"])
+    return metrics
+
+
 def simulate(system, out=None, progress=None, logging: bool = True):
     """Run a loaded :class:`orchestrator.config.System`; returns ``(result, info)``."""
     execution = Execution(system, logging=logging)
@@ -40,6 +67,8 @@ def simulate(system, out=None, progress=None, logging: bool = True):
         raise
     if out is not None:
         write_outputs(out, system, result, execution.info)
+        if system.mission is not None:
+            write_mission(out, result, system.mission)
     return result, execution.info
 
 

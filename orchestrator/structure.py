@@ -76,6 +76,8 @@ class System:
     events: tuple[Event, ...]
     warnings: tuple[str, ...]
     resolved: dict = field(compare=False, repr=False)  # the merged config, as data
+    # The ``mission:`` section (metrics and figures after the run), checked; None if absent.
+    mission: dict | None = field(default=None, compare=False)
 
     def component(self, name: str) -> Component:
         return next(c for c in self.components if c.name == name)
