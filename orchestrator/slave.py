@@ -18,12 +18,15 @@ from __future__ import annotations
 
 import atexit
 import hashlib
+import os
 import shutil
+import sys
 import tempfile
 import threading
 from pathlib import Path
 
-from fmpy import read_model_description
+from fmpy import platform as fmpy_platform
+from fmpy import read_model_description, sharedLibraryExtension
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -46,11 +49,37 @@ _STATUS = {0: "ok", 1: "warning", 2: "discard", 3: "error", 4: "fatal", 5: "pend
 _unpack_lock = threading.Lock()
 _unpacked: dict[str, tuple[Path, object]] = {}
 _extract_root: Path | None = None
+_libraries_loaded = False  # an FMU library was loaded into this process (see exit_process)
 
 
 def _cleanup() -> None:
     if _extract_root is not None:
         shutil.rmtree(_extract_root, ignore_errors=True)
+
+
+def exit_process(status: int) -> None:
+    """End the process now with ``status`` if it loaded an FMU library (else return).
+
+    About one process in twenty that ran the six pythonfmu FMUs of the mission aborted at exit
+    with glibc's "corrupted double-linked list", after Python's finalization (native teardown
+    of the pythonfmu libraries, one copy per FMU; docs/fmus.md). Once every instance is freed
+    and every output flushed, nothing is left to do but that teardown: this runs the atexit
+    handlers (which remove the extraction folder), flushes stdout and stderr and calls
+    ``os._exit(status)``, skipping the interpreter's and the libraries' native teardown. Used
+    by the CLI and by the test session (tests/conftest.py).
+    """
+    if not _libraries_loaded:
+        return
+    try:
+        atexit._run_exitfuncs()
+    finally:
+        _cleanup()
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except Exception:
+                pass
+        os._exit(status)
 
 
 def file_hash(path: Path) -> str:
@@ -81,20 +110,74 @@ def unpacked(fmu: str | Path):
         folder = _extract_root / key[:16]
         safe_extract(path, folder)
         try:
-            description = read_model_description(str(folder / "modelDescription.xml"))
-        except Exception as error:  # fmpy raises plain exceptions for bad XML
+            description = _read_description(path, folder)
+        except FmuError:
             shutil.rmtree(folder, ignore_errors=True)
-            problems = getattr(error, "problems", None)  # fmpy's ValidationError
-            detail = problems[0] if problems else (str(error).splitlines() or [repr(error)])[0]
-            raise FmuError(f"{path}: invalid modelDescription.xml: {detail}") from None
-        if description.fmiVersion != "2.0":
-            shutil.rmtree(folder, ignore_errors=True)
-            raise FmuError(f"{path}: FMI version {description.fmiVersion}, expected 2.0")
-        if description.coSimulation is None:
-            shutil.rmtree(folder, ignore_errors=True)
-            raise FmuError(f"{path}: not a co-simulation FMU (expected FMI 2.0 co-simulation)")
+            raise
         _unpacked[key] = (folder, description)
         return folder, description
+
+
+def _read_description(path: Path, folder: Path):
+    """The checked model description of the FMU ``path`` extracted into ``folder``."""
+    xml = folder / "modelDescription.xml"
+    if not xml.is_file():
+        raise FmuError(f"{path}: no modelDescription.xml in the archive (not an FMU)")
+    version = _fmi_version(xml)
+    if version is not None and version != "2.0":
+        raise FmuError(f"{path}: FMI version {version}, expected 2.0")
+    try:
+        description = read_model_description(str(xml))
+    except Exception as error:  # fmpy raises plain exceptions for bad XML
+        problems = getattr(error, "problems", None)  # fmpy's ValidationError
+        detail = problems[0] if problems else (str(error).splitlines() or [repr(error)])[0]
+        raise FmuError(f"{path}: invalid modelDescription.xml: {one_line(detail)}") from None
+    if description.fmiVersion != "2.0":
+        raise FmuError(f"{path}: FMI version {description.fmiVersion}, expected 2.0")
+    if description.coSimulation is None:
+        raise FmuError(f"{path}: not a co-simulation FMU (expected FMI 2.0 co-simulation)")
+    _check_references(path, description)
+    identifier = description.coSimulation.modelIdentifier
+    binary = folder / "binaries" / fmpy_platform / (identifier + sharedLibraryExtension)
+    if not binary.is_file():
+        raise FmuError(
+            f"{path}: no binary for this platform (expected binaries/{fmpy_platform}/"
+            f"{identifier}{sharedLibraryExtension} in the archive)"
+        )
+    return description
+
+
+def _fmi_version(xml: Path) -> str | None:
+    """The ``fmiVersion`` attribute of the root element, or None if unreadable."""
+    import xml.etree.ElementTree as ElementTree
+
+    try:
+        for _event, element in ElementTree.iterparse(str(xml), events=("start",)):
+            return element.get("fmiVersion")
+    except ElementTree.ParseError:
+        return None
+    return None
+
+
+def _check_references(path: Path, description) -> None:
+    """Two variables of one type may share a value reference only as aliases of each other:
+    never when one of them can be set (an input or a parameter), which would silently change
+    the other."""
+    seen: dict[tuple[str, int], object] = {}
+    for v in description.modelVariables:
+        key = (v.type, v.valueReference)
+        other = seen.setdefault(key, v)
+        if other is not v and {"input", "parameter"} & {v.causality, other.causality}:
+            raise FmuError(
+                f"{path}: invalid modelDescription.xml: value reference {v.valueReference} "
+                f"({v.type}) is shared by {other.name} ({other.causality}) and {v.name} "
+                f"({v.causality})"
+            )
+
+
+def one_line(text: str) -> str:
+    """``text`` with every run of whitespace (newlines too) as one space."""
+    return " ".join(str(text).split())
 
 
 class Slave:
@@ -108,7 +191,10 @@ class Slave:
         self.messages: list[tuple[int, str]] = []
         self.dead = False  # a fatal status was returned: call nothing more
         self.instantiated = False
+        self.now: float | None = None  # simulated time named in lifecycle errors
         self._logging = logging
+        global _libraries_loaded
+        _libraries_loaded = True
         self._fmu = FMU2Slave(
             guid=self.description.guid,
             unzipDirectory=str(self.folder),
@@ -132,26 +218,29 @@ class Slave:
         try:
             self._fmu.instantiate(callbacks=callbacks, loggingOn=self._logging)
         except Exception:
-            raise SlaveError(self.name, "fmi2Instantiate", None, self._errors()) from None
+            raise SlaveError(self.name, "fmi2Instantiate", None, self._errors(), self.now) from None
         self.instantiated = True
 
     def _call(self, function: str, call, *args):
         if self.dead:
-            raise SlaveError(self.name, function, fmi2Fatal, "not called after a fatal status")
+            raise SlaveError(
+                self.name, function, fmi2Fatal, "not called after a fatal status", self.now
+            )
         try:
             return call(*args)
         except FMICallException as error:
             if error.status == fmi2Fatal:
                 self.dead = True
-            raise SlaveError(self.name, function, error.status, self._errors()) from None
+            raise SlaveError(self.name, function, error.status, self._errors(), self.now) from None
         except OSError as error:  # ctypes access violation and the like
             self.dead = True
-            raise SlaveError(self.name, function, fmi2Fatal, str(error)) from None
+            raise SlaveError(self.name, function, fmi2Fatal, one_line(error), self.now) from None
 
     def _errors(self) -> str:
         """The last error messages the FMU logged (or its warnings, if no error)."""
         errors = [m for s, m in self.messages if s >= fmi2Error]
-        return "; ".join(errors[-3:] or [m for s, m in self.messages if s >= fmi2Warning][-3:])
+        chosen = errors[-3:] or [m for s, m in self.messages if s >= fmi2Warning][-3:]
+        return one_line("; ".join(chosen))
 
     def setup(self, start_time: float, stop_time: float | None = None) -> None:
         self._call(
@@ -169,7 +258,13 @@ class Slave:
         # error while initializing has failed to initialize.
         failed = [m for s, m in self.messages[before:] if s >= fmi2Error]
         if failed:
-            raise SlaveError(self.name, "fmi2ExitInitializationMode", fmi2Error, "; ".join(failed))
+            raise SlaveError(
+                self.name,
+                "fmi2ExitInitializationMode",
+                fmi2Error,
+                one_line("; ".join(failed)),
+                self.now,
+            )
 
     def do_step(self, time: float, step: float) -> None:
         self._call("fmi2DoStep", self._fmu.doStep, time, step)
