@@ -510,7 +510,7 @@ def _events(raw, comps, connections, start, step, ticks, check) -> list[Event]:
 
 
 def load(config, overrides=None, **updates) -> System:
-    """Load and check ``config`` (a YAML path or a dict) with ``overrides`` (``--set``
+    """Load and check ``config`` (a YAML or ``.ssp`` path, or a dict) with ``overrides`` (``--set``
     strings or a dict of dotted keys) and keyword ``updates`` (``stop=5.0`` sets
     ``experiment.stop``). Raises :class:`ConfigError` / :class:`ValidationError`."""
     origins = Origins()
@@ -522,6 +522,12 @@ def load(config, overrides=None, **updates) -> System:
             for parent in [parents] if isinstance(parents, str) else list(parents or ()):
                 data = merge(load_file(Path(parent), origins), data)
         absolute_fmus(data, Path.cwd())
+        origins.mark(data, source)
+    elif str(config).endswith(".ssp"):  # an SSP archive (orchestrator/ssp.py)
+        from .ssp import read_ssp
+
+        source = str(config)
+        data = read_ssp(config)
         origins.mark(data, source)
     else:
         source = str(config)

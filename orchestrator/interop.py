@@ -1,0 +1,227 @@
+"""Run our FMUs and SSP archives in other FMI tools (libcosim via libcosimpy, fmpy).
+
+Each function here loads FMU libraries into the *current* process. A pythonfmu library must
+be loaded from one folder only and never unloaded and reloaded in a process (see
+:mod:`orchestrator.slave`), and every tool extracts FMUs to its own folder: so run each tool
+in its own process, e.g. through the command line of this module::
+
+    python -m orchestrator.interop libcosim-ssp SYSTEM.ssp --stop 3 --every 10 \\
+        --var uav.x --var uav.y --out result.json
+    python -m orchestrator.interop libcosim-fmu Camera.fmu --inputs table.json --out r.json
+    python -m orchestrator.interop fmpy-fmu Camera.fmu --inputs table.json --out r.json
+
+An input table (JSON) is ``{"stop": 1.0, "step": 0.001, "start_values": {...}, "time":
+[t0, t1, ...], "inputs": {"name": [v0, v1, ...]}, "outputs": ["name", ...]}`` with one row
+per step start time: input row k is applied before the step from ``t_k`` (piecewise
+constant, as :func:`orchestrator.single.simulate_single` does). Results are JSON
+``{"time": [...], "<name>": [...]}`` with the start row and one row after each recorded step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+NS_PER_S = 1_000_000_000
+
+
+def _ns(seconds: float) -> int:
+    return int(round(seconds * NS_PER_S))
+
+
+def _variables(execution, index: int) -> dict:
+    out = {}
+    for v in execution.slave_variables(index):
+        out[v.name.decode()] = (v.reference, v.type)
+    return out
+
+
+def _read(observer, index: int, kind: int, refs: list[int]):
+    from libcosimpy.CosimEnums import CosimVariableType as T
+
+    if kind == T.REAL.value:
+        return observer.last_real_values(index, refs)
+    if kind == T.INTEGER.value:
+        return observer.last_integer_values(index, refs)
+    if kind == T.BOOLEAN.value:
+        return [bool(b) for b in observer.last_boolean_values(index, refs)]
+    raise ValueError(f"unsupported variable type {kind}")
+
+
+class _Probe:
+    """Read ``comp.var`` names from a libcosim last-value observer, batched per slave/type."""
+
+    def __init__(self, execution, observer, names: list[str]):
+        self.observer = observer
+        self.names = names
+        self.groups: dict[tuple[int, int], list[tuple[str, int]]] = {}
+        cache: dict[str, tuple[int, dict]] = {}
+        for full in names:
+            comp, _, var = full.partition(".")
+            if comp not in cache:
+                index = execution.slave_index_from_instance_name(comp)
+                cache[comp] = (index, _variables(execution, index))
+            index, variables = cache[comp]
+            if var not in variables:
+                raise KeyError(f"libcosim: component {comp} has no variable {var}")
+            ref, kind = variables[var]
+            self.groups.setdefault((index, kind), []).append((full, ref))
+
+    def sample(self) -> dict:
+        row = {}
+        for (index, kind), items in self.groups.items():
+            values = _read(self.observer, index, kind, [r for _n, r in items])
+            row.update({n: v for (n, _r), v in zip(items, values)})
+        return row
+
+
+def libcosim_ssp(ssp: str | Path, stop: float, names: list[str], every: int = 1) -> dict:
+    """Run an SSP archive in libcosim (its SSP loader: base step, step size hints, parameter
+    sets, linear transformations) to ``stop``; sample ``names`` every ``every`` base steps."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    from .ssp import read_ssp
+
+    step = read_ssp(ssp)["experiment"].get("step", 1e-3)  # only the XML: no FMU is loaded
+    execution = CosimExecution.from_ssp_file(str(Path(ssp).resolve()))
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    probe = _Probe(execution, observer, names)
+    n = int(round(stop / step))
+    out = {"time": [], **{name: [] for name in names}}
+    done = 0
+    while done < n:
+        k = min(every, n - done)
+        if not execution.step(k):
+            raise RuntimeError(f"libcosim: step failed at tick {done}")
+        done += k
+        row = probe.sample()
+        out["time"].append(execution.status().current_time / NS_PER_S)
+        for name in names:
+            out[name].append(row[name])
+    return out
+
+
+def libcosim_fmu(fmu: str | Path, table: dict) -> dict:
+    """Run one FMU alone in libcosim with the input table (override manipulator)."""
+    from libcosimpy.CosimEnums import CosimVariableType as T
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    step = table["step"]
+    execution = CosimExecution.from_step_size(_ns(step))
+    index = execution.add_local_slave(CosimLocalSlave(str(Path(fmu).resolve()), "fmu"))
+    variables = _variables(execution, index)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    manipulator = CosimManipulator.create_override()
+    execution.add_manipulator(manipulator)
+    initial = {
+        T.REAL.value: execution.real_initial_value,
+        T.INTEGER.value: execution.integer_initial_value,
+        T.BOOLEAN.value: execution.boolean_initial_value,
+    }
+    override = {
+        T.REAL.value: manipulator.slave_real_values,
+        T.INTEGER.value: manipulator.slave_integer_values,
+        T.BOOLEAN.value: manipulator.slave_boolean_values,
+    }
+    cast = {T.REAL.value: float, T.INTEGER.value: int, T.BOOLEAN.value: bool}
+    first = {name: values[0] for name, values in table["inputs"].items()}
+    for name, value in {**table.get("start_values", {}), **first}.items():
+        ref, kind = variables[name]
+        initial[kind](index, ref, cast[kind](value))
+    outputs = table["outputs"]
+    groups: dict[int, list] = {}
+    for name in outputs:
+        ref, kind = variables[name]
+        groups.setdefault(kind, []).append((name, ref))
+
+    def sample():
+        row = {}
+        for kind, items in groups.items():
+            values = _read(observer, index, kind, [r for _, r in items])
+            row.update(zip([n for n, _ in items], values))
+        return row
+
+    out = {"time": [], **{name: [] for name in outputs}}
+    n = int(round(table["stop"] / step))
+    for k in range(n):
+        by_kind: dict[int, tuple[list, list]] = {}
+        for name, values in table["inputs"].items():
+            ref, kind = variables[name]
+            refs, vals = by_kind.setdefault(kind, ([], []))
+            refs.append(ref)
+            vals.append(cast[kind](values[k]))
+        for kind, (refs, vals) in by_kind.items():
+            override[kind](index, refs, vals)
+        if not execution.step(1):
+            raise RuntimeError(f"libcosim: step failed at tick {k}")
+        row = sample()
+        out["time"].append(execution.status().current_time / NS_PER_S)
+        for name in outputs:
+            out[name].append(row[name])
+    return out
+
+
+def fmpy_fmu(fmu: str | Path, table: dict) -> dict:
+    """Run one FMU alone in ``fmpy.simulate_fmu`` with the table as fmpy's input signal."""
+    import numpy as np
+    from fmpy import read_model_description, simulate_fmu
+
+    description = read_model_description(str(fmu))
+    types = {v.name: v.type for v in description.modelVariables}
+    np_type = {"Real": np.float64, "Integer": np.int32, "Boolean": np.bool_}
+    names = list(table["inputs"])
+    signal = None
+    if names:
+        dtype = [("time", np.float64)] + [(n, np_type[types[n]]) for n in names]
+        signal = np.array(list(zip(table["time"], *[table["inputs"][n] for n in names])), dtype)
+    result = simulate_fmu(
+        str(fmu),
+        start_time=0.0,
+        stop_time=table["stop"],
+        output_interval=table["step"],
+        start_values=dict(table.get("start_values", {})),
+        input=signal,
+        output=table["outputs"],
+        validate=False,
+    )
+    out = {"time": result["time"].tolist()}
+    for name in table["outputs"]:
+        out[name] = result[name].tolist()
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m orchestrator.interop", description=__doc__)
+    sub = parser.add_subparsers(dest="tool", required=True)
+    ssp = sub.add_parser("libcosim-ssp")
+    ssp.add_argument("ssp")
+    ssp.add_argument("--stop", type=float, required=True)
+    ssp.add_argument("--every", type=int, default=1)
+    ssp.add_argument("--var", action="append", default=[])
+    ssp.add_argument("--out", required=True)
+    for tool in ("libcosim-fmu", "fmpy-fmu"):
+        p = sub.add_parser(tool)
+        p.add_argument("fmu")
+        p.add_argument("--inputs", required=True, help="input table (JSON)")
+        p.add_argument("--out", required=True)
+    args = parser.parse_args(argv)
+    if args.tool == "libcosim-ssp":
+        result = libcosim_ssp(args.ssp, args.stop, args.var, args.every)
+    else:
+        table = json.loads(Path(args.inputs).read_text())
+        run = libcosim_fmu if args.tool == "libcosim-fmu" else fmpy_fmu
+        result = run(args.fmu, table)
+    Path(args.out).write_text(json.dumps(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
