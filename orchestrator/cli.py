@@ -235,27 +235,34 @@ def cmd_info(args) -> int:
     return 0
 
 
-# -- interoperability (issue 8): SSP export -------------------------------------------------
+def cmd_sweep(args) -> int:
+    from .campaign import sweep
 
-
-def cmd_export_ssp(args) -> int:
-    from .ssp import export_ssp
-
-    path = export_ssp(args.config, args.output, args.set, stop=args.stop)
-    print(f"SSP written to {path}")
+    summary = sweep(
+        args.campaign,
+        out=args.out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        runs=args.runs,
+        save_runs=True if args.save_runs else None,
+    )
+    statuses = ", ".join(f"{k} {v}" for k, v in summary["statuses"].items())
+    print(
+        f"{summary['runs_completed']} runs ({statuses}); success {summary['successes']}/"
+        f"{summary['runs_completed']}; {summary['out']}/summary.md"
+    )
     return 0
 
 
-def add_interop_commands(sub) -> None:
-    export = sub.add_parser("export-ssp", help="write a config as an SSP 1.0 archive (.ssp)")
-    export.add_argument("config", help="YAML config (or an .ssp to rewrite)")
-    export.add_argument("-o", "--output", required=True, help="the .ssp file to write")
-    export.add_argument("--stop", type=float, default=None, help="override experiment.stop [s]")
-    export.add_argument(
-        "--set", action="append", default=[], metavar="COMP.VAR=VALUE",
-        help="override a parameter or start value (or any dotted key); repeatable",
-    )  # fmt: skip
-    export.set_defaults(func=cmd_export_ssp)
+def add_sweep_command(sub) -> None:
+    sweep = sub.add_parser("sweep", help="run a Monte Carlo / parameter campaign on Dask")
+    sweep.add_argument("campaign", help="campaign YAML (docs/campaigns.md)")
+    sweep.add_argument("--workers", type=int, default=2, help="local worker processes; 0: here")
+    sweep.add_argument("--scheduler", default=None, help="tcp://host:port of a Dask cluster")
+    sweep.add_argument("--out", default=None, help="output folder (default: results/<name>)")
+    sweep.add_argument("--runs", type=int, default=None, help="only the first N runs of the spec")
+    sweep.add_argument("--save-runs", action="store_true", help="write each run's result folder")
+    sweep.set_defaults(func=cmd_sweep)
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -306,7 +313,7 @@ def make_parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="print an FMU's variables")
     info.add_argument("fmu", help="a project model name (e.g. Quadrotor) or a path to an .fmu")
     info.set_defaults(func=cmd_info)
-    add_interop_commands(sub)
+    add_sweep_command(sub)
     return parser
 
 

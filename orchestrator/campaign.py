@@ -1,0 +1,941 @@
+"""Monte Carlo and parameter campaigns: many runs of one base config, on Dask.
+
+A campaign file (YAML, schema in ``docs/campaigns.md``) names a base config, the number of
+runs, the campaign seed and what varies: random draws around a parameter (``vary``), a
+cartesian grid (``grid``) and the run seeds (``seeds``). Run ``i`` is fully described by a list
+of ``--set`` overrides derived from ``(campaign seed, i)`` only:
+
+* its generator is ``numpy.random.default_rng([campaign_seed, i])``; from it the run seed
+  (``experiment.seed``, with ``seeds: random``) is drawn first, then the ``vary`` entries in
+  the order of the file;
+* its grid point is ``i % n_grid`` (the first grid key varies slowest);
+* drawn Reals are rounded to 6 significant digits, so that the printed override *is* the value
+  that ran: ``quadtrack run BASE --set ...`` (the ``command`` column) reproduces the run and its
+  metrics exactly.
+
+Each run is one task: one whole co-simulation in a Dask worker process (FMUs are loaded there
+once per process and stay loaded, see :mod:`orchestrator.slave`), returning its record
+(parameters, seed, status, error, every mission metric). Records are appended to
+``<out>/runs.jsonl`` (one JSON line per run, fsync'd) as they finish; a rerun with the same
+``--out`` keeps the stored runs whose overrides are unchanged and runs only the others.
+At the end the table (CSV and Parquet), the summary (JSON and Markdown) and the figures are
+written from ``runs.jsonl``.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+import math
+import os
+import shlex
+import socket
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import ConfigError, QuadtrackError, ValidationError
+from .loader import Origins, _read_yaml, close, load_file, parse_value
+
+CAMPAIGN_KEYS = ("base", "runs", "seed", "seeds", "set", "vary", "grid", "success", "save_runs")
+DISTRIBUTIONS = ("uniform", "normal", "choice", "integers")
+DRAW_KEYS = ("dist", "relative", "plus_minus", "low", "high", "mean", "sigma", "values")
+SEED_MODES = ("random", "base")
+SEED_LIMIT = 2**31 - 1  # experiment.seed + component index must fit an FMI Integer
+SIGNIFICANT = 6  # digits kept of a drawn Real
+DEFAULT_SUCCESS = {
+    "horizontal_error_rms_settled": {"max": 0.15},
+    "in_view_share_settled": {"min": 0.99},
+}
+STATUSES = ("ok", "failed", "invalid", "crashed")
+# Columns of the table that describe the execution, not the run (differ between executions).
+EXECUTION_COLUMNS = ("wall_time", "worker")
+
+
+# -- the spec -------------------------------------------------------------------------------
+
+
+@dataclass
+class Draw:
+    """One ``vary`` entry: how to draw ``key`` from a run's generator."""
+
+    key: str
+    dist: str
+    relative: float | None = None
+    plus_minus: float | None = None
+    low: float | None = None
+    high: float | None = None
+    mean: float | None = None
+    sigma: float | None = None
+    values: list | None = None
+    base: Any = None  # the base value (after the campaign's fixed ``set``)
+    integer: bool = False  # an FMI Integer: the draw is rounded
+
+    def sample(self, rng: np.random.Generator):
+        if self.dist == "choice":
+            return self.values[int(rng.integers(len(self.values)))]
+        if self.dist == "integers":
+            return int(rng.integers(int(self.low), int(self.high) + 1))
+        if self.dist == "uniform":
+            if self.relative is not None:
+                value = self.base * (1.0 + rng.uniform(-self.relative, self.relative))
+            elif self.plus_minus is not None:
+                value = self.base + rng.uniform(-self.plus_minus, self.plus_minus)
+            else:
+                value = rng.uniform(self.low, self.high)
+        else:  # normal
+            if self.relative is not None:
+                value = self.base * (1.0 + self.relative * rng.standard_normal())
+            else:
+                mean = self.base if self.mean is None else self.mean
+                value = mean + self.sigma * rng.standard_normal()
+            if self.low is not None or self.high is not None:
+                value = float(np.clip(value, self.low, self.high))
+        if self.integer:
+            return int(round(value))
+        return round_significant(float(value))
+
+
+@dataclass
+class Campaign:
+    """A checked campaign spec (see :func:`load_campaign`)."""
+
+    source: str  # the campaign file
+    name: str
+    base: Path  # the base config
+    base_data: dict  # the base config merged (extends resolved), as data
+    runs: int
+    seed: int
+    seeds: str
+    fixed: dict  # dotted key -> value, applied to every run
+    draws: list[Draw]
+    grid: dict  # dotted key -> list of values
+    success: dict  # metric -> {min|max: bound}
+    save_runs: bool = False
+    mission: dict = field(default_factory=dict)
+
+    @property
+    def grid_points(self) -> list[dict]:
+        keys = list(self.grid)
+        return [dict(zip(keys, combo)) for combo in itertools.product(*self.grid.values())]
+
+    @property
+    def varied(self) -> list[str]:
+        """The varied keys (table columns), ``experiment.seed`` first if drawn."""
+        keys = ["experiment.seed"] if self.seeds == "random" else []
+        return keys + [d.key for d in self.draws] + [k for k in self.grid if k not in keys]
+
+    def run_spec(self, index: int) -> dict:
+        """Run ``index``: its parameters (varied keys -> values), seed and ``--set`` list."""
+        rng = np.random.default_rng([self.seed, index])
+        params: dict[str, Any] = {}
+        if self.seeds == "random":
+            params["experiment.seed"] = int(rng.integers(0, SEED_LIMIT - 1000))
+        for draw in self.draws:
+            params[draw.key] = draw.sample(rng)
+        points = self.grid_points
+        if self.grid:
+            params.update(points[index % len(points)])
+        overrides = {**self.fixed, **params}
+        seed = overrides.get("experiment.seed", self.base_data.get("experiment", {}).get("seed", 0))
+        sets = [f"{key}={format_value(value)}" for key, value in overrides.items()]
+        return {"index": index, "seed": seed, "params": params, "set": sets}
+
+    def command(self, sets: list[str]) -> str:
+        base = self.base
+        try:
+            base = base.relative_to(Path.cwd())
+        except ValueError:
+            pass
+        words = ["quadtrack", "run", str(base)]
+        for item in sets:
+            words += ["--set", item]
+        return shlex.join(words)
+
+
+def round_significant(value: float) -> float:
+    return float(f"{value:.{SIGNIFICANT}g}") if math.isfinite(value) else value
+
+
+def format_value(value) -> str:
+    """``--set`` text of ``value`` that reads back (YAML) as exactly ``value``."""
+    if isinstance(value, bool):
+        text = "true" if value else "false"
+    elif isinstance(value, float):
+        text = repr(value)
+        mantissa, sep, exponent = text.partition("e")
+        if sep and "." not in mantissa:
+            text = f"{mantissa}.0e{exponent}"  # YAML 1.1 needs a dot in 1.0e-05
+    elif isinstance(value, int):
+        text = str(value)
+    else:
+        text = json.dumps(value) if not isinstance(value, str) else value
+    if parse_value(text) != value:
+        raise ConfigError(f"value {value!r} does not read back from --set text {text!r}")
+    return text
+
+
+class _SpecChecker:
+    def __init__(self, source: str):
+        self.source = source
+        self.problems: list[str] = []
+
+    def problem(self, key: str, message: str) -> None:
+        self.problems.append(f"{self.source}: {key}: {message}")
+
+    def number(self, value, key, positive=False, integer=False) -> bool:
+        ok = not isinstance(value, bool) and isinstance(value, int if integer else int | float)
+        if not ok:
+            kind = "an integer" if integer else "a number"
+            self.problem(key, f"expected {kind}, got {value!r}")
+            return False
+        if positive and value <= 0:
+            self.problem(key, f"expected a positive number, got {value!r}")
+            return False
+        return True
+
+    def raise_if_any(self) -> None:
+        if self.problems:
+            raise ValidationError(self.problems)
+
+
+def _base_value(system, key: str):
+    """``(value, is_integer)`` of ``key`` in the loaded base system, or a problem text."""
+    head, _, name = key.partition(".")
+    if head == "experiment":
+        if not hasattr(system.experiment, name) or name == "ticks":
+            return None, False, f"unknown experiment key{close(name, ('start', 'stop', 'step'))}"
+        value = getattr(system.experiment, name)
+        return value, isinstance(value, int) and not isinstance(value, bool), None
+    names = [c.name for c in system.components]
+    if head not in names:
+        return None, False, f"unknown component {head!r}{close(head, names)}"
+    comp = system.component(head)
+    var = comp.variables.get(name)
+    if var is None:
+        return (
+            None,
+            False,
+            f"component {head} has no variable {name!r}{close(name, comp.variables)}",
+        )
+    if var.causality not in ("parameter", "input"):
+        return None, False, f"expected a parameter or an input, {key} is an {var.causality}"
+    values = dict(comp.values)
+    if name in values:
+        value = values[name]
+    else:
+        described = next(v for v in comp.description.modelVariables if v.name == name)
+        start = described.start
+        if start is None:
+            value = None
+        elif var.type == "Real":
+            value = float(start)
+        elif var.type == "Integer":
+            value = int(start)
+        elif var.type == "Boolean":
+            value = str(start).lower() in ("true", "1")
+        else:
+            value = start
+    return value, var.type == "Integer", None
+
+
+def _check_draw(check: _SpecChecker, key: str, raw) -> Draw | None:
+    path = f"vary.{key}"
+    if not isinstance(raw, dict):
+        check.problem(
+            path, f"expected a mapping like {{dist: uniform, relative: 0.15}}, got {raw!r}"
+        )
+        return None
+    for name in raw:
+        if name not in DRAW_KEYS:
+            check.problem(f"{path}.{name}", f"unknown key{close(name, DRAW_KEYS)}")
+    dist = raw.get("dist")
+    if dist not in DISTRIBUTIONS:
+        check.problem(f"{path}.dist", f"expected one of {', '.join(DISTRIBUTIONS)}, got {dist!r}")
+        return None
+    draw = Draw(key=key, dist=dist)
+    allowed = {
+        "uniform": ("relative", "plus_minus", "low", "high"),
+        "normal": ("relative", "mean", "sigma", "low", "high"),
+        "choice": ("values",),
+        "integers": ("low", "high"),
+    }[dist]
+    for name in raw:
+        if name in DRAW_KEYS and name not in ("dist", *allowed):
+            check.problem(
+                f"{path}.{name}", f"not used by dist {dist} (expected {', '.join(allowed)})"
+            )
+    numbers = {}
+    for name in ("relative", "plus_minus", "low", "high", "mean", "sigma"):
+        if name in raw and check.number(raw[name], f"{path}.{name}", integer=dist == "integers"):
+            numbers[name] = raw[name]
+    for name in ("relative", "plus_minus", "sigma"):
+        if name in numbers and numbers[name] < 0:
+            check.problem(f"{path}.{name}", f"expected a number >= 0, got {numbers[name]!r}")
+    for name, value in numbers.items():
+        setattr(draw, name, value)
+    if dist == "choice":
+        values = raw.get("values")
+        if not isinstance(values, list) or not values:
+            check.problem(f"{path}.values", f"expected a non-empty list, got {values!r}")
+            return None
+        draw.values = values
+    elif dist == "uniform":
+        given = [n for n in ("relative", "plus_minus") if n in raw] + (
+            ["low/high"] if "low" in raw or "high" in raw else []
+        )
+        if len(given) != 1:
+            check.problem(path, "expected exactly one of relative, plus_minus or low and high")
+            return None
+    elif dist == "normal":
+        if ("relative" in raw) == ("sigma" in raw):
+            check.problem(path, "expected exactly one of relative or sigma (with mean, optional)")
+            return None
+        if "relative" in raw and "mean" in raw:
+            check.problem(f"{path}.mean", "not used with relative (the mean is the base value)")
+    if dist == "integers" or (
+        dist == "uniform" and "relative" not in raw and "plus_minus" not in raw
+    ):
+        if "low" not in numbers or "high" not in numbers:
+            check.problem(path, "expected both low and high (numbers)")
+            return None
+    if draw.low is not None and draw.high is not None and draw.low > draw.high:
+        check.problem(f"{path}.low", f"expected low <= high, got {draw.low!r} > {draw.high!r}")
+    return draw
+
+
+def load_campaign(path) -> Campaign:
+    """Read and check a campaign file; raise :class:`ValidationError` (one line per problem:
+    ``<file>: <key>: <what was expected>``) or :class:`ConfigError`."""
+    from .config import load
+
+    path = Path(path)
+    raw = _read_yaml(path)
+    source = str(path)
+    check = _SpecChecker(source)
+    for key in raw:
+        if key not in CAMPAIGN_KEYS:
+            check.problem(str(key), f"unknown key{close(key, CAMPAIGN_KEYS)}")
+    base_name = raw.get("base")
+    if not isinstance(base_name, str):
+        check.problem("base", f"expected the path of a config file (required), got {base_name!r}")
+        check.raise_if_any()
+    base = (path.parent / base_name).resolve()
+    if not base.is_file():
+        check.problem("base", f"expected a readable config file, {base} does not exist")
+    seed = raw.get("seed", 0)
+    if check.number(seed, "seed", integer=True) and seed < 0:
+        check.problem("seed", f"expected an integer >= 0, got {seed!r}")
+    seeds = raw.get("seeds", "random")
+    if seeds not in SEED_MODES:
+        check.problem("seeds", f"expected one of {', '.join(SEED_MODES)}, got {seeds!r}")
+    fixed = raw.get("set") or {}
+    if not isinstance(fixed, dict):
+        check.problem("set", f"expected a mapping of comp.var to values, got {fixed!r}")
+        fixed = {}
+    vary = raw.get("vary") or {}
+    if not isinstance(vary, dict):
+        check.problem("vary", f"expected a mapping of comp.var to draws, got {vary!r}")
+        vary = {}
+    grid = raw.get("grid") or {}
+    if not isinstance(grid, dict):
+        check.problem("grid", f"expected a mapping of comp.var to lists of values, got {grid!r}")
+        grid = {}
+    for key, values in grid.items():
+        if not isinstance(values, list) or not values:
+            check.problem(f"grid.{key}", f"expected a non-empty list of values, got {values!r}")
+        if key in vary:
+            check.problem(f"grid.{key}", "expected a key not also under vary")
+    if seeds == "random":
+        for section, keys in (("vary", vary), ("grid", grid)):
+            if "experiment.seed" in keys:
+                check.problem(f"{section}.experiment.seed", "expected seeds: base to vary the seed")
+    n_grid = math.prod(len(v) for v in grid.values() if isinstance(v, list)) if grid else 1
+    runs = raw.get("runs", n_grid)
+    if check.number(runs, "runs", positive=True, integer=True) and grid and runs < n_grid:
+        check.problem("runs", f"expected at least the {n_grid} grid points, got {runs}")
+    success = raw.get("success", DEFAULT_SUCCESS)
+    if not isinstance(success, dict):
+        check.problem(
+            "success", f"expected a mapping metric -> {{min|max: bound}}, got {success!r}"
+        )
+        success = {}
+    for metric, bound in success.items():
+        if not isinstance(bound, dict) or not bound or set(bound) - {"min", "max"}:
+            check.problem(
+                f"success.{metric}", f"expected {{min: x}} and/or {{max: y}}, got {bound!r}"
+            )
+            continue
+        for name, value in bound.items():
+            check.number(value, f"success.{metric}.{name}")
+    save_runs = raw.get("save_runs", False)
+    if not isinstance(save_runs, bool):
+        check.problem("save_runs", f"expected true or false, got {save_runs!r}")
+    check.raise_if_any()
+
+    # The base with the fixed overrides: its values are what ``relative`` draws are around.
+    base_data = load_file(base, Origins())
+    try:
+        system = load(base, {str(k): v for k, v in fixed.items()})
+    except ValidationError as error:
+        raise ValidationError([f"{source}: set: {p}" for p in error.problems]) from None
+    draws = []
+    for key, entry in vary.items():
+        key = str(key)
+        if "." not in key:
+            check.problem(f"vary.{key}", "expected comp.var or experiment.key")
+            continue
+        draw = _check_draw(check, key, entry)
+        value, integer, problem = _base_value(system, key)
+        if problem:
+            check.problem(f"vary.{key}", problem)
+            continue
+        if draw is None:
+            continue
+        draw.base, draw.integer = value, integer
+        needs_base = draw.relative is not None or draw.plus_minus is not None
+        needs_base = needs_base or (draw.dist == "normal" and draw.mean is None)
+        if needs_base and (isinstance(value, bool) or not isinstance(value, int | float)):
+            check.problem(
+                f"vary.{key}", f"expected a numeric base value to draw around, got {value!r}"
+            )
+            continue
+        draws.append(draw)
+    for key in grid:
+        if "." not in str(key):
+            check.problem(f"grid.{key}", "expected comp.var or experiment.key")
+            continue
+        _value, _integer, problem = _base_value(system, str(key))
+        if problem:
+            check.problem(f"grid.{key}", problem)
+    check.raise_if_any()
+    mission = system.mission or {}
+    from .metrics import DEFAULT_ROLES
+
+    return Campaign(
+        source=source,
+        name=path.stem,
+        base=base,
+        base_data=base_data,
+        runs=runs,
+        seed=seed,
+        seeds=seeds,
+        fixed={str(k): v for k, v in fixed.items()},
+        draws=draws,
+        grid={str(k): v for k, v in grid.items()},
+        success=success,
+        save_runs=save_runs,
+        mission={
+            "roles": mission.get("roles", DEFAULT_ROLES),
+            "lock_radius": mission.get("lock_radius", 0.3),
+            "settle": mission.get("settle", 20.0),
+        },
+    )
+
+
+# -- one run (in a worker process) ----------------------------------------------------------
+
+
+def _json_value(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, np.generic):
+        return _json_value(value.item())
+    if isinstance(value, list):
+        return [_json_value(v) for v in value]
+    return value
+
+
+def execute_run(task: dict) -> dict:
+    """Run one co-simulation (``task`` from :func:`make_tasks`) and return its record.
+
+    Never raises for a run that fails: the record has ``status`` ``invalid`` (the config was
+    refused), ``failed`` (the run or its metrics failed) and the one-line ``error``.
+    """
+    from .config import load
+    from .metrics import mission_metrics
+    from .run import simulate, write_outputs
+
+    started = time.perf_counter()
+    record = {k: task[k] for k in ("index", "seed", "params", "set", "command")}
+    record.update(status="ok", error="", metrics={})
+    try:
+        system = load(task["config"], task["set"])
+    except QuadtrackError as error:
+        message = " / ".join(str(error).splitlines()).replace("<dict>", task["base"])
+        record.update(status="invalid", error=message)
+    else:
+        out = task.get("out")
+        result = None
+        try:
+            result, info = simulate(system)
+            if out:
+                write_outputs(out, system, result, info)
+            mission = task["mission"]
+            metrics = mission_metrics(
+                result, mission["roles"], mission["lock_radius"], mission["settle"]
+            )
+            record["metrics"] = {k: _json_value(v) for k, v in metrics.items()}
+            if out:
+                (Path(out) / "metrics.json").write_text(json.dumps(record["metrics"], indent=2))
+        except Exception as error:  # noqa: BLE001 - any failure is this run's, not the campaign's
+            message = " / ".join(str(error).splitlines()) or type(error).__name__
+            if not isinstance(error, QuadtrackError):
+                message = f"{type(error).__name__}: {message}"
+            record.update(status="failed", error=message)
+            partial = getattr(error, "result", None)
+            if out and partial is not None:
+                write_outputs(out, system, partial, {"status": "failed", "message": message})
+    record["wall_time"] = time.perf_counter() - started
+    record["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return record
+
+
+def make_tasks(campaign: Campaign, indices, out: Path | None = None) -> list[dict]:
+    tasks = []
+    for index in indices:
+        spec = campaign.run_spec(index)
+        spec["command"] = campaign.command(spec["set"])
+        spec["config"] = campaign.base_data
+        spec["base"] = str(campaign.base)
+        spec["mission"] = campaign.mission
+        spec["out"] = str(out / "runs" / f"{index:05d}") if out is not None else None
+        tasks.append(spec)
+    return tasks
+
+
+# -- the store: runs.jsonl ------------------------------------------------------------------
+
+
+def read_store(path: Path) -> dict[int, dict]:
+    """Records stored in ``runs.jsonl`` by index (the last one wins; a torn line is skipped)."""
+    records: dict[int, dict] = {}
+    if not path.is_file():
+        return records
+    for line in path.read_text().splitlines():
+        try:
+            record = json.loads(line)
+        except json.JSONDecodeError:
+            continue  # a line cut by an interruption
+        if isinstance(record, dict) and "index" in record:
+            records[int(record["index"])] = record
+    return records
+
+
+class Store:
+    """Appends one JSON line per finished run and fsyncs it."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if path.is_file() and path.stat().st_size:
+            with open(path, "rb+") as handle:  # a torn last line: end it
+                handle.seek(-1, os.SEEK_END)
+                if handle.read(1) != b"\n":
+                    handle.write(b"\n")
+        self.handle = open(path, "a")
+
+    def add(self, record: dict) -> None:
+        self.handle.write(json.dumps(record, allow_nan=False) + "\n")
+        self.handle.flush()
+        os.fsync(self.handle.fileno())
+
+    def close(self) -> None:
+        self.handle.close()
+
+
+# -- execution ------------------------------------------------------------------------------
+
+
+class _Sequential:
+    """In-process execution, one run after another (``workers=0``)."""
+
+    def run(self, tasks):
+        for task in tasks:
+            yield execute_run(task)
+
+    def close(self):
+        pass
+
+
+class _Dask:
+    def __init__(self, workers: int, scheduler: str | None):
+        from distributed import Client, LocalCluster
+
+        self.cluster = None
+        if scheduler:
+            self.client = Client(scheduler)
+        else:
+            import logging
+
+            self.cluster = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.WARNING,
+            )
+            self.client = Client(self.cluster)
+        self.futures = []
+
+    def run(self, tasks):
+        from distributed import as_completed
+
+        by_future = {}
+        for task in tasks:
+            future = self.client.submit(execute_run, task, pure=False, key=f"run-{task['index']}")
+            by_future[future] = task
+        self.futures = list(by_future)
+        for future in as_completed(self.futures):
+            task = by_future[future]
+            try:
+                yield future.result()
+            except Exception as error:  # noqa: BLE001 - e.g. KilledWorker: the process died
+                record = {k: task[k] for k in ("index", "seed", "params", "set", "command")}
+                message = " / ".join(str(error).splitlines()) or type(error).__name__
+                record.update(
+                    status="crashed",
+                    error=f"{type(error).__name__}: {message}",
+                    metrics={},
+                    wall_time=None,
+                    worker="",
+                )
+                yield record
+
+    def close(self):
+        for future in self.futures:
+            future.cancel()
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def sweep(
+    campaign,
+    out=None,
+    workers: int = 2,
+    scheduler: str | None = None,
+    runs: int | None = None,
+    save_runs: bool | None = None,
+    progress: bool = True,
+    stop_after: int | None = None,
+) -> dict:
+    """Run a campaign (a path or a :class:`Campaign`) and write its outputs into ``out``.
+
+    ``workers=0`` runs in this process one after another; otherwise a ``LocalCluster`` of
+    ``workers`` processes, or the Dask cluster at ``scheduler``. ``runs`` limits the campaign
+    to its first runs (the same runs as in the full campaign). ``stop_after`` stops after that
+    many new runs (tests of resume). Returns the summary (also ``<out>/summary.json``).
+    """
+    if not isinstance(campaign, Campaign):
+        campaign = load_campaign(campaign)
+    out = Path(out) if out is not None else Path("results") / campaign.name
+    out.mkdir(parents=True, exist_ok=True)
+    total = campaign.runs if runs is None else min(runs, campaign.runs)
+    save = campaign.save_runs if save_runs is None else save_runs
+    tasks = make_tasks(campaign, range(total), out if save else None)
+    store_path = out / "runs.jsonl"
+    stored = read_store(store_path)
+    done = {
+        t["index"]: stored[t["index"]]
+        for t in tasks
+        if t["index"] in stored and stored[t["index"]].get("set") == t["set"]
+    }
+    todo = [t for t in tasks if t["index"] not in done]
+    if stop_after is not None:
+        todo = todo[:stop_after]
+    (out / "campaign.json").write_text(
+        json.dumps(
+            {
+                "campaign": campaign.source,
+                "base": str(campaign.base),
+                "runs": campaign.runs,
+                "seed": campaign.seed,
+                "seeds": campaign.seeds,
+                "set": campaign.fixed,
+                "vary": [d.key for d in campaign.draws],
+                "grid": campaign.grid,
+                "success": campaign.success,
+            },
+            indent=2,
+            default=str,
+        )
+        + "\n"
+    )
+    if progress and done:
+        print(f"resuming: {len(done)} of {total} runs stored in {store_path}", file=sys.stderr)
+    if todo:
+        store = Store(store_path)
+        executor = _Sequential() if workers == 0 and not scheduler else _Dask(workers, scheduler)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=total, initial=len(done), unit="run", desc=campaign.name)
+        try:
+            for record in executor.run(todo):
+                store.add(record)
+                done[record["index"]] = record
+                if bar is not None:
+                    failed = sum(r["status"] != "ok" for r in done.values())
+                    bar.set_postfix_str(f"failed {failed}", refresh=False)
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
+            store.close()
+            executor.close()
+    records = [done[i] for i in sorted(done)]
+    return write_outputs(campaign, records, out, total)
+
+
+# -- outputs --------------------------------------------------------------------------------
+
+
+def is_success(record: dict, criterion: dict) -> bool:
+    if record["status"] != "ok":
+        return False
+    for metric, bound in criterion.items():
+        value = record["metrics"].get(metric)
+        if value is None or not math.isfinite(value):
+            return False
+        if "min" in bound and value < bound["min"]:
+            return False
+        if "max" in bound and value > bound["max"]:
+            return False
+    return True
+
+
+def table_rows(campaign: Campaign, records: list[dict]) -> list[dict]:
+    """One flat row per run: index, parameters, seed, status, success, error, metrics,
+    command, wall time and worker."""
+    metric_names: list[str] = []
+    for record in records:
+        for name in record["metrics"]:
+            if name not in metric_names:
+                metric_names.append(name)
+    rows = []
+    for record in records:
+        row: dict[str, Any] = {"index": record["index"]}
+        for key in campaign.varied:
+            row[key] = record["params"].get(key)
+        row["seed"] = record["seed"]
+        row["status"] = record["status"]
+        row["success"] = is_success(record, campaign.success)
+        row["error"] = record["error"]
+        for name in metric_names:
+            value = record["metrics"].get(name)
+            if isinstance(value, list):
+                value = "-".join(str(v) for v in value)
+            row[name] = value
+        row["command"] = record["command"]
+        row["wall_time"] = record.get("wall_time")
+        row["worker"] = record.get("worker")
+        rows.append(row)
+    return rows
+
+
+def write_table(rows: list[dict], out: Path) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    columns = list(rows[0]) if rows else ["index"]
+    with open(out / "runs.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=columns)
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if v is None else v) for k, v in row.items()})
+    arrays = {}
+    for name in columns:
+        values = [row.get(name) for row in rows]
+        kinds = {type(v) for v in values if v is not None}
+        if kinds <= {int, float} and float in kinds:
+            values = [None if v is None else float(v) for v in values]
+        elif len(kinds) > 1:
+            values = [None if v is None else str(v) for v in values]
+        arrays[name] = pa.array(values)
+    pq.write_table(pa.table(arrays), out / "runs.parquet")
+
+
+def _numeric_metrics(rows: list[dict], campaign: Campaign) -> list[str]:
+    skip = {"index", "seed", "status", "success", "error", "command", "worker", "phases"}
+    skip |= set(campaign.varied) | set(EXECUTION_COLUMNS)
+    names = []
+    for name in rows[0] if rows else ():
+        if name in skip:
+            continue
+        values = [r[name] for r in rows if r[name] is not None]
+        if all(isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+            names.append(name)
+    return names
+
+
+def summarize(campaign: Campaign, rows: list[dict], total: int, out: Path) -> dict:
+    quantiles = (0.0, 0.05, 0.25, 0.5, 0.75, 0.95, 1.0)
+    statuses = {s: sum(r["status"] == s for r in rows) for s in STATUSES}
+    successes = sum(r["success"] for r in rows)
+    metrics = {}
+    for name in _numeric_metrics(rows, campaign):
+        values = np.array(
+            [r[name] for r in rows if r["status"] == "ok" and r[name] is not None], dtype=float
+        )
+        values = values[np.isfinite(values)]
+        entry = {"count": int(values.size)}
+        if values.size:
+            entry["mean"] = float(values.mean())
+            entry["std"] = float(values.std())
+            for q in quantiles:
+                entry[f"q{round(100 * q):02d}"] = float(np.quantile(values, q))
+        metrics[name] = entry
+    failures = [
+        {"index": r["index"], "status": r["status"], "error": r["error"], "command": r["command"]}
+        for r in rows
+        if r["status"] != "ok"
+    ]
+    return {
+        "campaign": campaign.source,
+        "out": str(out),
+        "base": str(campaign.base),
+        "campaign_seed": campaign.seed,
+        "runs_planned": campaign.runs,
+        "runs_selected": total,
+        "runs_completed": len(rows),
+        "statuses": statuses,
+        "success_criterion": {
+            "status": "ok",
+            **{k: v for k, v in campaign.success.items()},
+        },
+        "successes": int(successes),
+        "success_rate": successes / len(rows) if rows else math.nan,
+        "varied": campaign.varied,
+        "metrics": metrics,
+        "failures": failures,
+        "wall_time_total": float(sum(r["wall_time"] or 0.0 for r in rows)),
+    }
+
+
+def _criterion_text(criterion: dict) -> str:
+    parts = ["status ok"]
+    for metric, bound in criterion.items():
+        if "min" in bound:
+            parts.append(f"{metric} >= {bound['min']:g}")
+        if "max" in bound:
+            parts.append(f"{metric} <= {bound['max']:g}")
+    return " and ".join(parts)
+
+
+def summary_markdown(summary: dict, campaign: Campaign) -> str:
+    lines = [
+        f"# Campaign {campaign.name}",
+        "",
+        f"- campaign: `{summary['campaign']}`, base config: `{summary['base']}`",
+        f"- campaign seed {summary['campaign_seed']}; runs: {summary['runs_completed']} completed "
+        f"of {summary['runs_selected']} selected ({summary['runs_planned']} in the spec)",
+        "- statuses: " + ", ".join(f"{k} {v}" for k, v in summary["statuses"].items()),
+        f"- success: **{summary['successes']} / {summary['runs_completed']} = "
+        f"{100 * summary['success_rate']:.1f} %** ({_criterion_text(campaign.success)}; "
+        "a metric that does not apply, e.g. never tracked, fails)",
+        f"- varied: {', '.join(f'`{k}`' for k in summary['varied'])}",
+        f"- CPU time of the runs: {summary['wall_time_total']:.0f} s",
+        "",
+        "## Metrics (runs with status ok)",
+        "",
+        "| metric | n | mean | min | 5 % | 25 % | median | 75 % | 95 % | max |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+    ]
+    for name, entry in summary["metrics"].items():
+        if not entry["count"]:
+            lines.append(f"| {name} | 0 |" + " |" * 8)
+            continue
+        cells = [entry[k] for k in ("mean", "q00", "q05", "q25", "q50", "q75", "q95", "q100")]
+        lines.append(
+            f"| {name} | {entry['count']} | " + " | ".join(f"{c:.4g}" for c in cells) + " |"
+        )
+    if summary["failures"]:
+        lines += ["", "## Runs that did not complete", ""]
+        for failure in summary["failures"]:
+            lines.append(f"- run {failure['index']} ({failure['status']}): {failure['error']}")
+            lines.append(f"  `{failure['command']}`")
+    return "\n".join(lines) + "\n"
+
+
+def write_figures(campaign: Campaign, rows: list[dict], out: Path) -> list[Path]:
+    """``error_distribution.png`` (histogram and box plot of the tracking errors) and one
+    ``vs_<param>.png`` per varied parameter (every metric against it)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder = out / "figures"
+    folder.mkdir(exist_ok=True)
+    ok = [r for r in rows if r["status"] == "ok"]
+    written = []
+    errors = [
+        n
+        for n in ("horizontal_error_rms_settled", "horizontal_error_rms_after_lock")
+        if any(r.get(n) is not None for r in ok)
+    ]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for name in errors:
+        values = [r[name] for r in ok if r.get(name) is not None]
+        axes[0].hist(values, bins=min(30, max(5, len(values) // 3)), alpha=0.6, label=name)
+    bound = campaign.success.get("horizontal_error_rms_settled", {}).get("max")
+    if bound is not None:
+        axes[0].axvline(bound, color="k", linestyle="--", label=f"success bound {bound:g} m")
+    axes[0].set_xlabel("horizontal tracking error RMS [m]")
+    axes[0].set_ylabel("runs")
+    axes[0].legend(fontsize=7)
+    data = [[r[n] for r in ok if r.get(n) is not None] for n in errors]
+    if data:
+        axes[1].boxplot(data)
+        axes[1].set_xticks(
+            range(1, len(errors) + 1), [n.replace("horizontal_", "") for n in errors]
+        )
+    axes[1].set_ylabel("[m]")
+    fig.suptitle(f"{campaign.name}: {len(ok)} completed runs of {len(rows)}")
+    fig.tight_layout()
+    path = folder / "error_distribution.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    written.append(path)
+
+    metrics = _numeric_metrics(rows, campaign)
+    for key in campaign.varied:
+        xs = [r[key] for r in ok]
+        if not all(isinstance(x, int | float) and not isinstance(x, bool) for x in xs):
+            continue
+        cols = 5
+        nrows = max(1, math.ceil(len(metrics) / cols))
+        fig, axes = plt.subplots(nrows, cols, figsize=(3.2 * cols, 2.4 * nrows), squeeze=False)
+        colours = ["tab:blue" if r["success"] else "tab:red" for r in ok]
+        for ax, name in zip(axes.flat, metrics):
+            ys = [np.nan if r[name] is None else r[name] for r in ok]
+            ax.scatter(xs, ys, s=8, c=colours)
+            ax.set_title(name, fontsize=7)
+            ax.tick_params(labelsize=6)
+        for ax in list(axes.flat)[len(metrics) :]:
+            ax.axis("off")
+        fig.suptitle(f"metrics against {key} (red: not a success)", fontsize=9)
+        fig.tight_layout()
+        path = folder / f"vs_{key.replace('.', '_')}.png"
+        fig.savefig(path, dpi=70)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def write_outputs(campaign: Campaign, records: list[dict], out: Path, total: int) -> dict:
+    rows = table_rows(campaign, records)
+    write_table(rows, out)
+    summary = summarize(campaign, rows, total, out)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    (out / "summary.md").write_text(summary_markdown(summary, campaign))
+    if rows:
+        write_figures(campaign, rows, out)
+    return summary
