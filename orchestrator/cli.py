@@ -235,6 +235,29 @@ def cmd_info(args) -> int:
     return 0
 
 
+# -- interoperability (issue 8): SSP export -------------------------------------------------
+
+
+def cmd_export_ssp(args) -> int:
+    from .ssp import export_ssp
+
+    path = export_ssp(args.config, args.output, args.set, stop=args.stop)
+    print(f"SSP written to {path}")
+    return 0
+
+
+def add_interop_commands(sub) -> None:
+    export = sub.add_parser("export-ssp", help="write a config as an SSP 1.0 archive (.ssp)")
+    export.add_argument("config", help="YAML config (or an .ssp to rewrite)")
+    export.add_argument("-o", "--output", required=True, help="the .ssp file to write")
+    export.add_argument("--stop", type=float, default=None, help="override experiment.stop [s]")
+    export.add_argument(
+        "--set", action="append", default=[], metavar="COMP.VAR=VALUE",
+        help="override a parameter or start value (or any dotted key); repeatable",
+    )  # fmt: skip
+    export.set_defaults(func=cmd_export_ssp)
+
+
 def cmd_sweep(args) -> int:
     from .campaign import sweep
 
@@ -313,6 +336,7 @@ def make_parser() -> argparse.ArgumentParser:
     info = sub.add_parser("info", help="print an FMU's variables")
     info.add_argument("fmu", help="a project model name (e.g. Quadrotor) or a path to an .fmu")
     info.set_defaults(func=cmd_info)
+    add_interop_commands(sub)
     add_sweep_command(sub)
     return parser
 
