@@ -102,11 +102,11 @@ def cmd_run(args) -> int:
 
     try:
         _result, info = simulate(system, out=out, progress=progress)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as error:  # SIGINT 130, SIGTERM 143 (orchestrator.errors)
         if bar is not None:
             bar.close()
-        print(f"interrupted: what was recorded is in {out}", file=sys.stderr)
-        return 130
+        print(f"{error or 'interrupted'}: what was recorded is in {out}", file=sys.stderr)
+        return getattr(error, "exit_status", 130)
     except QuadtrackError:
         if bar is not None:
             bar.close()
@@ -342,6 +342,16 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command ``argv``; return its exit status. From the command line
+    (``argv`` None) a process that loaded an FMU library ends here with ``os._exit``
+    (``orchestrator.slave.exit_process``, docs/fmus.md)."""
+    status = _main(argv)
+    if argv is None and "orchestrator.slave" in sys.modules:
+        sys.modules["orchestrator.slave"].exit_process(status)
+    return status
+
+
+def _main(argv: list[str] | None) -> int:
     parser = make_parser()
     args = parser.parse_args(argv)
     try:
@@ -350,9 +360,9 @@ def main(argv: list[str] | None = None) -> int:
         for line in str(error).splitlines() or [type(error).__name__]:
             print(f"error: {line}", file=sys.stderr)
         return error.exit_status
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as error:
+        print(f"{error or 'interrupted'}", file=sys.stderr)
+        return getattr(error, "exit_status", 130)
 
 
 if __name__ == "__main__":

@@ -30,6 +30,7 @@ EXPERIMENT_KEYS = (
     "algorithm",
     "init_iterations",
     "init_tolerance",
+    "step_timeout",
 )
 COMPONENT_KEYS = ("fmu", "multiple", "parameters", "start")
 CONNECTION_KEYS = ("from", "to", "factor", "offset")
@@ -197,6 +198,9 @@ def check_system(data: dict, origins: Origins, source: str) -> System:  # noqa: 
     seed = check.integer(exp, "seed", p, DEFAULTS["seed"])
     iterations = check.integer(exp, "init_iterations", p, DEFAULTS["init_iterations"], 1)
     tolerance = check.number(exp, "init_tolerance", p, DEFAULTS["init_tolerance"])
+    step_timeout = None
+    if exp.get("step_timeout") is not None:
+        step_timeout = check.number(exp, "step_timeout", p, positive=True)
     algorithm = exp.get("algorithm", DEFAULTS["algorithm"])
     if algorithm not in ALGORITHMS:
         check.problem(
@@ -261,7 +265,9 @@ def check_system(data: dict, origins: Origins, source: str) -> System:  # noqa: 
             )
     if check.problems:
         raise ValidationError(check.problems)
-    experiment = Experiment(start, stop, step, ticks, seed, algorithm, iterations, tolerance)
+    experiment = Experiment(
+        start, stop, step, ticks, seed, algorithm, iterations, tolerance, step_timeout
+    )
     return System(
         source,
         experiment,

@@ -77,3 +77,16 @@ class OutputError(SimulationError):
         super().__init__(f"component {component}: output {variable} is {value!r}", time)
         self.component = component
         self.variable = variable
+
+
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by a signal (SIGINT: Ctrl-C, SIGTERM); what was recorded is kept.
+
+    ``exit_status`` is the shell's 128 + signal number: 130 for SIGINT, 143 for SIGTERM."""
+
+    def __init__(self, signum: int = 2):
+        import signal
+
+        self.signum = int(signum)
+        self.exit_status = 128 + self.signum
+        super().__init__(f"interrupted by {signal.Signals(self.signum).name}")

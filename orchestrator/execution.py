@@ -13,19 +13,35 @@
 
 A failure (FMU error/discard/fatal status, an exception, a NaN or infinite output) stops the
 loop; the rows recorded so far are kept (``.result`` on the raised error) and the error names
-the component, the variable where known, and the simulated time. Ctrl-C likewise stops and
-keeps the result (``interrupted`` in the run info), then re-raises ``KeyboardInterrupt``.
+the component, the variable where known, and the simulated time. An error in
+``fmi2Terminate`` after a complete run also fails the run (every row is kept).
+
+Signals: in the main thread, SIGINT (Ctrl-C) and SIGTERM stop the run the same way (status
+``interrupted``, what was recorded is kept) and raise :class:`orchestrator.errors.Interrupted`
+(a ``KeyboardInterrupt`` whose ``exit_status`` is 130 or 143). The handler also catches a
+signal that lands inside a pythonfmu FMU's own Python code (which pythonfmu would otherwise
+turn into a fatal status of that FMU).
+
+Watchdog: with ``experiment.step_timeout`` (wall seconds), a base step (every component due
+at that tick) that takes longer stops the run with a message naming the component and the
+time. In the main thread an interval timer (``signal.setitimer``, SIGALRM) is re-armed before
+each tick, so a pythonfmu FMU hung in Python code (a loop, a sleep) is interrupted; elsewhere
+(a worker thread) the wall time of each tick is checked after it returns. A native FMU hung in
+C code cannot be interrupted from Python: kill the process (the result file streamed so far
+stays on disk). Without ``step_timeout`` the loop has no timing code at all.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 import time as clock
 
 import numpy as np
 
 from .algorithm import ALGORITHMS, Node, gauss_seidel_order
 from .config import System
-from .errors import InitializationError, QuadtrackError, SimulationError
+from .errors import InitializationError, Interrupted, QuadtrackError, SimulationError, SlaveError
 from .manipulators import Scheduler
 from .observers import Recorder
 from .slave import Batch, Slave, check, raw_do_step
@@ -33,10 +49,54 @@ from .slave import Batch, Slave, check, raw_do_step
 _TYPES = ("Real", "Integer", "Boolean")
 
 
+class StepTimeout(BaseException):
+    """Raised by the watchdog's SIGALRM handler (a BaseException: not caught by FMU code)."""
+
+
+class _Signals:
+    """SIGINT/SIGTERM (and the watchdog's SIGALRM) handlers for the life of one run, in the
+    main thread only; ``received`` is the first stop signal."""
+
+    def __init__(self, step_timeout: float | None):
+        self.received: int | None = None
+        self.timed_out = False
+        self.armed = False  # handlers raise only while the loop runs
+        self.previous: dict = {}
+        self.main = threading.current_thread() is threading.main_thread()
+        wanted = [signal.SIGINT, signal.SIGTERM]
+        if step_timeout is not None and hasattr(signal, "setitimer"):
+            wanted.append(signal.SIGALRM)
+        if self.main:
+            for signum in wanted:
+                self.previous[signum] = signal.signal(signum, self._handle)
+        self.alarm = self.main and signal.SIGALRM in self.previous
+
+    def _handle(self, signum, frame):
+        if signum == getattr(signal, "SIGALRM", None):
+            if self.armed and not self.timed_out:
+                self.timed_out = True
+                raise StepTimeout()
+            return
+        first = self.received is None
+        self.received = self.received or signum
+        if self.armed and first:
+            raise Interrupted(signum)
+
+    def restore(self) -> None:
+        self.armed = False
+        if self.alarm:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+        for signum, handler in self.previous.items():
+            signal.signal(signum, handler)
+        self.previous = {}
+
+
 class Execution:
-    def __init__(self, system: System, logging: bool = True):
+    def __init__(self, system: System, logging: bool = True, stream=None):
+        """``stream``: path of the result CSV to stream the rows to (see observers)."""
         self.system = system
         self.logging = logging
+        self.stream = stream
         self.slaves: list[Slave] = []
         self.nodes: dict[str, Node] = {}
         self.recorder: Recorder | None = None
@@ -49,6 +109,7 @@ class Execution:
         exp = system.experiment
         for comp in system.components:
             slave = Slave(comp.name, comp.fmu, logging=self.logging)
+            slave.now = exp.start
             slave.instantiate()
             self.slaves.append(slave)
             node = Node(comp.name, slave, comp.multiple, exp.step, raw_do_step(slave))
@@ -105,7 +166,16 @@ class Execution:
             else:
                 node.scaled.append((values, i, src_values, j, conn.factor, conn.offset))
         rows = exp.ticks // system.record_every + 1
-        self.recorder = Recorder(columns, slices, rows, system.record_every, exp.start, exp.step)
+        self.recorder = Recorder(
+            columns,
+            slices,
+            rows,
+            system.record_every,
+            exp.start,
+            exp.step,
+            stream=self.stream,
+            order=system.record,
+        )
 
     def _initialize(self) -> None:
         system = self.system
@@ -161,7 +231,9 @@ class Execution:
         started = clock.perf_counter()
         failure: BaseException | None = None
         tick = 0
+        signals = _Signals(exp.step_timeout)
         try:
+            signals.armed = True
             self._build()
             self._initialize()
             order, delayed = gauss_seidel_order(
@@ -179,39 +251,72 @@ class Execution:
             every = system.record_every
             step = algorithm.step
             n = exp.ticks
+            limit = exp.step_timeout
             while tick < n:
                 if scheduler.next_tick == tick:
                     scheduler.step_commencing(tick)
                 end = min(n, tick + chunk)
                 if scheduler.next_tick is not None:
                     end = min(end, max(scheduler.next_tick, tick + 1))
-                while tick < end:
-                    step(tick)
-                    tick += 1
-                    if tick % every == 0:
-                        recorder.record(tick)
+                if limit is None:
+                    while tick < end:
+                        step(tick)
+                        tick += 1
+                        if tick % every == 0:
+                            recorder.record(tick)
+                elif signals.alarm:
+                    setitimer, real = signal.setitimer, signal.ITIMER_REAL
+                    while tick < end:
+                        setitimer(real, limit)
+                        step(tick)
+                        tick += 1
+                        if tick % every == 0:
+                            recorder.record(tick)
+                    setitimer(real, 0.0)
+                else:
+                    now = clock.perf_counter
+                    while tick < end:
+                        before = now()
+                        step(tick)
+                        if now() - before > limit:
+                            raise StepTimeout()
+                        tick += 1
+                        if tick % every == 0:
+                            recorder.record(tick)
                 if progress is not None:
                     progress(tick)
         except KeyboardInterrupt as error:
-            failure = error
+            failure = error if isinstance(error, Interrupted) else Interrupted(signal.SIGINT)
+        except StepTimeout:
+            signals.timed_out = True
+            failure = self._timeout(None, tick)
         except QuadtrackError as error:
             failure = error
+            if signals.received is not None:  # the signal landed inside an FMU's code
+                failure = Interrupted(signals.received)
+            elif signals.timed_out and isinstance(error, SlaveError):
+                failure = self._timeout(error.component, tick)
         except Exception as error:  # a bug or an FMU that raised through ctypes
             failure = SimulationError(f"{type(error).__name__}: {error}", exp.time(tick))
         finally:
-            self._cleanup()
+            signals.armed = False  # a signal now only marks; the cleanup must finish
+            ending = self._cleanup(exp.time(tick))
+            signals.restore()
+        if failure is None and ending is not None:
+            failure = ending
         wall = clock.perf_counter() - started
         simulated = tick * exp.step
+        interrupted = isinstance(failure, KeyboardInterrupt)
         self.info.update(
-            status="completed"
-            if failure is None
-            else ("interrupted" if isinstance(failure, KeyboardInterrupt) else "failed"),
+            status="completed" if failure is None else ("interrupted" if interrupted else "failed"),
             message=None if failure is None else str(failure) or "interrupted",
             ticks_done=tick,
             simulated_time=exp.time(tick),
             wall_time=wall,
             real_time_factor=simulated / wall if wall > 0 else None,
         )
+        if interrupted:
+            self.info["signal"] = signal.Signals(failure.signum).name
         result = self.recorder.result(system.record) if self.recorder is not None else None
         if failure is not None:
             failure.result = result
@@ -219,19 +324,32 @@ class Execution:
             raise failure
         return result
 
-    def _cleanup(self) -> None:
-        """Terminate and free every instance; nothing on one that returned fatal."""
+    def _timeout(self, component: str | None, tick: int) -> SimulationError:
+        exp = self.system.experiment
+        who = f"component {component}: " if component else ""
+        return SimulationError(
+            f"{who}step did not finish within experiment.step_timeout = "
+            f"{exp.step_timeout:g} s of wall time (watchdog)",
+            exp.time(tick),
+        )
+
+    def _cleanup(self, time: float) -> QuadtrackError | None:
+        """Terminate and free every instance; nothing on one that returned fatal. Returns
+        the first error of ``fmi2Terminate`` (the others are ignored)."""
+        first = None
         for slave in self.slaves:
             if slave.dead:
                 continue
+            slave.now = time
             try:
                 slave.terminate()
-            except QuadtrackError:
-                pass
+            except QuadtrackError as error:
+                first = first or error
             try:
                 slave.free()
             except Exception:
                 pass
+        return first
 
 
 def _same(old, new, exp) -> bool:

@@ -9,11 +9,20 @@ column per recorded variable (float64, int64 or bool), the shape fmpy uses.
 ``write_csv`` streams that array to a CSV file that ``fmpy.util.read_csv`` reads (quoted header,
 time first, Booleans as 0/1, Reals with 17 significant digits); ``write_run_json`` writes what
 is needed to reproduce and audit the run.
+
+Streaming (``Recorder(..., stream=path)``, what ``simulate(out=...)`` uses): the header is
+written when the run starts and the rows are appended in blocks of one simulated second (at
+least one row), each block one ``write`` to an unbuffered file, so a crash (even ``kill -9``)
+loses at most the last second and never leaves half a line. Memory stays flat (one block); at
+the end ``result()`` reads the file back (``%.17g`` round-trips every float64 exactly). The
+bytes are those ``write_csv`` would write for the same result: both format with
+:func:`format_rows`.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import platform
 import sys
 from importlib import metadata
@@ -25,17 +34,43 @@ _DTYPES = {"Real": np.float64, "Integer": np.int64, "Boolean": np.bool_}
 
 
 class Recorder:
-    def __init__(self, columns, slices, rows: int, every: int, start: float, step: float):
+    def __init__(
+        self,
+        columns,
+        slices,
+        rows: int,
+        every: int,
+        start: float,
+        step: float,
+        stream: str | Path | None = None,
+        order=None,
+    ):
         """``columns``: recorded Variables in column order; ``slices``: ``(view, first,
         last)`` with ``view`` a numpy view of a get batch's values whose first entries are the
-        columns ``first:last``."""
+        columns ``first:last``. With ``stream``, rows go to that CSV file in blocks of one
+        simulated second (``order``: the file's column order, default ``columns``)."""
         self.columns = list(columns)
         self.slices = list(slices)
         self.every = every
         self.start = start
         self.step = step
-        self.data = np.zeros((rows, 1 + len(self.columns)))
-        self.rows = 0
+        self.rows = 0  # rows in ``data`` (the block not yet written, when streaming)
+        self.written = 0  # rows already in the file
+        self.path = None if stream is None else Path(stream)
+        self._fd = None
+        if self.path is None:
+            self.capacity = rows + 1  # never reached: everything stays in memory
+            self.data = np.zeros((rows, 1 + len(self.columns)))
+            return
+        self.order = list(order) if order is not None else list(self.columns)
+        index = {v.full: 1 + i for i, v in enumerate(self.columns)}
+        self.permutation = [0] + [index[v.full] for v in self.order]
+        self.formats = ["%.17g"] + ["%.17g" if v.type == "Real" else "%d" for v in self.order]
+        self.capacity = max(1, min(rows, int(1.0 / (every * step) + 1e-9)))  # one second
+        self.data = np.zeros((self.capacity, 1 + len(self.columns)))
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        os.write(self._fd, header(["time", *(v.full for v in self.order)]).encode())
 
     def record(self, tick: int) -> None:
         row = self.data[self.rows]
@@ -43,10 +78,30 @@ class Recorder:
         for view, first, last in self.slices:
             row[first:last] = view
         self.rows += 1
+        if self.rows == self.capacity:
+            self.flush()
+
+    def flush(self) -> None:
+        """Append the rows of the block to the file (one write) and empty the block."""
+        if self._fd is None or not self.rows:
+            return
+        block = self.data[: self.rows][:, self.permutation]
+        os.write(self._fd, format_rows(block, self.formats).encode())
+        self.written += self.rows
+        self.rows = 0
+
+    def close(self) -> None:
+        if self._fd is not None:
+            self.flush()
+            os.close(self._fd)
+            self._fd = None
 
     def result(self, order=None) -> np.ndarray:
         """The rows so far as a structured array, columns in ``order`` (Variables; default:
-        the recording order)."""
+        the recording order). When streaming, flushes, closes and reads the file back."""
+        if self.path is not None:
+            self.close()
+            return self._read_back(order)
         index = {v.full: 1 + i for i, v in enumerate(self.columns)}
         chosen = list(order) if order is not None else self.columns
         dtype = [("time", np.float64)] + [(v.full, _DTYPES[v.type]) for v in chosen]
@@ -56,20 +111,39 @@ class Recorder:
             out[v.full] = self.data[: self.rows, index[v.full]]
         return out
 
+    def _read_back(self, order=None) -> np.ndarray:
+        chosen = list(order) if order is not None else self.order
+        index = {v.full: 1 + i for i, v in enumerate(self.order)}
+        dtype = [("time", np.float64)] + [(v.full, _DTYPES[v.type]) for v in chosen]
+        out = np.zeros(self.written, dtype=dtype)
+        if self.written:
+            data = np.loadtxt(self.path, delimiter=",", skiprows=1, ndmin=2, dtype=np.float64)
+            out["time"] = data[:, 0]
+            for v in chosen:
+                out[v.full] = data[:, index[v.full]]
+        return out
+
+
+def header(names) -> str:
+    return ",".join(f'"{n}"' for n in names) + "\n"
+
+
+def format_rows(block: np.ndarray, formats: list[str]) -> str:
+    """Rows of a float64 2-D array as CSV lines (the one formatting of result.csv)."""
+    line = ",".join(formats) + "\n"
+    return "".join(line % tuple(row) for row in block.tolist())
+
 
 def write_csv(path: str | Path, result: np.ndarray, chunk: int = 10_000) -> None:
-    """Stream ``result`` (structured array) to ``path`` in chunks of rows."""
+    """Write ``result`` (structured array) to ``path`` in chunks of rows."""
     names = result.dtype.names
-    formats = []
-    for name in names:
-        kind = result.dtype[name].kind
-        formats.append("%.17g" if kind == "f" else "%d")
+    formats = ["%.17g" if result.dtype[name].kind == "f" else "%d" for name in names]
     with open(path, "w") as handle:
-        handle.write(",".join(f'"{n}"' for n in names) + "\n")
+        handle.write(header(names))
         for first in range(0, len(result), chunk):
             part = result[first : first + chunk]
             columns = np.column_stack([part[n].astype(np.float64) for n in names])
-            np.savetxt(handle, columns, fmt=formats, delimiter=",")
+            handle.write(format_rows(columns, formats))
 
 
 def versions() -> dict:

@@ -24,10 +24,12 @@ from .execution import Execution
 from .observers import write_csv, write_run_json
 
 
-def write_outputs(out: str | Path, system, result, info: dict) -> None:
+def write_outputs(out: str | Path, system, result, info: dict, csv: bool = True) -> None:
+    """``result.csv`` (unless ``csv`` is false: it was streamed during the run) and
+    ``run.json``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    if result is not None:
+    if result is not None and csv:
         write_csv(out / "result.csv", result)
     write_run_json(out / "run.json", system, info)
 
@@ -58,15 +60,18 @@ def write_mission(out: str | Path, result: np.ndarray, mission: dict) -> dict:
 
 def simulate(system, out=None, progress=None, logging: bool = True):
     """Run a loaded :class:`orchestrator.config.System`; returns ``(result, info)``."""
-    execution = Execution(system, logging=logging)
+    # with out, result.csv is streamed during the run (observers.Recorder): a crash loses at
+    # most the last simulated second
+    stream = None if out is None else Path(out) / "result.csv"
+    execution = Execution(system, logging=logging, stream=stream)
     try:
         result = execution.run(progress=progress)
     except BaseException as error:
         if out is not None:
-            write_outputs(out, system, getattr(error, "result", None), execution.info)
+            write_outputs(out, system, getattr(error, "result", None), execution.info, csv=False)
         raise
     if out is not None:
-        write_outputs(out, system, result, execution.info)
+        write_outputs(out, system, result, execution.info, csv=False)
         if system.mission is not None:
             write_mission(out, result, system.mission)
     return result, execution.info

@@ -18,6 +18,7 @@ class Experiment:
     algorithm: str
     init_iterations: int
     init_tolerance: float
+    step_timeout: float | None = None  # wall seconds per base step (watchdog), None: off
 
     def time(self, tick: int) -> float:
         """Simulated time of ``tick`` (never accumulated: no drift)."""
