@@ -7,6 +7,7 @@ to this package). ``quadtrack build`` turns each entry into ``build/fmus/<ModelN
 MODELS: dict[str, str] = {
     "Quadrotor": "quadrotor:QuadrotorModel",
     "SlidingModeController": "controller:SlidingModeControllerModel",
+    "PidController": "pid_controller:PidControllerModel",
     "MissionGuidance": "guidance:MissionGuidanceModel",
     "GroundTarget": "target:GroundTargetModel",
     "Camera": "camera:CameraModel",

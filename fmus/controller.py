@@ -158,6 +158,34 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def attitude_references(fx, fy, U1, psi, tilt_max):
+    """Roll and pitch references from the horizontal force demand ``(fx, fy) = m (a_x, a_y)``.
+
+    ``ux = fx / U1``, ``uy = fy / U1`` (eq 26) are scaled down, direction kept, to at most
+    ``sin(tilt_max)``, then eq (11) with the arcsin arguments clamped to the same bound::
+
+        phi_ref   = arcsin(ux sin(psi) - uy cos(psi))
+        theta_ref = arcsin((ux cos(psi) + uy sin(psi)) / cos(phi_ref))
+
+    Returns ``(phi_ref, theta_ref, limited)``; ``limited`` is True when the tilt limit cut the
+    demand (an outer loop's integrator must not wind up then).
+    """
+    thrust = max(U1, 1e-9)
+    ux = fx / thrust  # (eq 26) ux = m a_x / U1
+    uy = fy / thrust  # (eq 26) uy = m a_y / U1
+    h_max = math.sin(tilt_max)
+    h = math.hypot(ux, uy)
+    limited = h > h_max
+    if limited:  # tilt limit, direction kept
+        ux *= h_max / h
+        uy *= h_max / h
+    spsi, cpsi = math.sin(psi), math.cos(psi)
+    phi_ref = math.asin(min(max(ux * spsi - uy * cpsi, -h_max), h_max))  # (eq 11)
+    st = (ux * cpsi + uy * spsi) / math.cos(phi_ref)
+    theta_ref = math.asin(min(max(st, -h_max), h_max))  # (eq 11)
+    return phi_ref, theta_ref, limited
+
+
 def mix(U1, U2, U3, U4, b, l, d, w_min, w_max):
     """Rotor speeds from the wrenches, inverting eq (3), clipped with priorities.
 
@@ -261,18 +289,9 @@ class SlidingModeControllerModel(Model):
             + (self.K_y + self.D_y) * sat(S_y, self.Phi_y)
             + self.q_y * S_y
         )  # (eq 24, 26) uy line
-        thrust = max(U1, 1e-9)
-        ux = m * a_x / thrust  # (eq 26) ux = m a_x / U1
-        uy = m * a_y / thrust  # (eq 26) uy = m a_y / U1
-        h_max = math.sin(self.tilt_max)
-        h = math.hypot(ux, uy)
-        if h > h_max:  # tilt limit, direction kept
-            ux *= h_max / h
-            uy *= h_max / h
-        spsi, cpsi = math.sin(psi), math.cos(psi)
-        phi_ref = math.asin(min(max(ux * spsi - uy * cpsi, -h_max), h_max))  # (eq 11)
-        st = (ux * cpsi + uy * spsi) / math.cos(phi_ref)
-        theta_ref = math.asin(min(max(st, -h_max), h_max))  # (eq 11)
+        phi_ref, theta_ref, _limited = attitude_references(
+            m * a_x, m * a_y, U1, psi, self.tilt_max
+        )  # (eq 26, eq 11)
 
         # -- inner loop: attitude -> U2, U3, U4 ----------------------------------------------
         Ixx, Iyy, Izz, Jr = self.Ixx, self.Iyy, self.Izz, self.Jr

@@ -1,0 +1,6 @@
+# The paper's evaluation scenario (paper.yaml) with the sliding mode controller swapped for the
+# cascaded PID of fmus/pid_controller.py: same interface, same connections, same plant
+# mismatch, noise and seeds. Compare: quadtrack compare results/paper results/paper_pid
+extends: paper.yaml
+components:
+  controller: {fmu: PidController}

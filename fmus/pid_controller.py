@@ -1,0 +1,264 @@
+"""Cascaded PID controller: a drop-in replacement for the SlidingModeController.
+
+Same inputs and outputs as :mod:`fmus.controller` (so a config swaps it with a one-line
+change), the same nominal-model parameters (m, Ixx, ..., w_min, w_max, tilt_max), and the
+same helpers for the tilt limit with eq (11) (:func:`attitude_references`) and the rotor
+mixing with priorities (:func:`mix`). Errors are desired minus actual (NOTES section 2).
+
+Outer loop (translation, inertial frame), one PID per axis on the error ``e`` with the
+error rate ``de`` given by the guidance (computed from measured velocities, so the D term
+acts on the measurement: no derivative kick when the set point jumps):
+
+    a_x = kftx/m vx + kp_x e_x + ki_x I_x + kd_x D_x                (drag compensated as in eq 26)
+    a_y = kfty/m vy + kp_y e_y + ki_y I_y + kd_y D_y
+    a_z = g + kftz/m vz + kp_z e_z + ki_z I_z + kd_z D_z,   a_z >= 0
+    U1  = m a_z / (cos(phi) cos(theta))                               (eq 26), clipped
+    (phi_ref, theta_ref) from (m a_x, m a_y) with the tilt limit and eq (11)
+
+Inner loop (attitude), a PID per angle with the derivative on the measured body rate
+(``e_phi' = -p``, eq 9 small-angle kinematics, as the SMC), plus the same rigid-body
+compensation terms as the SMC's eq (26):
+
+    U2 = Ixx (kp_phi e_phi + ki_phi I_phi + kd_phi D_phi) - (Iyy - Izz) q r + Jr Wr q
+         + kfax p|p|
+    U3 = Iyy (... theta ...) - (Izz - Ixx) p r - Jr Wr p + kfay q|q|
+    U4 = Izz (... psi ...)   - (Ixx - Iyy) p q + kfaz r|r|,   e_psi wrapped to [-pi, pi)
+
+Integrals ``I = int e dt`` (forward Euler over each step, from the error at the start of the
+step). Anti-windup, per loop: (1) clamping, ``|ki I| <= ilim`` (the integral's contribution
+is bounded); (2) conditional integration: while the loop's command was saturated at the
+previous step (tilt limit for x/y; thrust clipped, or a_z at 0, for z; torque reduced by the
+mixer for phi/theta/psi), the integral only moves in the direction that leaves saturation.
+
+Derivative filter: ``D`` is the error rate through a first-order low-pass of time constant
+``tau`` (``D += dt/(tau + dt) (de - D)``, exact for ``tau = 0``), initialised to the first
+value so that the start has no transient.
+
+Gains (defaults): each loop on its double integrator ``e'' = -u`` with ``u = kp e + ki I +
+kd e'`` has the characteristic polynomial ``s^3 + kd s^2 + kp s + ki``; it is placed at
+``(s^2 + 2 zeta w s + w^2)(s + a)``: ``kd = 2 zeta w + a``, ``kp = w^2 + 2 zeta w a``,
+``ki = w^2 a``. Attitude: w = 12 rad/s (as fast as the SMC's inner loop, lambda 12), zeta
+0.8, a = 3; yaw: w = 5, zeta 0.9, a = 1; altitude: w = 2.5, zeta 0.9, a = 0.5; horizontal:
+w = 1.5, zeta 0.9, a = 0.3 (a factor 8 below the attitude loop, so the cascade separates).
+
+``S_*`` outputs (named as the SMC's sliding surfaces, for the same interface): the PD
+combination ``S = de + (kp/kd) e`` of each loop, zero on the loop's ideal first-order error
+dynamics; for the attitude loops ``de = -p, -q, -r``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .controller import VARIABLES as SMC_VARIABLES
+from .controller import attitude_references, mix, wrap_angle
+from .model import (
+    PARAMETER,
+    Model,
+    Var,
+    require,
+    require_non_negative,
+    require_positive,
+)
+
+LOOPS = ("x", "y", "z", "phi", "theta", "psi")
+
+
+def place(w: float, zeta: float, a: float) -> tuple[float, float, float]:
+    """``(kp, ki, kd)`` placing ``s^3 + kd s^2 + kp s + ki`` at ``(s^2 + 2 zeta w s + w^2)(s + a)``."""
+    return w * w + 2.0 * zeta * w * a, w * w * a, 2.0 * zeta * w + a
+
+
+#: loop -> (w, zeta, a, integral limit [accel units], tau of the derivative filter [s])
+DESIGN = {
+    "x": (1.5, 0.9, 0.3, 1.0, 0.02),
+    "y": (1.5, 0.9, 0.3, 1.0, 0.02),
+    "z": (2.5, 0.9, 0.5, 4.0, 0.02),
+    "phi": (12.0, 0.8, 3.0, 20.0, 0.004),
+    "theta": (12.0, 0.8, 3.0, 20.0, 0.004),
+    "psi": (5.0, 0.9, 1.0, 5.0, 0.01),
+}
+DEFAULT_GAINS = {
+    loop: (*place(w, z, a), ilim, tau) for loop, (w, z, a, ilim, tau) in DESIGN.items()
+}
+_UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "theta": "rad", "psi": "rad"}
+
+
+def _gain_vars():
+    out = []
+    for loop in LOOPS:
+        kp, ki, kd, ilim, tau = DEFAULT_GAINS[loop]
+        u = _UNITS[loop]
+        out += [
+            Var(f"kp_{loop}", PARAMETER, kp, f"proportional gain, {loop} loop", "1/s2",
+                tunable=True),
+            Var(f"ki_{loop}", PARAMETER, ki, f"integral gain, {loop} loop", "1/s3",
+                tunable=True),
+            Var(f"kd_{loop}", PARAMETER, kd, f"derivative gain, {loop} loop", "1/s",
+                tunable=True),
+            Var(f"ilim_{loop}", PARAMETER, ilim,
+                f"largest integral contribution |ki I|, {loop} loop (anti-windup)",
+                f"{u}/s2", tunable=True),
+            Var(f"tau_{loop}", PARAMETER, tau,
+                f"time constant of the derivative low-pass, {loop} loop; 0 = unfiltered", "s"),
+        ]  # fmt: skip
+    return tuple(out)
+
+
+def _smc_interface():
+    """The SMC's inputs, outputs and nominal-model parameters (not its SMC gains)."""
+    smc_gain = ("lambda_", "K_", "q_", "D_", "Phi_")
+    return tuple(v for v in SMC_VARIABLES if not v.name.startswith(smc_gain))
+
+
+VARIABLES = (*_smc_interface(), *_gain_vars())
+
+
+def _clamp(v: float, lim: float) -> float:
+    return lim if v > lim else (-lim if v < -lim else v)
+
+
+class PidControllerModel(Model):
+    """Cascaded PID (position PID -> attitude references -> attitude PID -> mixer)."""
+
+    model_name = "PidController"
+    description = (
+        "Cascaded PID controller with anti-windup and filtered derivative; same interface "
+        "as SlidingModeController"
+    )
+    VARIABLES = VARIABLES
+
+    def initialize(self) -> None:
+        require_positive(self, "m", "l", "Ixx", "Iyy", "Izz", "b", "d", "g", "w_max")
+        require_non_negative(self, "Jr", "kfax", "kfay", "kfaz", "kftx", "kfty", "kftz", "w_min")
+        require(self.w_max > self.w_min, "w_max", f"> w_min ({self.w_min})", self.w_max)
+        require(0.0 < self.tilt_max < 0.5 * math.pi, "tilt_max", "in (0, pi/2)", self.tilt_max)
+        for loop in LOOPS:
+            require_positive(self, f"kd_{loop}")
+            require_non_negative(
+                self, f"kp_{loop}", f"ki_{loop}", f"ilim_{loop}", f"tau_{loop}"
+            )
+        self._w = (0.0, 0.0, 0.0, 0.0)
+        self._I = dict.fromkeys(LOOPS, 0.0)
+        self._D = None  # filtered error rates, set from the first inputs
+        self._sat = dict.fromkeys(LOOPS, 0.0)  # sign of the saturation at the last step
+        self._compute(0.0)
+
+    def step(self, t: float, dt: float) -> None:
+        self.check_inputs_finite()
+        self._compute(dt)
+
+    def _integrate(self, loop: str, e: float, dt: float) -> float:
+        """Advance ``I`` of ``loop`` by ``e dt`` with clamping and conditional integration."""
+        I = self._I[loop]
+        if dt > 0.0:
+            s = self._sat[loop]
+            if not (s > 0.0 and e > 0.0) and not (s < 0.0 and e < 0.0):
+                I += e * dt
+            ki = getattr(self, f"ki_{loop}")
+            if ki > 0.0:
+                I = _clamp(I, getattr(self, f"ilim_{loop}") / ki)
+            else:
+                I = 0.0
+            self._I[loop] = I
+        return I
+
+    def _filter(self, rates: dict, dt: float) -> dict:
+        if self._D is None or dt <= 0.0:
+            self._D = dict(rates)
+            return self._D
+        D = self._D
+        for loop, de in rates.items():
+            tau = getattr(self, f"tau_{loop}")
+            D[loop] += dt / (tau + dt) * (de - D[loop])
+        return D
+
+    def _compute(self, dt: float) -> None:
+        m, g = self.m, self.g
+        p, q, r = self.p, self.q, self.r
+        phi, theta, psi = self.phi, self.theta, self.psi
+        # the filters and integrals advance over the step from the inputs at its start; the
+        # inner loop uses the references the outer loop computes just before it
+        D = self._filter(
+            {"x": self.dex, "y": self.dey, "z": self.dez, "phi": -p, "theta": -q, "psi": -r},
+            dt,
+        )
+
+        # -- outer loop: altitude -> U1 ------------------------------------------------------
+        I_z = self._integrate("z", self.ez, dt)
+        a_z = (
+            g
+            + self.kftz / m * self.vz
+            + self.kp_z * self.ez
+            + self.ki_z * I_z
+            + self.kd_z * D["z"]
+        )  # PID + gravity and drag compensation (eq 26 U1 line)
+        sat_z = -1.0 if a_z < 0.0 else 0.0
+        a_z = max(a_z, 0.0)  # thrust cannot pull downwards
+        cc = max(math.cos(phi) * math.cos(theta), 0.5)  # keep the tilt division bounded
+        U1_max = 4.0 * self.b * self.w_max * self.w_max
+        U1_min = 4.0 * self.b * self.w_min * self.w_min
+        U1_req = m * a_z / cc  # (eq 26) U1 = m a_z / (c(phi) c(theta))
+        U1 = min(max(U1_req, U1_min), U1_max)
+        if U1_req > U1_max:
+            sat_z = 1.0
+        elif U1_req < U1_min:
+            sat_z = -1.0
+
+        # -- outer loop: horizontal -> attitude references ----------------------------------
+        I_x = self._integrate("x", self.ex, dt)
+        I_y = self._integrate("y", self.ey, dt)
+        a_x = self.kftx / m * self.vx + self.kp_x * self.ex + self.ki_x * I_x + self.kd_x * D["x"]
+        a_y = self.kfty / m * self.vy + self.kp_y * self.ey + self.ki_y * I_y + self.kd_y * D["y"]
+        phi_ref, theta_ref, limited = attitude_references(
+            m * a_x, m * a_y, U1, psi, self.tilt_max
+        )  # (eq 26, eq 11) with the tilt limit
+        self._sat["x"] = math.copysign(1.0, a_x) if limited else 0.0
+        self._sat["y"] = math.copysign(1.0, a_y) if limited else 0.0
+        self._sat["z"] = sat_z
+
+        # -- inner loop: attitude -> U2, U3, U4 ----------------------------------------------
+        Ixx, Iyy, Izz, Jr = self.Ixx, self.Iyy, self.Izz, self.Jr
+        w1, w2, w3, w4 = self._w
+        Wr = -w1 + w2 - w3 + w4  # (eq 7)
+        e_phi = phi_ref - phi
+        e_th = theta_ref - theta
+        e_psi = wrap_angle(self.psi_d - psi)
+        I_phi = self._integrate("phi", e_phi, dt)
+        I_th = self._integrate("theta", e_th, dt)
+        I_psi = self._integrate("psi", e_psi, dt)
+        U2_req = (
+            Ixx * (self.kp_phi * e_phi + self.ki_phi * I_phi + self.kd_phi * D["phi"])
+            - (Iyy - Izz) * q * r
+            + Jr * Wr * q
+            + self.kfax * p * abs(p)
+        )  # PID + eq (26) compensation, roll
+        U3_req = (
+            Iyy * (self.kp_theta * e_th + self.ki_theta * I_th + self.kd_theta * D["theta"])
+            - (Izz - Ixx) * p * r
+            - Jr * Wr * p
+            + self.kfay * q * abs(q)
+        )  # PID + eq (26) compensation, pitch
+        U4_req = (
+            Izz * (self.kp_psi * e_psi + self.ki_psi * I_psi + self.kd_psi * D["psi"])
+            - (Ixx - Iyy) * p * q
+            + self.kfaz * r * abs(r)
+        )  # PID + eq (26) compensation, yaw
+
+        # -- mixing (eq 3 inverted, priorities roll/pitch > thrust > yaw) --------------------
+        w1, w2, w3, w4, U1, U2, U3, U4 = mix(
+            U1, U2_req, U3_req, U4_req, self.b, self.l, self.d, self.w_min, self.w_max
+        )
+        for loop, want, got in (("phi", U2_req, U2), ("theta", U3_req, U3), ("psi", U4_req, U4)):
+            cut = abs(got) < abs(want) * (1.0 - 1e-9) - 1e-12
+            self._sat[loop] = math.copysign(1.0, want) if cut else 0.0
+        self._w = (w1, w2, w3, w4)
+        self.w1, self.w2, self.w3, self.w4 = w1, w2, w3, w4
+        self.U1, self.U2, self.U3, self.U4 = U1, U2, U3, U4
+        self.phi_ref, self.theta_ref = phi_ref, theta_ref
+        self.S_x = self.dex + self.kp_x / self.kd_x * self.ex
+        self.S_y = self.dey + self.kp_y / self.kd_y * self.ey
+        self.S_z = self.dez + self.kp_z / self.kd_z * self.ez
+        self.S_phi = -p + self.kp_phi / self.kd_phi * e_phi
+        self.S_theta = -q + self.kp_theta / self.kd_theta * e_th
+        self.S_psi = -r + self.kp_psi / self.kd_psi * e_psi
