@@ -52,6 +52,9 @@ components:
     fmu: VisionEstimator
     parameters:
       flow_method: 1     # Kalman-smoothed optic flow
+      # eq (39) with the camera height from the altimeter, as the paper's Remark 1 says
+      # (the eq 49 height of a 10 px target at 20 m is uncertain by ~5 %, and eq 39 with it)
+      depth_source: 1
   guidance:
     fmu: MissionGuidance
     parameters:
@@ -92,6 +95,7 @@ connections:
   - uav.imu_theta -> vision.theta
   - uav.imu_psi -> vision.psi
   - uav.imu_psi_dot -> vision.psi_dot
+  - uav.alt -> vision.alt
   # the guidance: GPS, camera detection, vision errors
   - uav.gps_x -> guidance.x
   - uav.gps_y -> guidance.y

@@ -258,7 +258,9 @@ def camera_to_com(ex, ey, z_rel, z_d, phi, theta, psi, offset):
 class PositionEstimate:
     """Per-frame position estimate (camera-referenced unless stated): virtual features
     ``vu, vn`` [px], ``ex, ey`` [m] (eq 39, inertial), ``z_rel`` [m] (eq 49, clamped),
-    ``r_trg`` [px] (eq 40), ``z_d`` [m] (eq 43), ``ez = z_d - z_rel`` [m]."""
+    ``r_trg`` [px] (eq 40), ``z_d`` [m] (eq 43), ``ez = z_d - z_rel`` [m]; ``depth`` [m] is
+    the virtual camera's distance to the target plane used in eq (39) and the image Jacobian:
+    ``z_rel`` (eq 49), or the altimeter's when one is given (Remark 1)."""
 
     vu: np.ndarray
     vn: np.ndarray
@@ -268,6 +270,7 @@ class PositionEstimate:
     z_rel: float
     z_d: float
     r_trg: float
+    depth: float = 0.0
 
 
 def estimate_position(
@@ -283,8 +286,15 @@ def estimate_position(
     min_area: float = 1.0,
     z_rel_min: float = 0.05,
     z_rel_max: float = 500.0,
+    depth: float | None = None,
 ) -> PositionEstimate:
     """Eq (37)-(43), (49) for one frame of the square target's four vertices (paper order).
+
+    ``depth``: the camera's height above the target plane from another sensor (the
+    altimeter, Remark 1: "vz is assumed to be equal to the camera's vertical position"). It
+    replaces the eq (49) height in eq (39); eq (49) still gives ``z_rel``, ``ez`` and ``z_d``.
+    At 20 m the target's side is about 10 px, so 0.5 px of noise makes eq (49) uncertain by
+    ~5 %, which scales eq (39) by as much; the altimeter is good to centimetres.
 
     Checks (each failure raises :class:`VisionError`): finite pixels and attitude, pixels
     inside the image ``[0, width] x [0, height]``, ``|phi|, |theta| < pi/2``, rays below the
@@ -307,10 +317,14 @@ def estimate_position(
     vug, vng = centroid(vu, vn)  # (eq 38)
     z_rel = relative_height(vu, vn, 2.0 * half_size, cam)  # (eq 49) D = 2 s
     z_rel = min(max(z_rel, z_rel_min), z_rel_max)
-    ex, ey = horizontal_errors(vug, vng, z_rel, psi, cam)  # (eq 39)
+    if depth is None:
+        depth = z_rel
+    elif not (math.isfinite(depth) and depth > 0.0):
+        raise VisionError(f"altimeter depth {depth} m: expected a finite height > 0")
+    ex, ey = horizontal_errors(vug, vng, depth, psi, cam)  # (eq 39)
     r_trg = target_radius(vu, vn, vug, vng)  # (eq 40)
     z_d = desired_height(r_trg, z_rel, r_opt, upsilon)  # (eq 41-43)
-    return PositionEstimate(vu, vn, ex, ey, z_d - z_rel, z_rel, z_d, r_trg)
+    return PositionEstimate(vu, vn, ex, ey, z_d - z_rel, z_rel, z_d, r_trg, depth)
 
 
 def wrap_angle(a: float) -> float:
@@ -397,8 +411,11 @@ class VisionPipeline:
         if self.kalman is not None:
             self.kalman.initialized = False
 
-    def process(self, t, u, n, visible, phi, theta, psi, psi_dot) -> FrameEstimate:
-        """Estimate from one frame; never raises for bad image data (``valid = False``)."""
+    def process(self, t, u, n, visible, phi, theta, psi, psi_dot, depth=None) -> FrameEstimate:
+        """Estimate from one frame; never raises for bad image data (``valid = False``).
+
+        ``depth``: the camera's height above the target plane from the altimeter, or None to
+        use eq (49) throughout (see :func:`estimate_position`)."""
         if not visible:
             self.reset()
             return FrameEstimate(False, "target not visible")
@@ -418,6 +435,7 @@ class VisionPipeline:
                 self.min_area,
                 self.z_rel_min,
                 self.z_rel_max,
+                depth,
             )
             rates = self._rates(t, pos, psi, psi_dot)
         except (VisionError, ValueError, np.linalg.LinAlgError) as error:
@@ -439,7 +457,7 @@ class VisionPipeline:
         p = np.empty(8)
         p[0::2] = pos.vu
         p[1::2] = pos.vn
-        self._prev = (t, p, pos.z_rel, psi)
+        self._prev = (t, p, pos.depth, psi)
         if prev is None or not (0.0 < t - prev[0] <= self.max_gap):
             if self.kalman is not None:
                 self.kalman.reset(p)
@@ -447,11 +465,11 @@ class VisionPipeline:
         dt = t - prev[0]
         if self.flow_method == 0:
             p_mid, p_dot = finite_difference_flow(prev[1], p, dt)
-            z = 0.5 * (prev[2] + pos.z_rel)
+            z = 0.5 * (prev[2] + pos.depth)
             psi_mid = prev[3] + 0.5 * wrap_angle(psi - prev[3])
         else:
             p_mid, p_dot = self.kalman.update(p, dt)
-            z, psi_mid = pos.z_rel, psi
+            z, psi_mid = pos.depth, psi
         return velocity_errors(
             p_mid[0::2], p_mid[1::2], p_dot[0::2], p_dot[1::2], z, psi_mid, psi_dot, self.cam
         )

@@ -174,12 +174,13 @@ class MissionGuidanceModel(Model):
 
     # -- helpers --------------------------------------------------------------------------
 
-    def _write_reference(self) -> None:
+    def _write_reference(self, e_h_max: float | None = None) -> None:
         """Errors from the reference: reference minus GPS, clipped (eq 12-15 convention)."""
         rx, ry, rz = self._ref
         self._set_errors(
             rx - self.x, ry - self.y, rz - self.z,
             self._vref[0] - self.vx, self._vref[1] - self.vy, self._vref[2] - self.vz,
+            e_h_max,
         )  # fmt: skip
         self.x_ref, self.y_ref, self.z_ref = rx, ry, rz
 
@@ -309,11 +310,8 @@ class MissionGuidanceModel(Model):
                 self.vx + self.vis_dex,
                 self.vy + self.vis_dey,
             )
-            clip = self.e_h_max
-            if self.e_h_ramp > 0.0:  # soft start: the tilt of the first approach stays small
-                clip = min(clip, self.e_h_ramp * (now - self._track_since))
             dez = self.vis_dez if self.track_dez_source == 0 else -self.vz
-            self._set_errors(ex, ey, ez, self.vis_dex, self.vis_dey, dez, clip)
+            self._set_errors(ex, ey, ez, self.vis_dex, self.vis_dey, dez, self._track_clip(now))
             self.x_ref, self.y_ref, self.z_ref = self.x + ex, self.y + ey, self.z + self.ez
             return
         if self._invalid_since is None:
@@ -332,4 +330,12 @@ class MissionGuidanceModel(Model):
         tau = now - self._invalid_since
         self._ref = [tx + tvx * tau, ty + tvy * tau, self._hold_z]
         self._vref = [tvx, tvy, 0.0]
-        self._write_reference()
+        # The same soft-start clip as with a valid estimate: a one-frame dropout must not
+        # release the full error (a sudden tilt that swings the camera off the target).
+        self._write_reference(self._track_clip(now))
+
+    def _track_clip(self, now: float) -> float:
+        """Horizontal error clip in track: grows at ``e_h_ramp`` from the start of tracking."""
+        if self.e_h_ramp > 0.0:  # soft start: the tilt of the first approach stays small
+            return min(self.e_h_max, self.e_h_ramp * (now - self._track_since))
+        return self.e_h_max

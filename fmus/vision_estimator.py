@@ -24,6 +24,8 @@ after a loss only initializes the optic flow (``valid`` stays false for that fra
 
 from __future__ import annotations
 
+import math
+
 from estimators.vision import CameraIntrinsics, VisionPipeline
 
 from .model import (
@@ -48,6 +50,8 @@ VARIABLES = (
     Var("theta", INPUT, 0.0, "measured pitch", "rad"),
     Var("psi", INPUT, 0.0, "measured yaw", "rad"),
     Var("psi_dot", INPUT, 0.0, "measured yaw rate (Euler rate)", "rad/s"),
+    Var("alt", INPUT, 0.0, "altimeter: height of the centre of mass above the ground "
+        "(used with depth_source 1)", "m"),
     Var("f", PARAMETER, 0.004, "focal length", "m"),
     Var("kx", PARAMETER, 125000.0, "pixels per metre along u (x_cam)", "px/m"),
     Var("ky", PARAMETER, 125000.0, "pixels per metre along n (y_cam)", "px/m"),
@@ -59,6 +63,8 @@ VARIABLES = (
     Var("r_opt", PARAMETER, 40.0, "radius of the optimal observation circle (eq 41)", "px"),
     Var("upsilon", PARAMETER, 0.8, "radius-scaling factor, 0 < upsilon <= 1 (eq 41)"),
     Var("flow_method", PARAMETER, 0, "optic flow: 0 finite difference, 1 Kalman", type=int),
+    Var("depth_source", PARAMETER, 0, "depth in eq (39) and the image Jacobian: 0 eq (49), "
+        "1 the altimeter minus the camera offset (Remark 1; ground target)", type=int),
     Var("kf_meas_noise", PARAMETER, 0.5, "Kalman: feature measurement noise std", "px"),
     Var("kf_accel_noise", PARAMETER, 30.0, "Kalman: feature acceleration noise std", "px/s2"),
     Var("kf_init_vel_std", PARAMETER, 300.0, "Kalman: initial feature rate std", "px/s"),
@@ -112,6 +118,7 @@ class VisionEstimatorModel(Model):
         require_non_negative(self, "u0", "n0", "kf_accel_noise", "min_area", "cam_offset")
         require(0.0 < self.upsilon <= 1.0, "upsilon", "0 < upsilon <= 1", self.upsilon)
         require(self.flow_method in (0, 1), "flow_method", "0 or 1", self.flow_method)
+        require(self.depth_source in (0, 1), "depth_source", "0 or 1", self.depth_source)
         require(
             self.z_rel_max > self.z_rel_min,
             "z_rel_max",
@@ -145,6 +152,13 @@ class VisionEstimatorModel(Model):
         """Accept NaN/inf inputs: a non-finite feature or attitude gives ``valid = False``
         (outputs held) instead of a failed step."""
 
+    def _depth(self):
+        """The camera's height above the ground from the altimeter (Remark 1), or None."""
+        if self.depth_source == 0:
+            return None
+        # the camera sits cam_offset below the centre of mass along -z_body
+        return self.alt - self.cam_offset * math.cos(self.phi) * math.cos(self.theta)
+
     def step(self, t: float, dt: float) -> None:
         if self.frame == self._last_frame:
             return  # (hold) no new image
@@ -158,6 +172,7 @@ class VisionEstimatorModel(Model):
             self.theta,
             self.psi,
             self.psi_dot,
+            self._depth(),
         )
         self.valid = est.valid
         self.reason = est.reason

@@ -9,7 +9,9 @@ The component names of the mission default to those of ``configs/paper.yaml``
   over target centre) below ``lock_radius``; ``time_to_lock = t_lock - t_track``.
 - Tracking errors after lock and after ``settle`` seconds of tracking: RMS and maximum of
   ``sqrt((x - xt)^2 + (y - yt)^2)`` (truth).
-- Visual estimate minus truth while the estimator is valid in track: ``ex`` against
+- Visual estimate minus truth while the estimator is valid in track, the truth taken at the
+  time the image was taken (``camera.frame / frame_rate``, interpolated in the recording), so
+  that the one-frame hold of a 30 frames/s camera is not counted as estimation error: ``ex`` against
   ``xt - x``, ``ey`` against ``yt - y``, ``ez`` against ``z_d - z_rel_true`` (the camera's
   height above the target), ``dex`` against ``vxt - vx``, ``dey`` against ``vyt - vy``,
   ``dez`` against ``-vz`` (the target moves on the ground); ``z_rel`` against the truth.
@@ -53,7 +55,11 @@ def _first(times, mask) -> float:
 
 
 def mission_metrics(
-    result: np.ndarray, roles: dict | None = None, lock_radius: float = 0.3, settle: float = 20.0
+    result: np.ndarray,
+    roles: dict | None = None,
+    lock_radius: float = 0.3,
+    settle: float = 20.0,
+    frame_rate: float = 30.0,
 ) -> dict:
     """Compute the metrics above; NaN where a quantity does not apply (e.g. never tracked)."""
     roles = {**DEFAULT_ROLES, **(roles or {})}
@@ -96,8 +102,10 @@ def mission_metrics(
         "dez": -col("uav", "vz"),
         "z_rel": z_rel_true,
     }
+    image_time = col("camera", "frame") / frame_rate
     for name, truth in truths.items():
-        metrics[f"vision_{name}_error_rms"] = _rms((col("vision", name) - truth)[valid])
+        at_image = np.interp(image_time, t, truth)
+        metrics[f"vision_{name}_error_rms"] = _rms((col("vision", name) - at_image)[valid])
     metrics["altitude_error_rms"] = _rms((z_rel_true - z_d)[settled & valid])
     metrics["altitude_error_relative"] = (
         metrics["altitude_error_rms"] / float(np.mean(z_d[settled & valid]))

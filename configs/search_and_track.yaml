@@ -1,0 +1,25 @@
+# The full strategy of Fig. 1 with detection-triggered tracking (track_mode 0).
+#
+# Everything is as in paper.yaml (plant +15 %, noise on, saturation function) except that
+# tracking starts only when the camera detects the target: the target's centre in the camera
+# coverage area with all four vertices in the image for 0.2 s. The target is unknown to the
+# guidance: it walks (0.8 m/s) on a small circle of 3 m radius whose centre lies 14 m from
+# the search start point (8, 7), beyond the footprint of the climb and away from the cross
+# path, so that only the circular search at 20 m can find it, about half a lap in.
+extends: paper.yaml
+
+experiment:
+  stop: 120.0
+
+components:
+  target:
+    parameters:
+      motion: 2
+      xt0: 4.0
+      yt0: 19.12
+      psit0: 1.5708
+      speed: 0.8
+      turn_rate: 0.26667
+  guidance:
+    parameters:
+      track_mode: 0      # on detection only
