@@ -841,7 +841,7 @@ def summary_markdown(summary: dict, campaign: Campaign) -> str:
         f"{100 * summary['success_rate']:.1f} %** ({_criterion_text(campaign.success)}; "
         "a metric that does not apply, e.g. never tracked, fails)",
         f"- varied: {', '.join(f'`{k}`' for k in summary['varied'])}",
-        f"- CPU time of the runs: {summary['wall_time_total']:.0f} s",
+        f"- wall time of the runs (sum over runs): {summary['wall_time_total']:.0f} s",
         "",
         "## Metrics (runs with status ok)",
         "",

@@ -1,0 +1,194 @@
+"""Campaigns (issue 9): deterministic runs, Dask == sequential, failures recorded, resume."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from orchestrator import campaign as cm
+from orchestrator.cli import main
+from orchestrator.errors import ValidationError
+from orchestrator.metrics import mission_metrics
+from orchestrator.run import run
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "configs" / "paper.yaml"
+STOP = 2.0  # a very short mission: ~0.5 s a run
+
+
+def write_spec(folder: Path, **changes) -> Path:
+    data = {
+        "base": str(PAPER),
+        "runs": 4,
+        "seed": 11,
+        "set": {"experiment.stop": STOP, "mission.figures": False},
+        "vary": {
+            "uav.m": {"dist": "uniform", "relative": 0.15},
+            "uav.Jr": {"dist": "normal", "relative": 0.05},
+            "target.psit0": {"dist": "uniform", "low": -3.0, "high": 3.0},
+        },
+        "grid": {"target.speed": [0.6, 1.2]},
+    }
+    data.update(changes)
+    path = folder / "campaign.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def comparable(rows):
+    return [{k: v for k, v in r.items() if k not in cm.EXECUTION_COLUMNS} for r in rows]
+
+
+def table(out: Path):
+    campaign = cm.load_campaign(out.parent / "campaign.yaml")
+    records = [
+        cm.read_store(out / "runs.jsonl")[i] for i in sorted(cm.read_store(out / "runs.jsonl"))
+    ]
+    return comparable(cm.table_rows(campaign, records))
+
+
+# -- the spec -------------------------------------------------------------------------------
+
+
+def test_runs_derive_from_campaign_seed_and_index(tmp_path):
+    campaign = cm.load_campaign(write_spec(tmp_path))
+    first = [campaign.run_spec(i) for i in range(4)]
+    again = [cm.load_campaign(write_spec(tmp_path)).run_spec(i) for i in range(4)]
+    assert first == again
+    assert len({r["seed"] for r in first}) == 4  # a seed per run
+    assert [r["params"]["target.speed"] for r in first] == [0.6, 1.2, 0.6, 1.2]  # grid cycles
+    for r in first:
+        assert 0.65 * 1.15 * 0.85 <= r["params"]["uav.m"] <= 0.65 * 1.15 * 1.15  # around base
+        assert -3.0 <= r["params"]["target.psit0"] <= 3.0
+    # a run depends on its index only: the first runs of a longer campaign are the same runs
+    longer = cm.load_campaign(write_spec(tmp_path, runs=8))
+    assert [longer.run_spec(i) for i in range(4)] == first
+    assert "--set uav.m=" in campaign.command(first[0]["set"])
+
+
+@pytest.mark.parametrize("value", [6e-05, 0.7475, 1e-7, 3, True, 1.5e20, -2.5e-12])
+def test_set_text_reads_back_exactly(value):
+    from orchestrator.loader import parse_value
+
+    assert parse_value(cm.format_value(value)) == value
+
+
+@pytest.mark.parametrize(
+    "changes, message",
+    [
+        ({"runz": 3}, "runz: unknown key (did you mean runs?)"),
+        ({"runs": 0}, "runs: expected a positive number"),
+        ({"vary": {"uav.m": {"dist": "uniform"}}}, "vary.uav.m: expected exactly one of"),
+        ({"vary": {"uav.m": {"dist": "gauss", "sigma": 1}}}, "vary.uav.m.dist: expected one of"),
+        ({"vary": {"uav.mm": {"dist": "uniform", "relative": 0.1}}}, "did you mean m?"),
+        ({"vary": {"uav.x": {"dist": "uniform", "relative": 0.1}}}, "expected a parameter or"),
+        ({"grid": {"target.speed": 1.0}}, "grid.target.speed: expected a non-empty list"),
+        ({"base": "nowhere.yaml"}, "base: expected a readable config file"),
+    ],
+)
+def test_spec_errors_are_one_line_with_file_and_key(tmp_path, changes, message):
+    path = write_spec(tmp_path, **changes)
+    with pytest.raises(ValidationError) as caught:
+        cm.load_campaign(path)
+    lines = str(caught.value).splitlines()
+    assert any(line.startswith(f"{path}: ") and message in line for line in lines), lines
+
+
+# -- execution ------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def sequential(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("sequential")
+    write_spec(folder)
+    summary = cm.sweep(folder / "campaign.yaml", out=folder / "out", workers=0, progress=False)
+    return folder / "out", summary
+
+
+def test_dask_local_cluster_gives_the_sequential_table(sequential, tmp_path):
+    out, _ = sequential
+    write_spec(tmp_path)
+    cm.sweep(tmp_path / "campaign.yaml", out=tmp_path / "out", workers=2, progress=False)
+    workers = {json.loads(line)["worker"] for line in open(tmp_path / "out" / "runs.jsonl")}
+    assert len(workers) == 2  # two worker processes ran the runs
+    assert table(tmp_path / "out") == table(out)
+
+
+def test_outputs_and_reproducing_a_run_alone(sequential):
+    out, summary = sequential
+    assert summary["runs_completed"] == 4 and summary["statuses"]["ok"] == 4
+    for name in ("runs.csv", "runs.parquet", "summary.json", "summary.md", "runs.jsonl"):
+        assert (out / name).is_file()
+    assert (out / "figures" / "error_distribution.png").is_file()
+    assert (out / "figures" / "vs_uav_m.png").is_file()
+    import pyarrow.parquet as pq
+
+    parquet = pq.read_table(out / "runs.parquet").to_pylist()
+    assert [r["index"] for r in parquet] == [0, 1, 2, 3]
+    assert {"uav.m", "seed", "status", "error", "control_effort", "command"} <= set(parquet[0])
+    assert "control_effort" in summary["metrics"]
+    assert "| control_effort |" in (out / "summary.md").read_text()
+    # run 2 alone, from its --set list (what `quadtrack run BASE --set ...` does)
+    record = cm.read_store(out / "runs.jsonl")[2]
+    result = run(PAPER, set=record["set"])
+    alone = mission_metrics(result)
+    for name, value in record["metrics"].items():
+        if isinstance(value, float):
+            assert value == alone[name], name
+        elif value is None:
+            assert isinstance(alone[name], float) and math.isnan(alone[name]), name
+
+
+def test_a_failing_run_is_recorded_and_the_others_complete(tmp_path):
+    path = write_spec(tmp_path, vary={}, grid={"uav.m": [0.65, -1.0]}, runs=3)
+    summary = cm.sweep(path, out=tmp_path / "out", workers=0, progress=False)
+    records = cm.read_store(tmp_path / "out" / "runs.jsonl")
+    assert [records[i]["status"] for i in range(3)] == ["ok", "failed", "ok"]
+    assert "uav" in records[1]["error"] and "m" in records[1]["error"]
+    assert records[1]["metrics"] == {}
+    assert summary["statuses"] == {"ok": 2, "failed": 1, "invalid": 0, "crashed": 0}
+    assert summary["failures"][0]["index"] == 1
+    assert "run 1 (failed)" in (tmp_path / "out" / "summary.md").read_text()
+
+
+def test_an_invalid_value_is_recorded_as_invalid(tmp_path):
+    path = write_spec(tmp_path, vary={}, grid={"uav.n_substeps": [1, 0.5]}, runs=2)
+    cm.sweep(path, out=tmp_path / "out", workers=0, progress=False)
+    records = cm.read_store(tmp_path / "out" / "runs.jsonl")
+    assert records[0]["status"] == "ok"
+    assert records[1]["status"] == "invalid" and "n_substeps" in records[1]["error"]
+
+
+def test_resume_runs_only_the_missing_runs(sequential, tmp_path):
+    path = write_spec(tmp_path)
+    out = tmp_path / "out"
+    cm.sweep(path, out=out, workers=0, progress=False, stop_after=2)  # interrupted after 2
+    first = cm.read_store(out / "runs.jsonl")
+    assert sorted(first) == [0, 1]
+    with open(out / "runs.jsonl", "a") as handle:
+        handle.write('{"index": 3, "se')  # a line torn by the interruption
+    summary = cm.sweep(path, out=out, workers=0, progress=False)
+    lines = (out / "runs.jsonl").read_text().splitlines()
+    assert len(lines) == 5  # 2 kept, the torn line, 2 new
+    stored = cm.read_store(out / "runs.jsonl")
+    assert sorted(stored) == [0, 1, 2, 3]
+    assert stored[0] == first[0] and stored[1] == first[1]  # not rerun
+    assert summary["runs_completed"] == 4
+    assert table(out) == table(sequential[0])
+    # a changed spec reruns the runs whose overrides changed, and only those
+    changed = write_spec(tmp_path, grid={"target.speed": [0.6, 1.0]})
+    cm.sweep(changed, out=out, workers=0, progress=False)
+    assert len((out / "runs.jsonl").read_text().splitlines()) == 7  # runs 1 and 3 again
+
+
+def test_cli_sweep(tmp_path, capsys):
+    path = write_spec(tmp_path, runs=2, grid={})
+    status = main(["sweep", str(path), "--workers", "0", "--out", str(tmp_path / "out")])
+    assert status == 0
+    assert "2 runs (ok 2" in capsys.readouterr().out
+    assert main(["sweep", str(write_spec(tmp_path, seeds="never")), "--workers", "0"]) == 2
+    assert "seeds: expected one of random, base" in capsys.readouterr().err
