@@ -86,7 +86,8 @@ def main(argv=None) -> int:
             seconds, runs = measure(path, workers, Path(tmp) / f"out{workers}")
             rates[workers] = 60.0 * runs / seconds
             print(
-                f"workers {workers}: {runs} runs in {seconds:6.1f} s = {rates[workers]:6.1f} runs/min"
+                f"workers {workers}: {runs} runs in {seconds:6.1f} s"
+                f" = {rates[workers]:6.1f} runs/min"
             )
     first = args.workers[0]
     for workers in args.workers[1:]:
