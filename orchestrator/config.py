@@ -18,7 +18,16 @@ from pathlib import Path
 from typing import Any
 
 from .errors import FmuError, ValidationError
-from .loader import TOP_KEYS, Origins, absolute_fmus, apply_overrides, close, load_file, merge
+from .loader import (
+    TOP_KEYS,
+    Origins,
+    absolute_fmus,
+    apply_overrides,
+    check_tree,
+    close,
+    load_file,
+    merge,
+)
 from .structure import Component, Connection, Event, Experiment, System, Variable
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
@@ -193,7 +202,9 @@ def check_system(data: dict, origins: Origins, source: str) -> System:  # noqa: 
     exp = check.keys(data.get("experiment"), EXPERIMENT_KEYS, ("experiment",))
     p = ("experiment",)
     start = check.number(exp, "start", p, DEFAULTS["start"])
-    stop = check.number(exp, "stop", p)
+    # a non-mapping experiment is one problem, not also a missing stop
+    raw_exp = data.get("experiment")
+    stop = check.number(exp, "stop", p) if raw_exp is None or isinstance(raw_exp, dict) else None
     step = check.number(exp, "step", p, DEFAULTS["step"], positive=True)
     seed = check.integer(exp, "seed", p, DEFAULTS["seed"])
     iterations = check.integer(exp, "init_iterations", p, DEFAULTS["init_iterations"], 1)
@@ -522,6 +533,7 @@ def load(config, overrides=None, **updates) -> System:
     origins = Origins()
     if isinstance(config, dict):
         source = "<dict>"
+        check_tree(config, source)
         data = copy.deepcopy(config)
         for key in ("extends", "include"):
             parents = data.pop(key, None)

@@ -55,22 +55,53 @@ def merge(base: dict, over: dict) -> dict:
     return out
 
 
+MAX_NODES = 1_000_000  # values in a config after expanding YAML aliases
+
+
+def check_tree(data, where: str) -> None:
+    """Refuse a YAML document that contains itself (``&a [*a]``) or that expands to more
+    than :data:`MAX_NODES` values through aliases (the "billion laughs"): the merge, the
+    origins and the checks walk the expanded tree."""
+    count = 0
+    stack = [(data, ())]
+    while stack:
+        node, parents = stack.pop()
+        count += 1
+        if count > MAX_NODES:
+            raise ConfigError(
+                f"{where}: too large: more than {MAX_NODES} values once YAML aliases are expanded"
+            )
+        if isinstance(node, dict | list):
+            if id(node) in parents:
+                raise ConfigError(f"{where}: recursive YAML alias (a node that contains itself)")
+            inner = (*parents, id(node))
+            children = node.values() if isinstance(node, dict) else node
+            stack.extend((child, inner) for child in children)
+
+
 def _read_yaml(path: Path) -> dict:
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise ConfigError(f"{path}: cannot read: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(
+            f"{path}: not UTF-8 text (byte {error.start}): expected a YAML config"
+        ) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        problem = getattr(error, "problem", None) or (str(error).splitlines() or ["?"])[0]
         raise ConfigError(f"{path}: {where}YAML syntax error: {problem}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: YAML nested too deeply") from None
     if data is None:
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping at the top level")
+    check_tree(data, str(path))
     return data
 
 

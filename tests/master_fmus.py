@@ -22,6 +22,7 @@ SCRIPTS = {
     "QttIntegrator": "qtt_integrator.py",
     "QttGain": "qtt_gain.py",
     "QttFaulty": "qtt_faulty.py",
+    "QttFaults": "qtt_faults.py",
 }
 
 

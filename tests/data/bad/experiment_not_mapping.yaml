@@ -1,0 +1,2 @@
+experiment: 5
+components: {target: {fmu: GroundTarget}}

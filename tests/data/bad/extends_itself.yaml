@@ -1,0 +1,2 @@
+extends: extends_itself.yaml
+experiment: {stop: 1.0}

@@ -1,0 +1,2 @@
+experiment: {step: 0.001}
+components: {target: {fmu: GroundTarget}}

@@ -1,0 +1,1 @@
+experiment: {stop: 1.0}

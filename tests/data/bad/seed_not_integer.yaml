@@ -1,0 +1,2 @@
+experiment: {stop: 1.0, seed: 1.5}
+components: {target: {fmu: GroundTarget}}

@@ -1,0 +1,2 @@
+experiment: {start: 2.0, stop: 1.0}
+components: {target: {fmu: GroundTarget}}

@@ -1,0 +1,2 @@
+experiment: {stop: .inf}
+components: {target: {fmu: GroundTarget}}

@@ -1,0 +1,2 @@
+experiment: {stop: soon}
+components: {target: {fmu: GroundTarget}}

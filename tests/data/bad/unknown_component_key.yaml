@@ -1,0 +1,2 @@
+experiment: {stop: 1.0}
+components: {target: {fmu: GroundTarget, parameter: {speed: 1.0}}}
