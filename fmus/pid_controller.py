@@ -65,7 +65,7 @@ LOOPS = ("x", "y", "z", "phi", "theta", "psi")
 
 
 def place(w: float, zeta: float, a: float) -> tuple[float, float, float]:
-    """``(kp, ki, kd)`` placing ``s^3 + kd s^2 + kp s + ki`` at ``(s^2 + 2 zeta w s + w^2)(s + a)``."""
+    """``(kp, ki, kd)``: ``s^3 + kd s^2 + kp s + ki = (s^2 + 2 zeta w s + w^2)(s + a)``."""
     return w * w + 2.0 * zeta * w * a, w * w * a, 2.0 * zeta * w + a
 
 
@@ -135,9 +135,7 @@ class PidControllerModel(Model):
         require(0.0 < self.tilt_max < 0.5 * math.pi, "tilt_max", "in (0, pi/2)", self.tilt_max)
         for loop in LOOPS:
             require_positive(self, f"kd_{loop}")
-            require_non_negative(
-                self, f"kp_{loop}", f"ki_{loop}", f"ilim_{loop}", f"tau_{loop}"
-            )
+            require_non_negative(self, f"kp_{loop}", f"ki_{loop}", f"ilim_{loop}", f"tau_{loop}")
         self._w = (0.0, 0.0, 0.0, 0.0)
         self._I = dict.fromkeys(LOOPS, 0.0)
         self._D = None  # filtered error rates, set from the first inputs
@@ -187,11 +185,7 @@ class PidControllerModel(Model):
         # -- outer loop: altitude -> U1 ------------------------------------------------------
         I_z = self._integrate("z", self.ez, dt)
         a_z = (
-            g
-            + self.kftz / m * self.vz
-            + self.kp_z * self.ez
-            + self.ki_z * I_z
-            + self.kd_z * D["z"]
+            g + self.kftz / m * self.vz + self.kp_z * self.ez + self.ki_z * I_z + self.kd_z * D["z"]
         )  # PID + gravity and drag compensation (eq 26 U1 line)
         sat_z = -1.0 if a_z < 0.0 else 0.0
         a_z = max(a_z, 0.0)  # thrust cannot pull downwards

@@ -224,4 +224,11 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    status = main()
+    # skip the native teardown of the FMU libraries at interpreter exit (it can abort; see
+    # orchestrator.slave.exit_process): the result is written, nothing is left to do
+    sys.stdout.flush()
+    sys.stderr.flush()
+    import os
+
+    os._exit(status)

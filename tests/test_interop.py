@@ -1,0 +1,220 @@
+"""The FMUs and the exported SSP in other FMI tools: libcosim (libcosimpy) and fmpy.
+
+Every other tool runs in its own subprocess (``python -m orchestrator.interop ...``): a
+pythonfmu library must not be loaded from two folders in one process, and each tool extracts
+the FMU to its own folder (orchestrator/slave.py). The references (``quadtrack run`` in Jacobi
+mode, ``simulate_single``) run in this process.
+"""
+
+import json
+import math
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestrator.run import run
+from orchestrator.single import simulate_single
+from orchestrator.ssp import export_ssp
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "configs" / "paper.yaml"
+
+try:
+    import libcosimpy  # noqa: F401
+
+    HAVE_LIBCOSIM = True
+except ImportError:  # pragma: no cover - CI installs it (pyproject: test -> interop)
+    HAVE_LIBCOSIM = False
+needs_libcosim = pytest.mark.skipif(
+    not HAVE_LIBCOSIM, reason="libcosimpy cannot be imported (pip install quadtrack[interop])"
+)
+
+
+def tool(*args, timeout=300):
+    """Run ``python -m orchestrator.interop ARGS`` in a fresh process; raise on failure."""
+    done = subprocess.run(
+        [sys.executable, "-m", "orchestrator.interop", *map(str, args)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+    if done.returncode != 0:
+        tail = "\n".join((done.stderr or done.stdout).splitlines()[-15:])
+        raise AssertionError(f"orchestrator.interop {args[0]} failed ({done.returncode}):\n{tail}")
+
+
+# -- the paper system: libcosim vs quadtrack run (Jacobi) -----------------------------------
+
+
+@needs_libcosim
+def test_paper_system_in_libcosim_matches_jacobi_within_1e_6(tmp_path):
+    stop = 3.0
+    ssp = export_ssp(PAPER, tmp_path / "paper.ssp", stop=stop, algorithm="jacobi")
+    names = ["uav.x", "uav.y", "uav.z"]
+    out = tmp_path / "libcosim.json"
+    every = 10  # paper.yaml records every 10 ms
+    with ThreadPoolExecutor(1) as pool:  # libcosim runs while we run
+        job = pool.submit(
+            tool, "libcosim-ssp", ssp, "--stop", stop, "--every", every,
+            *[a for n in names for a in ("--var", n)], "--out", out,
+        )  # fmt: skip
+        ours = run(ssp, out=tmp_path / "ours")  # the SSP itself, Jacobi from its annotation
+        job.result()
+    theirs = json.loads(out.read_text())
+    assert len(theirs["time"]) == len(ours) - 1  # libcosim: no row at the start time
+    assert np.allclose(theirs["time"], ours["time"][1:], rtol=0, atol=1e-12)
+    worst = 0.0
+    for name in names:
+        diff = np.abs(np.asarray(theirs[name]) - ours[name][1:])
+        worst = max(worst, float(diff.max()))
+    # same trajectories; the residue (~1e-14 m) is the time the FMUs are given: libcosim
+    # passes t = k * 1e6 ns / 1e9, we pass t = start + k * step (docs/interop.md)
+    assert worst < 1e-6, worst
+    assert ours["uav.z"][-1] > 0.5  # it flew: the comparison is not between two rests
+
+
+# -- each FMU alone: fmpy.simulate_fmu and libcosim vs simulate_single -----------------------
+
+STOP, STEP = 0.5, 1e-3
+
+
+def _square(t):
+    """Pixel corners of a square target drifting across the image (VisionEstimator input)."""
+    cu, cn, half = 320 + 40 * math.sin(2 * t), 240 + 30 * math.cos(3 * t), 22 + 4 * t
+    rot = 0.3 * t
+    out = {}
+    for i, (a, b) in enumerate(((1, 1), (-1, 1), (-1, -1), (1, -1)), start=1):
+        du = half * (a * math.cos(rot) - b * math.sin(rot))
+        dn = half * (a * math.sin(rot) + b * math.cos(rot))
+        out[f"u{i}"], out[f"n{i}"] = cu + du, cn + dn
+    return out
+
+
+def _errors(t):
+    return {
+        "ex": 1.0 - 0.2 * t, "ey": 0.5 * math.sin(3 * t), "ez": 2.0 - t,
+        "dex": -0.2, "dey": 1.5 * math.cos(3 * t), "dez": -1.0, "psi_d": 0.1,
+        "phi": 0.02 * math.sin(9 * t), "theta": -0.03 * math.cos(7 * t), "psi": 0.05 * t,
+        "p": 0.18 * math.cos(9 * t), "q": 0.21 * math.sin(7 * t), "r": 0.05,
+        "vx": 0.2, "vy": -0.1 * t, "vz": 1.0,
+    }  # fmt: skip
+
+
+CASES = {
+    "Quadrotor": (
+        {"gps_pos_noise": 0.02, "imu_rate_noise": 0.005, "seed": 4},
+        lambda t: {f"w{i}": 240.0 + 10 * math.sin(2 * math.pi * 3 * t + i) for i in range(1, 5)}
+        | {"fdx": 0.01 * math.sin(5 * t), "tdz": 1e-4},
+    ),
+    "GroundTarget": ({"motion": 2, "speed": 1.2, "turn_rate": 0.2}, lambda t: {}),
+    "Camera": (
+        {"pixel_noise": 0.5, "seed": 5},
+        lambda t: {
+            "x": 0.3 * math.sin(2 * math.pi * t), "y": 0.2 * math.cos(2 * math.pi * t),
+            "z": 5.0 + 0.5 * t, "phi": 0.05 * math.sin(4 * t), "theta": 0.04 * math.cos(3 * t),
+            "psi": 0.3 * t, "xt": 0.5, "yt": -0.3, "zt": 0.0, "psit": 0.2 * t,
+        },
+    ),
+    "VisionEstimator": (
+        {"flow_method": 1},  # the Kalman-smoothed flow: filterpy in the FMU's Python
+        lambda t: _square(t) | {
+            "visible": t > 0.05, "frame": int(t * 30), "phi": 0.01 * math.sin(5 * t),
+            "theta": 0.01, "psi": 0.2 * t, "psi_dot": 0.2, "alt": 5.0 - t,
+        },
+    ),
+    "MissionGuidance": (
+        {},
+        lambda t: {
+            "x": 0.5 * t, "y": 0.2 * t, "z": 0.1 + 2 * t, "vx": 0.5, "vy": 0.2, "vz": 2.0,
+            "visible": t > 0.3, "in_cca": t > 0.2, "r_cca": 2.0, "vis_ex": 0.3, "vis_ey": -0.2,
+            "vis_ez": 1.0, "vis_dex": 0.0, "vis_dey": 0.1, "vis_dez": 0.0, "vis_valid": t > 0.35,
+        },
+    ),
+    "SlidingModeController": ({}, _errors),
+    "PidController": ({}, _errors),
+}  # fmt: skip
+
+
+def _table(model, fmu_file):
+    from fmpy import read_model_description
+
+    start_values, inputs = CASES[model]
+    description = read_model_description(str(fmu_file))
+    outputs = [v.name for v in description.modelVariables if v.causality == "output"]
+    times = [k * STEP for k in range(int(round(STOP / STEP)) + 1)]
+    rows = [inputs(t) for t in times]
+    return {
+        "stop": STOP, "step": STEP, "start_values": start_values, "time": times,
+        "inputs": {n: [r[n] for r in rows] for n in rows[0]}, "outputs": outputs,
+    }  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def alone(tmp_path_factory, fmu):
+    """For every model: (reference, fmpy result, libcosim result or None), the two tools run
+    in parallel subprocesses, one per tool and FMU."""
+    folder = tmp_path_factory.mktemp("alone")
+    jobs, tables = {}, {}
+    with ThreadPoolExecutor(2) as pool:
+        for model in CASES:
+            path = fmu(model)
+            table = tables[model] = _table(model, path)
+            spec = folder / f"{model}.json"
+            spec.write_text(json.dumps(table))
+            for name in ("fmpy-fmu", "libcosim-fmu") if HAVE_LIBCOSIM else ("fmpy-fmu",):
+                out = folder / f"{model}.{name}.json"
+                jobs[model, name] = (pool.submit(tool, name, path, "--inputs", spec,
+                                                 "--out", out), out)  # fmt: skip
+        refs = {}
+        for model in CASES:
+            table = tables[model]
+            inputs = table["inputs"]
+            refs[model] = simulate_single(
+                fmu(model), STOP, STEP, start_values=table["start_values"],
+                inputs=lambda t, i=inputs: {n: v[int(round(t / STEP))] for n, v in i.items()},
+                outputs=table["outputs"],
+            )  # fmt: skip
+        results = {}
+        for (model, name), (job, out) in jobs.items():
+            job.result()
+            results[model, name] = json.loads(out.read_text())
+    return refs, results, tables
+
+
+def _compare(ref, theirs, outputs, offset):
+    worst = {}
+    for name in outputs:
+        a = np.asarray(theirs[name], dtype=float)
+        b = ref[name][offset:].astype(float)
+        assert a.shape == b.shape, (name, a.shape, b.shape)
+        worst[name] = float(np.max(np.abs(a - b) / (1.0 + np.abs(b))))
+    return worst
+
+
+@pytest.mark.parametrize("model", list(CASES))
+def test_each_fmu_alone_in_fmpy_simulate_fmu_matches_simulate_single(alone, model):
+    refs, results, tables = alone
+    ref, theirs = refs[model], results[model, "fmpy-fmu"]
+    assert np.allclose(theirs["time"], ref["time"], atol=1e-12)
+    worst = _compare(ref, theirs, tables[model]["outputs"], 0)
+    # fmpy interpolates Real inputs linearly in its table: at the table's own times that is
+    # the table value to within an ulp or so, hence a tolerance, not equality
+    assert max(worst.values()) < 1e-12, {k: v for k, v in worst.items() if v}
+    assert any(np.ptp(ref[n].astype(float)) > 0 for n in tables[model]["outputs"])
+
+
+@needs_libcosim
+@pytest.mark.parametrize("model", list(CASES))
+def test_each_fmu_alone_in_libcosim_matches_simulate_single(alone, model):
+    refs, results, tables = alone
+    ref, theirs = refs[model], results[model, "libcosim-fmu"]
+    assert np.allclose(theirs["time"], ref["time"][1:], atol=1e-12)
+    worst = _compare(ref, theirs, tables[model]["outputs"], 1)
+    # libcosim hands the FMU t = k * 1e6 ns / 1e9 instead of k * 0.001: the models that use
+    # t (GroundTarget, MissionGuidance) may differ in the last bits
+    assert max(worst.values()) < 1e-12, {k: v for k, v in worst.items() if v}
