@@ -577,7 +577,7 @@ class _Dask:
                 n_workers=workers,
                 threads_per_worker=1,
                 processes=True,
-                dashboard_address=None,
+                dashboard_address=":0",  # any free port: never clashes with another cluster
                 silence_logs=logging.WARNING,
             )
             self.client = Client(self.cluster)
@@ -624,13 +624,15 @@ def sweep(
     save_runs: bool | None = None,
     progress: bool = True,
     stop_after: int | None = None,
+    figures: bool = True,
 ) -> dict:
     """Run a campaign (a path or a :class:`Campaign`) and write its outputs into ``out``.
 
     ``workers=0`` runs in this process one after another; otherwise a ``LocalCluster`` of
     ``workers`` processes, or the Dask cluster at ``scheduler``. ``runs`` limits the campaign
     to its first runs (the same runs as in the full campaign). ``stop_after`` stops after that
-    many new runs (tests of resume). Returns the summary (also ``<out>/summary.json``).
+    many new runs (tests of resume); ``figures=False`` skips the figures. Returns the summary
+    (also ``<out>/summary.json``).
     """
     if not isinstance(campaign, Campaign):
         campaign = load_campaign(campaign)
@@ -691,7 +693,7 @@ def sweep(
             store.close()
             executor.close()
     records = [done[i] for i in sorted(done)]
-    return write_outputs(campaign, records, out, total)
+    return write_outputs(campaign, records, out, total, figures)
 
 
 # -- outputs --------------------------------------------------------------------------------
@@ -906,36 +908,41 @@ def write_figures(campaign: Campaign, rows: list[dict], out: Path) -> list[Path]
     written.append(path)
 
     metrics = _numeric_metrics(rows, campaign)
+    good = [r for r in ok if r["success"]]
+    bad = [r for r in ok if not r["success"]]
+    cols = 5
+    nrows = max(1, math.ceil(len(metrics) / cols))
     for key in campaign.varied:
-        xs = [r[key] for r in ok]
-        if not all(isinstance(x, int | float) and not isinstance(x, bool) for x in xs):
+        if not all(isinstance(r[key], int | float) and not isinstance(r[key], bool) for r in ok):
             continue
-        cols = 5
-        nrows = max(1, math.ceil(len(metrics) / cols))
-        fig, axes = plt.subplots(nrows, cols, figsize=(3.2 * cols, 2.4 * nrows), squeeze=False)
-        colours = ["tab:blue" if r["success"] else "tab:red" for r in ok]
+        fig, axes = plt.subplots(nrows, cols, figsize=(2.8 * cols, 2.0 * nrows), squeeze=False)
         for ax, name in zip(axes.flat, metrics):
-            ys = [np.nan if r[name] is None else r[name] for r in ok]
-            ax.scatter(xs, ys, s=8, c=colours)
-            ax.set_title(name, fontsize=7)
-            ax.tick_params(labelsize=6)
+            for group, style in ((good, "b."), (bad, "r.")):
+                xs = [r[key] for r in group]
+                ys = [np.nan if r[name] is None else r[name] for r in group]
+                ax.plot(xs, ys, style, markersize=3)
+            ax.set_title(name, fontsize=6, pad=2)
+            ax.tick_params(labelsize=5, pad=1)
+            ax.locator_params(nbins=3)
         for ax in list(axes.flat)[len(metrics) :]:
             ax.axis("off")
-        fig.suptitle(f"metrics against {key} (red: not a success)", fontsize=9)
-        fig.tight_layout()
+        fig.suptitle(f"metrics against {key} (red: not a success)", fontsize=8)
+        fig.subplots_adjust(left=0.05, right=0.98, bottom=0.04, top=0.93, wspace=0.35, hspace=0.5)
         path = folder / f"vs_{key.replace('.', '_')}.png"
-        fig.savefig(path, dpi=70)
+        fig.savefig(path, dpi=60)
         plt.close(fig)
         written.append(path)
     return written
 
 
-def write_outputs(campaign: Campaign, records: list[dict], out: Path, total: int) -> dict:
+def write_outputs(
+    campaign: Campaign, records: list[dict], out: Path, total: int, figures: bool = True
+) -> dict:
     rows = table_rows(campaign, records)
     write_table(rows, out)
     summary = summarize(campaign, rows, total, out)
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
     (out / "summary.md").write_text(summary_markdown(summary, campaign))
-    if rows:
+    if rows and figures:
         write_figures(campaign, rows, out)
     return summary

@@ -112,7 +112,9 @@ def sequential(tmp_path_factory):
 def test_dask_local_cluster_gives_the_sequential_table(sequential, tmp_path):
     out, _ = sequential
     write_spec(tmp_path)
-    cm.sweep(tmp_path / "campaign.yaml", out=tmp_path / "out", workers=2, progress=False)
+    cm.sweep(
+        tmp_path / "campaign.yaml", out=tmp_path / "out", workers=2, progress=False, figures=False
+    )
     workers = {json.loads(line)["worker"] for line in open(tmp_path / "out" / "runs.jsonl")}
     assert len(workers) == 2  # two worker processes ran the runs
     assert table(tmp_path / "out") == table(out)
@@ -145,7 +147,7 @@ def test_outputs_and_reproducing_a_run_alone(sequential):
 
 def test_a_failing_run_is_recorded_and_the_others_complete(tmp_path):
     path = write_spec(tmp_path, vary={}, grid={"uav.m": [0.65, -1.0]}, runs=3)
-    summary = cm.sweep(path, out=tmp_path / "out", workers=0, progress=False)
+    summary = cm.sweep(path, out=tmp_path / "out", workers=0, progress=False, figures=False)
     records = cm.read_store(tmp_path / "out" / "runs.jsonl")
     assert [records[i]["status"] for i in range(3)] == ["ok", "failed", "ok"]
     assert "uav" in records[1]["error"] and "m" in records[1]["error"]
@@ -157,7 +159,7 @@ def test_a_failing_run_is_recorded_and_the_others_complete(tmp_path):
 
 def test_an_invalid_value_is_recorded_as_invalid(tmp_path):
     path = write_spec(tmp_path, vary={}, grid={"uav.n_substeps": [1, 0.5]}, runs=2)
-    cm.sweep(path, out=tmp_path / "out", workers=0, progress=False)
+    cm.sweep(path, out=tmp_path / "out", workers=0, progress=False, figures=False)
     records = cm.read_store(tmp_path / "out" / "runs.jsonl")
     assert records[0]["status"] == "ok"
     assert records[1]["status"] == "invalid" and "n_substeps" in records[1]["error"]
@@ -166,12 +168,14 @@ def test_an_invalid_value_is_recorded_as_invalid(tmp_path):
 def test_resume_runs_only_the_missing_runs(sequential, tmp_path):
     path = write_spec(tmp_path)
     out = tmp_path / "out"
-    cm.sweep(path, out=out, workers=0, progress=False, stop_after=2)  # interrupted after 2
+    cm.sweep(
+        path, out=out, workers=0, progress=False, stop_after=2, figures=False
+    )  # interrupted after 2
     first = cm.read_store(out / "runs.jsonl")
     assert sorted(first) == [0, 1]
     with open(out / "runs.jsonl", "a") as handle:
         handle.write('{"index": 3, "se')  # a line torn by the interruption
-    summary = cm.sweep(path, out=out, workers=0, progress=False)
+    summary = cm.sweep(path, out=out, workers=0, progress=False, figures=False)
     lines = (out / "runs.jsonl").read_text().splitlines()
     assert len(lines) == 5  # 2 kept, the torn line, 2 new
     stored = cm.read_store(out / "runs.jsonl")
@@ -181,12 +185,12 @@ def test_resume_runs_only_the_missing_runs(sequential, tmp_path):
     assert table(out) == table(sequential[0])
     # a changed spec reruns the runs whose overrides changed, and only those
     changed = write_spec(tmp_path, grid={"target.speed": [0.6, 1.0]})
-    cm.sweep(changed, out=out, workers=0, progress=False)
+    cm.sweep(changed, out=out, workers=0, progress=False, figures=False)
     assert len((out / "runs.jsonl").read_text().splitlines()) == 7  # runs 1 and 3 again
 
 
 def test_cli_sweep(tmp_path, capsys):
-    path = write_spec(tmp_path, runs=2, grid={})
+    path = write_spec(tmp_path, runs=2, grid={}, vary={})
     status = main(["sweep", str(path), "--workers", "0", "--out", str(tmp_path / "out")])
     assert status == 0
     assert "2 runs (ok 2" in capsys.readouterr().out
