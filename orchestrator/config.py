@@ -27,6 +27,7 @@ from .loader import (
     close,
     load_file,
     merge,
+    parent_files,
 )
 from .structure import Component, Connection, Event, Experiment, System, Variable
 
@@ -537,7 +538,7 @@ def load(config, overrides=None, **updates) -> System:
         data = copy.deepcopy(config)
         for key in ("extends", "include"):
             parents = data.pop(key, None)
-            for parent in [parents] if isinstance(parents, str) else list(parents or ()):
+            for parent in parent_files(parents, source, key) if parents is not None else ():
                 data = merge(load_file(Path(parent), origins), data)
         absolute_fmus(data, Path.cwd())
         origins.mark(data, source)

@@ -107,11 +107,22 @@ def _read_yaml(path: Path) -> dict:
 
 def absolute_fmus(data: dict, folder: Path) -> None:
     """Make FMU paths (not project model names) relative to the file that names them."""
-    for spec in (data.get("components") or {}).values():
+    components = data.get("components")
+    if not isinstance(components, dict):
+        return  # reported by the checks
+    for spec in components.values():
         if isinstance(spec, dict) and isinstance(spec.get("fmu"), str):
             fmu = spec["fmu"]
             if ("/" in fmu or fmu.endswith(".fmu")) and not Path(fmu).is_absolute():
                 spec["fmu"] = str((folder / fmu).resolve())
+
+
+def parent_files(parents, where, key: str) -> list[str]:
+    """The file names under ``extends``/``include``: one string or a list of strings."""
+    names = [parents] if isinstance(parents, str) else parents
+    if not isinstance(names, list) or not all(isinstance(n, str) and n for n in names):
+        raise ConfigError(f"{where}: {key}: expected a file name or a list of file names")
+    return names
 
 
 def load_file(path: Path, origins: Origins, seen: tuple = ()) -> dict:
@@ -125,7 +136,7 @@ def load_file(path: Path, origins: Origins, seen: tuple = ()) -> dict:
         parents = data.pop(key, None)
         if parents is None:
             continue
-        for parent in [parents] if isinstance(parents, str) else list(parents):
+        for parent in parent_files(parents, path, key):
             merged = merge(merged, load_file(path.parent / str(parent), origins, (*seen, path)))
     origins.mark(data, str(path))
     return merge(merged, data)

@@ -25,7 +25,8 @@ EXCHANGE = '<ModelExchange modelIdentifier="Bad"/>'
 
 def description(version="2.0", kinds=COSIM, variables=VARIABLES, structure=STRUCTURE) -> str:
     return f"""<?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="{version}" modelName="Bad" guid="{{00000000-0000-0000-0000-000000000001}}" generationTool="make_corpus.py">
+<fmiModelDescription fmiVersion="{version}" modelName="Bad" \
+guid="{{00000000-0000-0000-0000-000000000001}}" generationTool="make_corpus.py">
   {kinds}
   <ModelVariables>
 {variables}  </ModelVariables>
