@@ -171,8 +171,8 @@ def ssd_texts(draw):
         else:
             name = draw(st.sampled_from(["name", "source", "kind", "startElement",
                                          "endConnector", "stopTime", "type"]))  # fmt: skip
-            value = draw(st.sampled_from(["", "ghost", "-1", "nan", "../x.fmu", "/etc/passwd",
-                                          "resources/a.fmu", "1e400"]) | st.text(max_size=6))  # fmt: skip
+            odd = ["", "ghost", "-1", "nan", "../x.fmu", "/etc/passwd", "resources/a.fmu", "1e400"]
+            value = draw(st.sampled_from(odd) | st.text(max_size=6))
             text = text.replace(f'{name}="', f'{name}="{value}', 1)
     return text
 
