@@ -51,8 +51,33 @@ def tool(*args, timeout=300):
 # -- the paper system: libcosim vs quadtrack run (Jacobi) -----------------------------------
 
 
+def _libcosim_time_jacobi(monkeypatch):
+    """Our Jacobi step handing the FMUs libcosim's t and h (integer ns, then doubles)."""
+    import orchestrator.algorithm as A
+
+    def step(self, k):
+        ns = int(round(self.step_size * 1e9))
+        t = (k * ns) / 1e9  # libcosim's to_double_time_point
+        nodes = self.active(k)
+        for node in nodes:
+            A._pull(node)
+            for batch in node.sets:
+                assert batch.call() <= 1
+            h = ((k + node.multiple) * ns) / 1e9 - t  # libcosim's to_double_duration(d, t)
+            assert node.do_step(t, h) <= 1
+        for node in nodes:
+            self._get(node, k)
+
+    monkeypatch.setattr(A.Jacobi, "step", step)
+
+
 @needs_libcosim
-def test_paper_system_in_libcosim_matches_jacobi_within_1e_6(tmp_path):
+@pytest.mark.parametrize("libcosim_time", [False, True], ids=["our-time", "libcosim-time"])
+def test_paper_system_in_libcosim_matches_jacobi_within_1e_6(tmp_path, monkeypatch, libcosim_time):
+    """With our own t and h the UAV position agrees within ~2e-14 m; handing the FMUs
+    libcosim's t and h instead, it is identical to the last bit (the cause of the residue)."""
+    if libcosim_time:
+        _libcosim_time_jacobi(monkeypatch)
     stop = 3.0
     ssp = export_ssp(PAPER, tmp_path / "paper.ssp", stop=stop, algorithm="jacobi")
     names = ["uav.x", "uav.y", "uav.z"]
@@ -72,9 +97,12 @@ def test_paper_system_in_libcosim_matches_jacobi_within_1e_6(tmp_path):
     for name in names:
         diff = np.abs(np.asarray(theirs[name]) - ours[name][1:])
         worst = max(worst, float(diff.max()))
-    # same trajectories; the residue (~1e-14 m) is the time the FMUs are given: libcosim
-    # passes t = k * 1e6 ns / 1e9, we pass t = start + k * step (docs/interop.md)
+    # same trajectories; the residue (~2e-14 m) is the communication step the FMUs are given:
+    # libcosim passes h = t(k+1) - t(k) computed in doubles from integer nanoseconds (not
+    # exactly 0.001 s at 399 of the first 3000 steps), we pass h = 0.001 (docs/interop.md)
     assert worst < 1e-6, worst
+    if libcosim_time:
+        assert worst == 0.0, worst
     assert ours["uav.z"][-1] > 0.5  # it flew: the comparison is not between two rests
 
 
@@ -215,6 +243,6 @@ def test_each_fmu_alone_in_libcosim_matches_simulate_single(alone, model):
     ref, theirs = refs[model], results[model, "libcosim-fmu"]
     assert np.allclose(theirs["time"], ref["time"][1:], atol=1e-12)
     worst = _compare(ref, theirs, tables[model]["outputs"], 1)
-    # libcosim hands the FMU t = k * 1e6 ns / 1e9 instead of k * 0.001: the models that use
-    # t (GroundTarget, MissionGuidance) may differ in the last bits
+    # libcosim hands the FMU t = k * 1e6 ns / 1e9 and h = t(k+1) - t(k) (in doubles), not
+    # k * 0.001 and 0.001: integrating models may differ in the last bits
     assert max(worst.values()) < 1e-12, {k: v for k, v in worst.items() if v}
