@@ -9,9 +9,11 @@
 # base config's +15 % to nominal first; draws are around the value after `set`). This is the
 # paper's +/-15 % plant/controller mismatch, on both sides, on every constant at once.
 #
-# Target: a circle (motion 2) or random manoeuvres (motion 4, new speed/turn-rate commands
-# every 2-6 s, at most 1 m/s) with a random seed (the run seed), random start heading, speed
-# and turn rate. Its start is drawn within +/-1.5 m of the base config's start (which lies
+# Target: a circle (motion 2) or stop-and-go on a circle (motion 3: 6 s at the speed, 3 s at
+# rest, turning while it moves), with random start heading, speed and turn rate. Not motion 4
+# (random manoeuvres): a random walk at up to 1 m/s drifts out of the search footprint
+# (> 19 m from the search centre) within 20-30 s in a third of the runs (checked with the
+# target model alone), so the search could not find it in its first lap. Its start is drawn within +/-1.5 m of the base config's start (which lies
 # where the circular search at 20 m finds it in its first lap); circles have radii 1.25-4 m
 # (speed 0.5-1.0 m/s, turn rate 0.25-0.4 rad/s, left turns), so that the target stays near
 # the place where the search finds it.
@@ -26,7 +28,7 @@ set:
   uav.Ixx: 0.0075
   uav.Iyy: 0.0075
   uav.Izz: 0.013
-  target.v_max: 1.0      # a walking person (bounds motion 4's speed commands)
+  target.v_max: 1.0      # a walking person
 vary:
   uav.m: {dist: uniform, relative: 0.15}
   uav.l: {dist: uniform, relative: 0.15}
@@ -42,7 +44,7 @@ vary:
   uav.kftx: {dist: uniform, relative: 0.15}
   uav.kfty: {dist: uniform, relative: 0.15}
   uav.kftz: {dist: uniform, relative: 0.15}
-  target.motion: {dist: choice, values: [2, 4]}
+  target.motion: {dist: choice, values: [2, 3]}
   target.xt0: {dist: uniform, plus_minus: 1.5}
   target.yt0: {dist: uniform, plus_minus: 1.5}
   target.psit0: {dist: uniform, low: -3.14159, high: 3.14159}

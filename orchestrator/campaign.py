@@ -608,11 +608,19 @@ class _Dask:
                 yield record
 
     def close(self):
-        for future in self.futures:
-            future.cancel()
-        self.client.close()
+        # Bounded waits: after a Ctrl-C (SIGINT to the whole process group) the worker
+        # processes may be gone already and the nannies would be waited for forever.
+        try:
+            if self.futures:
+                self.client.cancel(self.futures)
+            self.client.close(timeout=5)
+        except Exception:  # noqa: BLE001 - closing: nothing more to do
+            pass
         if self.cluster is not None:
-            self.cluster.close()
+            try:
+                self.cluster.close(timeout=10)
+            except Exception:  # noqa: BLE001
+                pass
 
 
 def sweep(
