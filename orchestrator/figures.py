@@ -96,7 +96,9 @@ def fig_visual_errors(c: _Columns, path: Path) -> Path:
     axes[0, 0].legend(fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.suptitle("Visual measurement: position and velocity errors (track phase)")
+    fig.suptitle(
+        "Visual measurement: position and velocity errors (track phase)", x=0.02, ha="left"
+    )
     return _save(fig, path)
 
 
@@ -126,7 +128,7 @@ def fig_vertical_distance(c: _Columns, path: Path) -> Path:
     ax.set_ylabel("height [m]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.suptitle("Vision-based vertical distance")
+    fig.suptitle("Vision-based vertical distance", x=0.02, ha="left")
     _phase_legend(fig)
     return _save(fig, path)
 
@@ -151,7 +153,7 @@ def fig_flight_3d(c: _Columns, path: Path) -> Path:
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
     ax.legend(fontsize=8)
-    fig.suptitle("Flight in 3-D")
+    fig.suptitle("Flight in 3-D", x=0.02, ha="left")
     return _save(fig, path)
 
 
@@ -200,7 +202,7 @@ def fig_top_view(c: _Columns, path: Path, centre=(8.0, 7.0)) -> Path:
     ax.set_ylabel("y [m]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
-    fig.suptitle("Top view: phases, search circle, camera coverage areas")
+    fig.suptitle("Top view: phases, search circle, camera coverage areas", x=0.02, ha="left")
     return _save(fig, path)
 
 
@@ -213,15 +215,15 @@ def fig_attitude(c: _Columns, path: Path) -> Path:
         ("psi", "psi_d", "guidance"),
     ]
     for ax, (name, ref, role) in zip(axes, refs):
-        ax.plot(c.t, np.degrees(c("uav", name)), "k-", lw=1, label=name)
         if c.has(role, ref):
-            ax.plot(c.t, np.degrees(c(role, ref)), "tab:red", ls="--", lw=0.8, label=ref)
+            ax.plot(c.t, np.degrees(c(role, ref)), "tab:red", lw=0.5, alpha=0.6, label=ref)
+        ax.plot(c.t, np.degrees(c("uav", name)), "k-", lw=1, label=name, zorder=3)
         _shade_phases(ax, c)
         ax.set_ylabel(f"{name} [deg]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="lower right")
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Attitude and yaw control")
+    fig.suptitle("Attitude and yaw control", x=0.02, ha="left")
     _phase_legend(fig)
     return _save(fig, path)
 
@@ -247,7 +249,7 @@ def fig_translation(c: _Columns, path: Path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="lower right")
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Translation control")
+    fig.suptitle("Translation control", x=0.02, ha="left")
     _phase_legend(fig)
     return _save(fig, path)
 
@@ -285,7 +287,7 @@ def compare_figure(results: dict, out_path: str | Path, roles: dict | None = Non
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Comparison of runs")
+    fig.suptitle("Comparison of runs", x=0.02, ha="left")
     return _save(fig, Path(out_path))
 
 

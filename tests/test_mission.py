@@ -1,0 +1,57 @@
+"""A short version of the paper's mission through all six FMUs: phases in order, errors shrink.
+
+The full 120 s runs (configs/paper.yaml, search_and_track.yaml) are for the README and the
+benchmarks; this one forces tracking at 14 s, during the climb, with the target in view.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from orchestrator.metrics import mission_metrics
+from orchestrator.run import run
+
+SHORT = {
+    "guidance.track_start_time": 14.0,
+    "target.motion": 1,  # a straight walk east at 0.8 m/s, at (8.5, 7.5) when tracking starts
+    "target.xt0": -2.7,
+    "target.yt0": 7.5,
+    "target.psit0": 0.0,
+    "target.speed": 0.8,
+}
+
+
+@pytest.fixture(scope="module")
+def short_run():
+    return run("configs/paper.yaml", stop=24.0, set=SHORT)
+
+
+def test_phases_in_order_and_tracking_starts_when_forced(short_run):
+    phase = short_run["guidance.phase"]
+    metrics = mission_metrics(short_run, settle=5.0)
+    assert metrics["phases"] == [0, 1, 2]
+    assert metrics["t_track"] == pytest.approx(14.0, abs=0.011)
+    assert np.all(short_run["vision.valid"][phase == 2][-500:] > 0.5)
+
+
+def test_tracking_errors_shrink(short_run):
+    t = short_run["time"]
+    error = np.hypot(short_run["uav.x"] - short_run["target.xt"],
+                     short_run["uav.y"] - short_run["target.yt"])
+    start = error[np.searchsorted(t, 14.0)]
+    end = error[t > 22.0]
+    assert start > 0.5
+    assert np.max(end) < 0.3 * start
+    metrics = mission_metrics(short_run, settle=5.0)
+    assert metrics["in_view_share"] > 0.99
+    assert metrics["vision_ex_error_rms"] < 0.05 and metrics["vision_ey_error_rms"] < 0.05
+    assert math.isfinite(metrics["chattering_index"])
+
+
+def test_same_config_and_seed_give_the_same_result(short_run):
+    again = run("configs/paper.yaml", stop=3.0, set=SHORT)
+    first = short_run[: len(again)]
+    assert np.array_equal(first["time"], again["time"])
+    for name in ("uav.x", "uav.z", "camera.u1", "vision.ex", "controller.U2"):
+        assert np.array_equal(first[name], again[name]), name
