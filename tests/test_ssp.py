@@ -58,8 +58,14 @@ def test_export_validates_against_the_ssp_1_0_schemas(paper_ssp):
     assert sorted(n for n in names if n.endswith(".fmu")) == [
         f"resources/{m}.fmu"
         for m in sorted(
-            ["Camera", "GroundTarget", "MissionGuidance", "Quadrotor", "SlidingModeController",
-             "VisionEstimator"]
+            [
+                "Camera",
+                "GroundTarget",
+                "MissionGuidance",
+                "Quadrotor",
+                "SlidingModeController",
+                "VisionEstimator",
+            ]
         )  # fmt: skip
     ]
     # fmpy's own reader (it validates against the same schema) sees the system
