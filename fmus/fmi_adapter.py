@@ -105,6 +105,49 @@ class FmuAdapter(Fmi2Slave):
         self.failed = False
         for var in self.model_class.VARIABLES:
             _register(self, self.model, var)
+        # value reference -> attribute name, per type, for the fast get/set below
+        self._names = {kind: {} for kind in (float, int, bool)}
+        for vr, var in enumerate(self.model_class.VARIABLES):
+            self._names[var.type][vr] = var.name
+
+    # -- get/set: the hot path --------------------------------------------------------------
+    # pythonfmu's own get_real & co. call an isinstance check against an ABC and a lambda per
+    # value (about 1 us each); a master reading 40 outputs of a plant every 1 ms step spent
+    # most of its time there. These read and write the model's attributes directly.
+
+    def _get(self, kind, vrs, convert):
+        names, values = self._names[kind], self.model.__dict__
+        try:
+            return [convert(values[names[vr]]) for vr in vrs]
+        except KeyError:
+            bad = next(vr for vr in vrs if vr not in names)
+            raise TypeError(f"value reference {bad} is not a {kind.__name__} variable") from None
+
+    def _set(self, kind, vrs, values, convert):
+        names, attributes = self._names[kind], self.model.__dict__
+        for vr, value in zip(vrs, values):
+            name = names.get(vr)
+            if name is None:
+                raise TypeError(f"value reference {vr} is not a {kind.__name__} variable")
+            attributes[name] = convert(value)
+
+    def get_real(self, vrs):
+        return self._get(float, vrs, float)
+
+    def get_integer(self, vrs):
+        return self._get(int, vrs, int)
+
+    def get_boolean(self, vrs):
+        return self._get(bool, vrs, bool)
+
+    def set_real(self, vrs, values):
+        self._set(float, vrs, values, float)
+
+    def set_integer(self, vrs, values):
+        self._set(int, vrs, values, int)
+
+    def set_boolean(self, vrs, values):
+        self._set(bool, vrs, values, bool)
 
     # -- modelDescription.xml ------------------------------------------------------------
 

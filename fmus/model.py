@@ -116,6 +116,12 @@ class Model:
 
     def check_inputs_finite(self) -> None:
         """Raise :class:`ModelError` naming the first Real input that is NaN or infinite."""
+        values = self.__dict__
+        total = 0.0
+        for name in self._real_inputs():
+            total += values[name]
+        if total - total == 0.0:  # fast path: a NaN or an infinity makes this NaN
+            return
         for name in self._real_inputs():
             value = getattr(self, name)
             if not math.isfinite(value):
