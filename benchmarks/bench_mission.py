@@ -1,0 +1,265 @@
+"""The paper mission's speed: co-simulation, in-process floor, libcosim and fmpy's SSP loop.
+
+    python benchmarks/bench_mission.py [--repeat 3] [--stop 120] [--out benchmarks/RESULTS.md]
+
+Measures (each a median of ``--repeat`` runs, each run in a fresh process so that every
+figure includes the same start-up and no run warms another's caches):
+
+1. ``configs/paper.yaml`` (all six FMUs at 1 ms) and ``configs/paper_multirate.yaml``
+   (natural rates) through ``quadtrack run``'s engine: wall time of the loop and real-time
+   factor; the multi-rate trajectories against the all-1 ms ones.
+2. The same two in one process without FMI (``orchestrator.inprocess``): the floor, and the
+   ratio co-simulation / in-process.
+3. The exported SSP of each in libcosim (in line: ``numWorkerThreads="0"``; and with its
+   default thread pool) and, for reference, ``fmpy.ssp.simulate_ssp`` on a shorter run
+   (it sets one value per call and is slow): ratios against ours.
+4. A profile of the hot path (cProfile, 20 s of the multi-rate mission), as text.
+
+Writes the results as Markdown to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import textwrap
+import zipfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+CONFIGS = {"all at 1 ms": "configs/paper.yaml", "multi-rate": "configs/paper_multirate.yaml"}
+
+_CHILD = textwrap.dedent(
+    """
+    import json, sys, time
+    mode, config, stop = sys.argv[1], sys.argv[2], float(sys.argv[3])
+    if mode == "cosim":
+        from orchestrator.config import load
+        from orchestrator.run import simulate
+        system = load(config, stop=stop)
+        started = time.perf_counter()
+        result, info = simulate(system)
+        wall = time.perf_counter() - started
+        out = {"wall": wall, "loop": info["wall_time"]}
+    elif mode == "inprocess":
+        from orchestrator.inprocess import run_inprocess
+        started = time.perf_counter()
+        result = run_inprocess(config, stop=stop)
+        out = {"wall": time.perf_counter() - started}
+    elif mode == "libcosim":
+        from libcosimpy.CosimExecution import CosimExecution
+        started = time.perf_counter()
+        execution = CosimExecution.from_ssp_file(config)
+        n = int(round(stop / 0.001))
+        loop = time.perf_counter()
+        assert execution.step(n), "libcosim step failed"
+        out = {"wall": time.perf_counter() - started, "loop": time.perf_counter() - loop}
+        result = None
+    elif mode == "fmpy-ssp":
+        from fmpy.ssp.simulation import simulate_ssp
+        started = time.perf_counter()
+        simulate_ssp(config, stop_time=stop, step_size=0.001)
+        out = {"wall": time.perf_counter() - started}
+        result = None
+    if result is not None and len(sys.argv) > 4:
+        import numpy as np
+        np.save(sys.argv[4], result)
+    print("RESULT " + json.dumps(out))
+    import os
+    sys.stdout.flush()
+    os._exit(0)  # see orchestrator.slave.exit_process: skip native teardown
+    """
+)
+
+
+def child(mode: str, config: str, stop: float, save: str | None = None) -> dict:
+    args = [sys.executable, "-c", _CHILD, mode, config, str(stop)] + ([save] if save else [])
+    done = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=3600)
+    for line in done.stdout.splitlines():
+        if line.startswith("RESULT "):
+            return json.loads(line[7:])
+    raise RuntimeError(f"{mode} {config} failed:\n{done.stderr[-2000:]}")
+
+
+def median_of(repeat: int, mode: str, config: str, stop: float, key: str = "wall") -> float:
+    return statistics.median(child(mode, config, stop)[key] for _ in range(repeat))
+
+
+def export(config: str, folder: Path, inline: bool) -> str:
+    """The config as SSP; ``inline`` sets libcosim's worker threads to 0 (no thread pool)."""
+    from orchestrator.ssp import export_ssp
+
+    path = folder / f"{Path(config).stem}{'_inline' if inline else ''}.ssp"
+    export_ssp(ROOT / config, path)
+    if inline:
+        patched = path.with_suffix(".tmp")
+        with zipfile.ZipFile(path) as src, zipfile.ZipFile(patched, "w") as dst:
+            for item in src.infolist():
+                data = src.read(item.filename)
+                if item.filename == "SystemStructure.ssd":
+                    data = data.replace(
+                        b"<osp:FixedStepAlgorithm ",
+                        b'<osp:FixedStepAlgorithm numWorkerThreads="0" ',
+                    )
+                dst.writestr(item, data)
+        os.replace(patched, path)
+    return str(path)
+
+
+def compare_trajectories(folder: Path, stop: float) -> dict:
+    import numpy as np
+
+    a, b = folder / "all.npy", folder / "multi.npy"
+    child("cosim", CONFIGS["all at 1 ms"], stop, str(a))
+    child("cosim", CONFIGS["multi-rate"], stop, str(b))
+    ra, rb = np.load(a), np.load(b)
+    n = min(len(ra), len(rb))
+    diff = {
+        axis: float(np.max(np.abs(ra[f"uav.{axis}"][:n] - rb[f"uav.{axis}"][:n]))) for axis in "xyz"
+    }
+    from orchestrator.metrics import mission_metrics
+
+    ma, mb = mission_metrics(ra[:n]), mission_metrics(rb[:n])
+    diff["rms_all"] = ma["horizontal_error_rms_settled"]
+    diff["rms_multi"] = mb["horizontal_error_rms_settled"]
+    return diff
+
+
+def profile(stop: float = 20.0) -> str:
+    code = textwrap.dedent(
+        f"""
+        import cProfile, pstats, io, os, sys
+        from orchestrator.run import run
+        profiler = cProfile.Profile()
+        profiler.enable()
+        run("{CONFIGS["multi-rate"]}", stop={stop})
+        profiler.disable()
+        out = io.StringIO()
+        pstats.Stats(profiler, stream=out).sort_stats("tottime").print_stats(20)
+        print(out.getvalue())
+        sys.stdout.flush()
+        os._exit(0)
+        """
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=3600
+    )
+    text = done.stdout
+    start = text.find("ncalls")
+    return text[start:].rstrip() if start >= 0 else done.stderr[-2000:]
+
+
+def machine() -> str:
+    cpu = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return (
+        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"{platform.system()} {platform.release()}"
+    )
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--stop", type=float, default=120.0)
+    parser.add_argument(
+        "--fmpy-stop",
+        type=float,
+        default=2.0,
+        help="simulated seconds for fmpy.ssp.simulate_ssp (slow)",
+    )
+    parser.add_argument("--no-libcosim", action="store_true")
+    parser.add_argument("--out", default=str(ROOT / "benchmarks" / "RESULTS.md"))
+    args = parser.parse_args(argv)
+    stop, repeat = args.stop, args.repeat
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        for label, config in CONFIGS.items():
+            ours = statistics.median(child("cosim", config, stop)["loop"] for _ in range(repeat))
+            floor = median_of(repeat, "inprocess", config, stop)
+            row = {
+                "label": label,
+                "ours": ours,
+                "rtf": stop / ours,
+                "inprocess": floor,
+                "ratio": ours / floor,
+            }
+            if not args.no_libcosim:
+                inline = export(config, folder, inline=True)
+                pooled = export(config, folder, inline=False)
+                row["libcosim_inline"] = median_of(repeat, "libcosim", inline, stop, "loop")
+                row["libcosim_pool"] = median_of(repeat, "libcosim", pooled, stop, "loop")
+                short = child("fmpy-ssp", pooled, args.fmpy_stop)["wall"]
+                row["fmpy_ssp_per_s"] = short / args.fmpy_stop
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+        trajectories = compare_trajectories(folder, stop)
+    text = profile()
+
+    lines = [
+        "# Benchmark results: the paper mission",
+        "",
+        f"Command: `python benchmarks/bench_mission.py --repeat {repeat} --stop {stop:g}`  ",
+        f"Machine: {machine()}  ",
+        f"Each figure is the median of {repeat} runs, each in a fresh process. Wall times are "
+        "of the simulation loop (initialization excluded) for ours and libcosim, of the whole "
+        "run for the in-process floor.",
+        "",
+        f"| {stop:g} s of the mission | ours [s] | real-time factor | in-process [s] | "
+        "ours / in-process | libcosim in line [s] | ours / libcosim in line | "
+        "libcosim thread pool [s] | libcosim pool / ours | fmpy simulate_ssp [s per s] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        lc, lp, ours = r.get("libcosim_inline"), r.get("libcosim_pool"), r["ours"]
+        cells = (
+            ["-"] * 5
+            if lc is None
+            else [
+                f"{lc:.2f}",
+                f"{ours / lc:.2f}",
+                f"{lp:.2f}",
+                f"{lp / ours:.1f}",
+                f"{r['fmpy_ssp_per_s']:.2f}",
+            ]
+        )
+        lines.append(
+            f"| {r['label']} | {ours:.2f} | {r['rtf']:.1f}x | {r['inprocess']:.2f} | "
+            f"{r['ratio']:.2f} | " + " | ".join(cells) + " |"
+        )
+    lines += [
+        "",
+        "## Multi-rate against all at 1 ms",
+        "",
+        f"Largest UAV position difference over {stop:g} s: x {trajectories['x']:.3f} m, "
+        f"y {trajectories['y']:.3f} m, z {trajectories['z']:.3f} m. Horizontal tracking error "
+        f"after 20 s of tracking (RMS): {trajectories['rms_all']:.4f} m (all at 1 ms) against "
+        f"{trajectories['rms_multi']:.4f} m (multi-rate).",
+        "",
+        "## Where the time goes (cProfile, 20 s of the multi-rate mission)",
+        "",
+        "```",
+        text,
+        "```",
+        "",
+    ]
+    Path(args.out).write_text("\n".join(lines))
+    print(f"written to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
