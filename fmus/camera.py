@@ -66,11 +66,8 @@ Z_MIN = 1e-6
 #: Vertex signs in the target frame, paper order (eq 49 uses adjacent ones, D = 2 s).
 VERTEX_SIGNS = ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0))
 
-VARIABLES = (
-    *inputs("UAV true position (inertial)", "x y z", "m"),
-    *inputs("UAV true attitude (ZYX Euler angles)", "phi theta psi", "rad"),
-    *inputs("target position (inertial)", "xt yt zt", "m"),
-    Var("psit", "input", 0.0, "target heading", "rad"),
+#: The pinhole intrinsics (eq 33), shared with the VisionEstimator (same names, defaults).
+INTRINSICS = (
     Var("f", PARAMETER, 0.004, "focal length", "m"),
     Var("kx", PARAMETER, 125000.0, "pixels per metre along u (x_cam)", "px/m"),
     Var("ky", PARAMETER, 125000.0, "pixels per metre along n (y_cam)", "px/m"),
@@ -78,6 +75,14 @@ VARIABLES = (
     Var("n0", PARAMETER, 240.0, "principal point n", "px"),
     Var("width", PARAMETER, 640, "image width [px]: the range of u (along x_cam)", type=int),
     Var("height", PARAMETER, 480, "image height [px]: the range of n (along y_cam)", type=int),
+)
+
+VARIABLES = (
+    *inputs("UAV true position (inertial)", "x y z", "m"),
+    *inputs("UAV true attitude (ZYX Euler angles)", "phi theta psi", "rad"),
+    *inputs("target position (inertial)", "xt yt zt", "m"),
+    Var("psit", "input", 0.0, "target heading", "rad"),
+    *INTRINSICS,
     Var("cam_x", PARAMETER, 0.0, "camera offset x in the body frame", "m"),
     Var("cam_y", PARAMETER, 0.0, "camera offset y in the body frame", "m"),
     Var("cam_z", PARAMETER, -0.05, "camera offset z in the body frame (below the CoM)", "m"),

@@ -53,6 +53,7 @@ from __future__ import annotations
 
 import math
 
+from .airframe import airframe_parameters
 from .model import (
     OUTPUT,
     PARAMETER,
@@ -107,23 +108,7 @@ VARIABLES = (
     *inputs("measured body rates (IMU)", "p q r", "rad/s"),
     *inputs("measured velocity, inertial frame (GPS)", "vx vy vz", "m/s"),
     # nominal model (the controller's own copy; names as the plant's)
-    Var("m", PARAMETER, 0.65, "nominal mass", "kg"),
-    Var("l", PARAMETER, 0.23, "nominal arm length", "m"),
-    Var("Ixx", PARAMETER, 7.5e-3, "nominal moment of inertia about x_body", "kg.m2"),
-    Var("Iyy", PARAMETER, 7.5e-3, "nominal moment of inertia about y_body", "kg.m2"),
-    Var("Izz", PARAMETER, 1.3e-2, "nominal moment of inertia about z_body", "kg.m2"),
-    Var("Jr", PARAMETER, 6e-5, "nominal rotor inertia", "kg.m2"),
-    Var("b", PARAMETER, 3.13e-5, "nominal thrust coefficient (eq 1)", "N.s2"),
-    Var("d", PARAMETER, 7.5e-7, "nominal drag torque coefficient (eq 2)", "N.m.s2"),
-    Var("kfax", PARAMETER, 5.567e-4, "nominal aerodynamic friction about x_body", "N.m.s2"),
-    Var("kfay", PARAMETER, 5.567e-4, "nominal aerodynamic friction about y_body", "N.m.s2"),
-    Var("kfaz", PARAMETER, 6.354e-4, "nominal aerodynamic friction about z_body", "N.m.s2"),
-    Var("kftx", PARAMETER, 5.567e-4, "nominal translational drag along x", "N.s/m"),
-    Var("kfty", PARAMETER, 5.567e-4, "nominal translational drag along y", "N.s/m"),
-    Var("kftz", PARAMETER, 6.354e-4, "nominal translational drag along z", "N.s/m"),
-    Var("g", PARAMETER, 9.81, "gravitational acceleration", "m/s2"),
-    Var("w_min", PARAMETER, 0.0, "lowest rotor speed commanded", "rad/s"),
-    Var("w_max", PARAMETER, 320.0, "highest rotor speed commanded", "rad/s"),
+    *airframe_parameters(nominal=True, rotor_note="commanded"),
     Var(
         "tilt_max",
         PARAMETER,

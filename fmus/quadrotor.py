@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import random
 
+from .airframe import airframe_parameters
 from .model import (
     OUTPUT,
     PARAMETER,
@@ -43,23 +44,7 @@ VARIABLES = (
     *inputs("commanded rotor speed", "w1 w2 w3 w4", "rad/s"),
     *inputs("external force disturbance, inertial frame", "fdx fdy fdz", "N"),
     *inputs("external torque disturbance, body frame", "tdx tdy tdz", "N.m"),
-    Var("m", PARAMETER, 0.65, "mass", "kg"),
-    Var("l", PARAMETER, 0.23, "distance from the centre of mass to a rotor", "m"),
-    Var("Ixx", PARAMETER, 7.5e-3, "moment of inertia about x_body", "kg.m2"),
-    Var("Iyy", PARAMETER, 7.5e-3, "moment of inertia about y_body", "kg.m2"),
-    Var("Izz", PARAMETER, 1.3e-2, "moment of inertia about z_body", "kg.m2"),
-    Var("Jr", PARAMETER, 6e-5, "rotor inertia", "kg.m2"),
-    Var("b", PARAMETER, 3.13e-5, "thrust coefficient, F = b w^2 (eq 1)", "N.s2"),
-    Var("d", PARAMETER, 7.5e-7, "drag torque coefficient, delta = d w^2 (eq 2)", "N.m.s2"),
-    Var("kfax", PARAMETER, 5.567e-4, "aerodynamic friction about x_body", "N.m.s2"),
-    Var("kfay", PARAMETER, 5.567e-4, "aerodynamic friction about y_body", "N.m.s2"),
-    Var("kfaz", PARAMETER, 6.354e-4, "aerodynamic friction about z_body", "N.m.s2"),
-    Var("kftx", PARAMETER, 5.567e-4, "translational drag along x", "N.s/m"),
-    Var("kfty", PARAMETER, 5.567e-4, "translational drag along y", "N.s/m"),
-    Var("kftz", PARAMETER, 6.354e-4, "translational drag along z", "N.s/m"),
-    Var("g", PARAMETER, 9.81, "gravitational acceleration", "m/s2"),
-    Var("w_min", PARAMETER, 0.0, "lowest rotor speed (inputs are clipped)", "rad/s"),
-    Var("w_max", PARAMETER, 320.0, "highest rotor speed (inputs are clipped)", "rad/s"),
+    *airframe_parameters(rotor_note="inputs are clipped"),
     Var("motor_tau", PARAMETER, 0.0, "first-order motor time constant, 0 = ideal motors", "s"),
     Var("x0", PARAMETER, 0.0, "initial position x", "m"),
     Var("y0", PARAMETER, 0.0, "initial position y", "m"),
@@ -229,7 +214,8 @@ class QuadrotorModel(Model):
             wr = self.wrenches(*self._motor)
             s = self._rk4(s, h, wr)
             s = self._ground_contact(s, wr[0])
-        if not all(math.isfinite(v) for v in s):
+        total = sum(s)
+        if total - total != 0.0:  # a NaN or an infinity somewhere in the state
             raise ModelError(f"state became non-finite at t={t + dt:.6g} s (diverged)")
         if abs(s[7]) >= 0.5 * math.pi - 1e-9:
             raise ModelError(

@@ -28,6 +28,7 @@ import math
 
 from estimators.vision import CameraIntrinsics, VisionPipeline
 
+from .camera import INTRINSICS
 from .model import (
     INPUT,
     OUTPUT,
@@ -50,21 +51,26 @@ VARIABLES = (
     Var("theta", INPUT, 0.0, "measured pitch", "rad"),
     Var("psi", INPUT, 0.0, "measured yaw", "rad"),
     Var("psi_dot", INPUT, 0.0, "measured yaw rate (Euler rate)", "rad/s"),
-    Var("alt", INPUT, 0.0, "altimeter: height of the centre of mass above the ground "
-        "(used with depth_source 1)", "m"),
-    Var("f", PARAMETER, 0.004, "focal length", "m"),
-    Var("kx", PARAMETER, 125000.0, "pixels per metre along u (x_cam)", "px/m"),
-    Var("ky", PARAMETER, 125000.0, "pixels per metre along n (y_cam)", "px/m"),
-    Var("u0", PARAMETER, 320.0, "principal point, u", "px"),
-    Var("n0", PARAMETER, 240.0, "principal point, n", "px"),
-    Var("width", PARAMETER, 640, "image width [px]: the range of u (along x_cam)", type=int),
-    Var("height", PARAMETER, 480, "image height [px]: the range of n (along y_cam)", type=int),
+    Var(
+        "alt",
+        INPUT,
+        0.0,
+        "altimeter: height of the centre of mass above the ground (used with depth_source 1)",
+        "m",
+    ),
+    *INTRINSICS,  # the Camera's intrinsics (eq 33)
     Var("half_size", PARAMETER, 0.2, "target half side s; adjacent vertices D = 2 s (eq 49)", "m"),
     Var("r_opt", PARAMETER, 40.0, "radius of the optimal observation circle (eq 41)", "px"),
     Var("upsilon", PARAMETER, 0.8, "radius-scaling factor, 0 < upsilon <= 1 (eq 41)"),
     Var("flow_method", PARAMETER, 0, "optic flow: 0 finite difference, 1 Kalman", type=int),
-    Var("depth_source", PARAMETER, 0, "depth in eq (39) and the image Jacobian: 0 eq (49), "
-        "1 the altimeter minus the camera offset (Remark 1; ground target)", type=int),
+    Var(
+        "depth_source",
+        PARAMETER,
+        0,
+        "depth in eq (39) and the image Jacobian: 0 eq (49), "
+        "1 the altimeter minus the camera offset (Remark 1; ground target)",
+        type=int,
+    ),
     Var("kf_meas_noise", PARAMETER, 0.5, "Kalman: feature measurement noise std", "px"),
     Var("kf_accel_noise", PARAMETER, 30.0, "Kalman: feature acceleration noise std", "px/s2"),
     Var("kf_init_vel_std", PARAMETER, 300.0, "Kalman: initial feature rate std", "px/s"),
