@@ -61,8 +61,9 @@ def exit_process(status: int) -> None:
     """End the process now with ``status`` if it loaded an FMU library (else return).
 
     About one process in twenty that ran the six pythonfmu FMUs of the mission aborted at exit
-    with glibc's "corrupted double-linked list", after Python's finalization (native teardown
-    of the pythonfmu libraries, one copy per FMU; docs/fmus.md). Once every instance is freed
+    with glibc's "corrupted double-linked list", after Python's finalization, in the exit
+    handler of scipy's bundled libgfortran (the heap was corrupted earlier, by code not
+    identified; docs/fmus.md). Once every instance is freed
     and every output flushed, nothing is left to do but that teardown: this runs the atexit
     handlers (which remove the extraction folder), flushes stdout and stderr and calls
     ``os._exit(status)``, skipping the interpreter's and the libraries' native teardown. Used
