@@ -236,7 +236,6 @@ class SlidingModeControllerModel(Model):
         require(0.0 < self.tilt_max < 0.5 * math.pi, "tilt_max", "in (0, pi/2)", self.tilt_max)
 
     def step(self, t: float, dt: float) -> None:
-        self.check_inputs_finite()
         self._compute()
 
     def _compute(self) -> None:

@@ -221,7 +221,6 @@ class MissionGuidanceModel(Model):
     # -- step ---------------------------------------------------------------------------
 
     def step(self, t: float, dt: float) -> None:
-        self.check_inputs_finite()
         now = t + dt
         if not self._started:
             self._started = True

@@ -14,7 +14,9 @@ A model implements two methods:
     initial outputs.
 ``step(t, dt)``
     advances from ``t`` to ``t + dt`` with the inputs held, and updates the outputs. A
-    numerical failure raises :class:`ModelError`.
+    numerical failure raises :class:`ModelError`. The caller (the FMI adapter, the in-process
+    runner) has checked that every Real input is finite (:meth:`Model.check_inputs_finite`);
+    a model that can use non-finite inputs overrides that method.
 
 This module imports neither pythonfmu nor fmpy: models run in-process without FMI.
 """

@@ -143,7 +143,6 @@ class PidControllerModel(Model):
         self._compute(0.0)
 
     def step(self, t: float, dt: float) -> None:
-        self.check_inputs_finite()
         self._compute(dt)
 
     def _integrate(self, loop: str, e: float, dt: float) -> float:
