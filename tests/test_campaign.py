@@ -181,6 +181,7 @@ def test_resume_runs_only_the_missing_runs(sequential, tmp_path):
     stored = cm.read_store(out / "runs.jsonl")
     assert sorted(stored) == [0, 1, 2, 3]
     assert stored[0] == first[0] and stored[1] == first[1]  # not rerun
+    assert len({r["fingerprint"] for r in stored.values()}) == 1
     assert summary["runs_completed"] == 4
     assert table(out) == table(sequential[0])
     # a changed spec reruns the runs whose overrides changed, and only those
