@@ -17,7 +17,8 @@ Each run is one task: one whole co-simulation in a Dask worker process (FMUs are
 once per process and stay loaded, see :mod:`orchestrator.slave`), returning its record
 (parameters, seed, status, error, every mission metric). Records are appended to
 ``<out>/runs.jsonl`` (one JSON line per run, fsync'd) as they finish; a rerun with the same
-``--out`` keeps the stored runs whose overrides are unchanged and runs only the others.
+``--out`` keeps the stored runs whose overrides and base (fingerprint of the merged base config
+and of the FMU files) are unchanged, and runs only the others.
 At the end the table (CSV and Parquet), the summary (JSON and Markdown) and the figures are
 written from ``runs.jsonl``.
 """
@@ -25,6 +26,7 @@ written from ``runs.jsonl``.
 from __future__ import annotations
 
 import csv
+import hashlib
 import itertools
 import json
 import math
@@ -118,6 +120,7 @@ class Campaign:
     success: dict  # metric -> {min|max: bound}
     save_runs: bool = False
     mission: dict = field(default_factory=dict)
+    fingerprint: str = ""  # sha256 of the merged base config and of every FMU file
 
     @property
     def grid_points(self) -> list[dict]:
@@ -415,6 +418,11 @@ def load_campaign(path) -> Campaign:
             check.problem(f"grid.{key}", problem)
     check.raise_if_any()
     mission = system.mission or {}
+    from .slave import file_hash
+
+    digest = hashlib.sha256(json.dumps(base_data, sort_keys=True, default=str).encode())
+    for comp in system.components:
+        digest.update(file_hash(comp.fmu).encode())
     from .metrics import DEFAULT_ROLES
 
     return Campaign(
@@ -435,6 +443,7 @@ def load_campaign(path) -> Campaign:
             "lock_radius": mission.get("lock_radius", 0.3),
             "settle": mission.get("settle", 20.0),
         },
+        fingerprint=digest.hexdigest(),
     )
 
 
@@ -462,7 +471,7 @@ def execute_run(task: dict) -> dict:
     from .run import simulate, write_outputs
 
     started = time.perf_counter()
-    record = {k: task[k] for k in ("index", "seed", "params", "set", "command")}
+    record = {k: task[k] for k in ("index", "seed", "params", "set", "command", "fingerprint")}
     record.update(status="ok", error="", metrics={})
     try:
         system = load(task["config"], task["set"])
@@ -504,6 +513,7 @@ def make_tasks(campaign: Campaign, indices, out: Path | None = None) -> list[dic
         spec["config"] = campaign.base_data
         spec["base"] = str(campaign.base)
         spec["mission"] = campaign.mission
+        spec["fingerprint"] = campaign.fingerprint
         spec["out"] = str(out / "runs" / f"{index:05d}") if out is not None else None
         tasks.append(spec)
     return tasks
@@ -596,7 +606,8 @@ class _Dask:
             try:
                 yield future.result()
             except Exception as error:  # noqa: BLE001 - e.g. KilledWorker: the process died
-                record = {k: task[k] for k in ("index", "seed", "params", "set", "command")}
+                keys = ("index", "seed", "params", "set", "command", "fingerprint")
+                record = {k: task[k] for k in keys}
                 message = " / ".join(str(error).splitlines()) or type(error).__name__
                 record.update(
                     status="crashed",
@@ -654,7 +665,9 @@ def sweep(
     done = {
         t["index"]: stored[t["index"]]
         for t in tasks
-        if t["index"] in stored and stored[t["index"]].get("set") == t["set"]
+        if t["index"] in stored
+        and stored[t["index"]].get("set") == t["set"]
+        and stored[t["index"]].get("fingerprint") == t["fingerprint"]
     }
     todo = [t for t in tasks if t["index"] not in done]
     if stop_after is not None:
