@@ -25,6 +25,11 @@ from __future__ import annotations
 
 import math
 import random
+from math import cos as _cos
+from math import log as _log
+from math import sin as _sin
+from math import sqrt as _sqrt
+from math import tau as _TWO_PI
 
 from .airframe import airframe_parameters
 from .model import (
@@ -116,6 +121,10 @@ class QuadrotorModel(Model):
             require(math.isfinite(value), name, "a finite number", value)
         require(self.z0 >= 0, "z0", ">= 0 (the ground is z = 0)", self.z0)
         self._rng = random.Random(self.seed)
+        self._sensors = None  # (output, truth, sigma) once the noise parameters are final
+        self._constants = (self.m, self.Ixx, self.Iyy, self.Izz, self.Jr, self.kftx, self.kfty,
+                           self.kftz, self.kfax, self.kfay, self.kfaz, self.g)  # fmt: skip
+        self._disturbance = (self.fdx, self.fdy, self.fdz, self.tdx, self.tdy, self.tdz)
         z0 = self.z0
         self._state = [
             self.x0,
@@ -157,7 +166,9 @@ class QuadrotorModel(Model):
     def derivatives(self, s, U1, U2, U3, U4, Wr):
         """Time derivative of the state (x y z vx vy vz phi theta psi p q r), eq (5)-(8)."""
         _, _, _, vx, vy, vz, phi, theta, psi, p, q, r = s
-        m, Ixx, Iyy, Izz, Jr = self.m, self.Ixx, self.Iyy, self.Izz, self.Jr
+        # parameters and disturbance inputs, gathered once per step by step()
+        m, Ixx, Iyy, Izz, Jr, kftx, kfty, kftz, kfax, kfay, kfaz, g = self._constants
+        fdx, fdy, fdz, tdx, tdy, tdz = self._disturbance
         cphi, sphi = math.cos(phi), math.sin(phi)
         cth, sth = math.cos(theta), math.sin(theta)
         cpsi, spsi = math.cos(psi), math.sin(psi)
@@ -166,13 +177,13 @@ class QuadrotorModel(Model):
         uy = cphi * sth * spsi - sphi * cpsi
         uz = cphi * cth
         # (eq 6-7) translation: thrust, linear drag, gravity, disturbance
-        ax = (ux * U1 - self.kftx * vx + self.fdx) / m
-        ay = (uy * U1 - self.kfty * vy + self.fdy) / m
-        az = (uz * U1 - self.kftz * vz + self.fdz) / m - self.g
+        ax = (ux * U1 - kftx * vx + fdx) / m
+        ay = (uy * U1 - kfty * vy + fdy) / m
+        az = (uz * U1 - kftz * vz + fdz) / m - g
         # (eq 6-7) rotation: J W' = tau - W x JW - W x (0,0,Jr Wr) - kfa W|W| (errata: physics)
-        dp = ((Iyy - Izz) * q * r - Jr * Wr * q - self.kfax * p * abs(p) + U2 + self.tdx) / Ixx
-        dq = ((Izz - Ixx) * p * r + Jr * Wr * p - self.kfay * q * abs(q) + U3 + self.tdy) / Iyy
-        dr = ((Ixx - Iyy) * p * q - self.kfaz * r * abs(r) + U4 + self.tdz) / Izz
+        dp = ((Iyy - Izz) * q * r - Jr * Wr * q - kfax * p * abs(p) + U2 + tdx) / Ixx
+        dq = ((Izz - Ixx) * p * r + Jr * Wr * p - kfay * q * abs(q) + U3 + tdy) / Iyy
+        dr = ((Ixx - Iyy) * p * q - kfaz * r * abs(r) + U4 + tdz) / Izz
         # (eq 5, 7) Euler angle rates from body rates (ZYX)
         tth = sth / cth
         dphi = p + sphi * tth * q + cphi * tth * r
@@ -183,9 +194,10 @@ class QuadrotorModel(Model):
     def _rk4(self, s, h, wr):
         """One classic Runge-Kutta 4 step of length h with the wrenches ``wr`` held."""
         f = self.derivatives
+        h2 = 0.5 * h  # a + 0.5 * h * b is a + (0.5 * h) * b: the same arithmetic
         k1 = f(s, *wr)
-        k2 = f([a + 0.5 * h * b for a, b in zip(s, k1)], *wr)
-        k3 = f([a + 0.5 * h * b for a, b in zip(s, k2)], *wr)
+        k2 = f([a + h2 * b for a, b in zip(s, k1)], *wr)
+        k3 = f([a + h2 * b for a, b in zip(s, k2)], *wr)
         k4 = f([a + h * b for a, b in zip(s, k3)], *wr)
         h6 = h / 6.0
         return [
@@ -209,6 +221,7 @@ class QuadrotorModel(Model):
     def step(self, t: float, dt: float) -> None:
         h = dt / self.n_substeps
         s = self._state
+        self._disturbance = (self.fdx, self.fdy, self.fdz, self.tdx, self.tdy, self.tdz)
         for _ in range(self.n_substeps):
             self._motor_step(h)
             wr = self.wrenches(*self._motor)
@@ -265,26 +278,38 @@ class QuadrotorModel(Model):
         self.on_ground = self._landed
         self._write_sensors()
 
+    #: (sensor output, true output, standard deviation parameter), in the order of the draws
+    SENSORS = (
+        ("gps_x", "x", "gps_pos_noise"), ("gps_y", "y", "gps_pos_noise"),
+        ("gps_z", "z", "gps_pos_noise"), ("gps_vx", "vx", "gps_vel_noise"),
+        ("gps_vy", "vy", "gps_vel_noise"), ("gps_vz", "vz", "gps_vel_noise"),
+        ("imu_phi", "phi", "imu_att_noise"), ("imu_theta", "theta", "imu_att_noise"),
+        ("imu_psi", "psi", "imu_att_noise"), ("imu_p", "p", "imu_rate_noise"),
+        ("imu_q", "q", "imu_rate_noise"), ("imu_r", "r", "imu_rate_noise"),
+        ("imu_psi_dot", "psi_dot", "imu_rate_noise"), ("alt", "z", "alt_noise"),
+    )  # fmt: skip
+
     def _write_sensors(self) -> None:
-        gauss = self._rng.gauss
-        pos, vel, att, rate = (
-            self.gps_pos_noise,
-            self.gps_vel_noise,
-            self.imu_att_noise,
-            self.imu_rate_noise,
-        )
-        # A zero standard deviation draws nothing, so that noise-free outputs are exact.
-        self.gps_x = self.x + gauss(0.0, pos) if pos else self.x
-        self.gps_y = self.y + gauss(0.0, pos) if pos else self.y
-        self.gps_z = self.z + gauss(0.0, pos) if pos else self.z
-        self.gps_vx = self.vx + gauss(0.0, vel) if vel else self.vx
-        self.gps_vy = self.vy + gauss(0.0, vel) if vel else self.vy
-        self.gps_vz = self.vz + gauss(0.0, vel) if vel else self.vz
-        self.imu_phi = self.phi + gauss(0.0, att) if att else self.phi
-        self.imu_theta = self.theta + gauss(0.0, att) if att else self.theta
-        self.imu_psi = self.psi + gauss(0.0, att) if att else self.psi
-        self.imu_p = self.p + gauss(0.0, rate) if rate else self.p
-        self.imu_q = self.q + gauss(0.0, rate) if rate else self.q
-        self.imu_r = self.r + gauss(0.0, rate) if rate else self.r
-        self.imu_psi_dot = self.psi_dot + gauss(0.0, rate) if rate else self.psi_dot
-        self.alt = self.z + gauss(0.0, self.alt_noise) if self.alt_noise else self.z
+        """sensor = truth + N(0, sigma^2), seeded; a zero sigma draws nothing (exact output).
+
+        The draws are those of ``random.Random.gauss`` (Box-Muller, one value kept for the
+        next call), inlined: 14 calls per step were a third of the plant's time.
+        """
+        values = self.__dict__
+        if self._sensors is None:
+            self._sensors = [(out, truth, values[sigma]) for out, truth, sigma in self.SENSORS]
+        rng = self._rng
+        random = rng.random
+        spare = rng.gauss_next
+        for out, truth, sigma in self._sensors:
+            if not sigma:
+                values[out] = values[truth]
+                continue
+            z, spare = spare, None
+            if z is None:
+                x2pi = random() * _TWO_PI
+                g2rad = _sqrt(-2.0 * _log(1.0 - random()))
+                z = _cos(x2pi) * g2rad
+                spare = _sin(x2pi) * g2rad
+            values[out] = values[truth] + (0.0 + z * sigma)
+        rng.gauss_next = spare
