@@ -1,6 +1,6 @@
 """Target position and velocity estimation from the image (paper section 5, eq 37-49).
 
-Frames (docs/helpers_brief.md, docs/vision.md):
+Frames (docs/contributing.md, docs/vision.md):
 
 * inertial I: x, y horizontal, z up; body: x forward, y left, z up; ``R = Rz(psi) Ry(theta)
   Rx(phi)`` maps body to inertial coordinates;
