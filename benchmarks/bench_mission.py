@@ -202,8 +202,12 @@ def main(argv=None) -> int:
                 pooled = export(config, folder, inline=False)
                 row["libcosim_inline"] = median_of(repeat, "libcosim", inline, stop, "loop")
                 row["libcosim_pool"] = median_of(repeat, "libcosim", pooled, stop, "loop")
-                short = child("fmpy-ssp", pooled, args.fmpy_stop)["wall"]
-                row["fmpy_ssp_per_s"] = short / args.fmpy_stop
+                try:
+                    short = child("fmpy-ssp", pooled, args.fmpy_stop)["wall"]
+                    row["fmpy_ssp_per_s"] = f"{short / args.fmpy_stop:.2f}"
+                except RuntimeError as error:  # reported, not fatal: it is for reference
+                    last = str(error).strip().splitlines()[-1]
+                    row["fmpy_ssp_per_s"] = f"failed ({last})"
             rows.append(row)
             print(json.dumps(row), flush=True)
         trajectories = compare_trajectories(folder, stop)
