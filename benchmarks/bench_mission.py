@@ -182,12 +182,19 @@ def main(argv=None) -> int:
     )
     parser.add_argument("--no-libcosim", action="store_true")
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "RESULTS.md"))
+    parser.add_argument(
+        "--rows", default=None, help="JSON lines of rows measured before: skip those measurements"
+    )
     args = parser.parse_args(argv)
     stop, repeat = args.stop, args.repeat
     rows = []
+    if args.rows:
+        rows = [json.loads(line) for line in Path(args.rows).read_text().splitlines() if line]
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         for label, config in CONFIGS.items():
+            if any(r["label"] == label for r in rows):
+                continue
             ours = statistics.median(child("cosim", config, stop)["loop"] for _ in range(repeat))
             floor = median_of(repeat, "inprocess", config, stop)
             row = {
@@ -237,7 +244,7 @@ def main(argv=None) -> int:
                 f"{ours / lc:.2f}",
                 f"{lp:.2f}",
                 f"{lp / ours:.1f}",
-                f"{r['fmpy_ssp_per_s']:.2f}",
+                r["fmpy_ssp_per_s"],
             ]
         )
         lines.append(
