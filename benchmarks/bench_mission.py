@@ -46,12 +46,15 @@ _CHILD = textwrap.dedent(
         started = time.perf_counter()
         result, info = simulate(system)
         wall = time.perf_counter() - started
-        out = {"wall": wall, "loop": info["wall_time"]}
+        out = {"wall": wall, "loop": info["wall_time"] - info["setup_wall_time"]}
     elif mode == "inprocess":
-        from orchestrator.inprocess import run_inprocess
+        from orchestrator.config import load
+        from orchestrator.inprocess import simulate_inprocess
+        system = load(config, stop=stop)
+        timing = {}
         started = time.perf_counter()
-        result = run_inprocess(config, stop=stop)
-        out = {"wall": time.perf_counter() - started}
+        result = simulate_inprocess(system, timing)
+        out = {"wall": time.perf_counter() - started, "loop": timing["loop"]}
     elif mode == "libcosim":
         from libcosimpy.CosimExecution import CosimExecution
         started = time.perf_counter()
@@ -196,7 +199,7 @@ def main(argv=None) -> int:
             if any(r["label"] == label for r in rows):
                 continue
             ours = statistics.median(child("cosim", config, stop)["loop"] for _ in range(repeat))
-            floor = median_of(repeat, "inprocess", config, stop)
+            floor = median_of(repeat, "inprocess", config, stop, "loop")
             row = {
                 "label": label,
                 "ours": ours,
@@ -226,8 +229,7 @@ def main(argv=None) -> int:
         f"Command: `python benchmarks/bench_mission.py --repeat {repeat} --stop {stop:g}`  ",
         f"Machine: {machine()}  ",
         f"Each figure is the median of {repeat} runs, each in a fresh process. Wall times are "
-        "of the simulation loop (initialization excluded) for ours and libcosim, of the whole "
-        "run for the in-process floor.",
+        "of the simulation loop (loading and initialization excluded) for all three.",
         "",
         f"| {stop:g} s of the mission | ours [s] | real-time factor | in-process [s] | "
         "ours / in-process | libcosim in line [s] | ours / libcosim in line | "

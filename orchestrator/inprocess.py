@@ -16,6 +16,7 @@ Only this project's FMUs can run here; Jacobi and events are not supported (a cl
 from __future__ import annotations
 
 import importlib
+import time
 
 import numpy as np
 
@@ -41,7 +42,11 @@ def _model_class(component):
 
 def run_inprocess(config, set=None, **overrides) -> np.ndarray:
     """Load ``config`` like :func:`orchestrator.run.run` and run it without FMI."""
-    system = config_module.load(config, set, **overrides)
+    return simulate_inprocess(config_module.load(config, set, **overrides))
+
+
+def simulate_inprocess(system, timing: dict | None = None) -> np.ndarray:
+    """Run a loaded system without FMI; ``timing["loop"]`` gets the loop's wall time [s]."""
     exp = system.experiment
     if exp.algorithm != "gauss-seidel":
         raise ConfigError("the in-process runner implements gauss-seidel only")
@@ -105,6 +110,7 @@ def run_inprocess(config, set=None, **overrides) -> np.ndarray:
             line[full] = values[name]
 
     record(0, 0)
+    started = time.perf_counter()
     for k in range(exp.ticks):
         t = exp.start + k * exp.step
         for model, feed, multiple in steps:
@@ -118,4 +124,6 @@ def run_inprocess(config, set=None, **overrides) -> np.ndarray:
                 raise SimulationError(f"{type(model).__name__}: {error}", t) from None
         if (k + 1) % every == 0:
             record((k + 1) // every, k + 1)
+    if timing is not None:
+        timing["loop"] = time.perf_counter() - started
     return result
