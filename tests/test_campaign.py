@@ -10,6 +10,7 @@ import pytest
 import yaml
 
 from orchestrator import campaign as cm
+from orchestrator.campaign_report import table_rows
 from orchestrator.cli import main
 from orchestrator.errors import ValidationError
 from orchestrator.metrics import mission_metrics
@@ -48,7 +49,7 @@ def table(out: Path):
     records = [
         cm.read_store(out / "runs.jsonl")[i] for i in sorted(cm.read_store(out / "runs.jsonl"))
     ]
-    return comparable(cm.table_rows(campaign, records))
+    return comparable(table_rows(campaign, records))
 
 
 # -- the spec -------------------------------------------------------------------------------
