@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from closed_loop import closed_loop as run_closed_loop
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 from master_fmus import HERE, _build_python
@@ -14,7 +15,6 @@ from master_fmus import HERE, _build_python
 from fmus.controller import SlidingModeControllerModel
 from fmus.model import ModelError
 from fmus.pid_controller import DEFAULT_GAINS, PidControllerModel, place
-from fmus.quadrotor import QuadrotorModel
 from orchestrator.config import load
 from orchestrator.errors import ValidationError
 from orchestrator.single import simulate_single
@@ -24,31 +24,9 @@ M, G, B = 0.65, 9.81, 3.13e-5
 W_HOVER = math.sqrt(M * G / (4 * B))
 
 
-def feed(c, p, target, psi_d=0.0):
-    c.ex, c.ey, c.ez = target[0] - p.gps_x, target[1] - p.gps_y, target[2] - p.gps_z
-    c.dex, c.dey, c.dez = -p.gps_vx, -p.gps_vy, -p.gps_vz
-    c.psi_d = psi_d
-    c.phi, c.theta, c.psi = p.imu_phi, p.imu_theta, p.imu_psi
-    c.p, c.q, c.r = p.imu_p, p.imu_q, p.imu_r
-    c.vx, c.vy, c.vz = p.gps_vx, p.gps_vy, p.gps_vz
-
-
-def closed_loop(seconds, target, plant=None, controller=None, psi_d=0.0, dt=1e-3):
-    """Quadrotor + PID in one process. Rows: t x y z psi."""
-    p = QuadrotorModel(**(plant or {}))
-    p.initialize()
-    c = PidControllerModel(**(controller or {}))
-    feed(c, p, target, psi_d)
-    c.initialize()
-    rows = []
-    for k in range(int(round(seconds / dt))):
-        t = k * dt
-        feed(c, p, target, psi_d)
-        c.step(t, dt)
-        p.w1, p.w2, p.w3, p.w4 = c.w1, c.w2, c.w3, c.w4
-        p.step(t, dt)
-        rows.append((t + dt, p.x, p.y, p.z, p.psi))
-    return np.array(rows)
+def closed_loop(seconds, target, **kwargs):
+    """The shared closed-loop bench (tests/closed_loop.py) with this controller."""
+    return run_closed_loop(PidControllerModel, seconds, target, **kwargs)
 
 
 PAR = "parameter"
