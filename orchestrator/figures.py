@@ -42,6 +42,14 @@ def _shade_phases(ax, c: _Columns):
         ax.axvspan(c.t[s], c.t[e], color=PHASE_COLORS.get(phase[s], "grey"), alpha=0.08, lw=0)
 
 
+def _time_panel(ax, c: _Columns, ylabel: str):
+    """The common finish of a time-series panel: phases shaded, label, grid, legend."""
+    _shade_phases(ax, c)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
+
+
 def _phase_legend(fig):
     handles = [
         plt.Rectangle((0, 0), 1, 1, color=PHASE_COLORS[p], alpha=0.3) for p in sorted(PHASE_NAMES)
@@ -218,10 +226,7 @@ def fig_attitude(c: _Columns, path: Path) -> Path:
         if c.has(role, ref):
             ax.plot(c.t, np.degrees(c(role, ref)), "tab:red", lw=0.5, alpha=0.6, label=ref)
         ax.plot(c.t, np.degrees(c("uav", name)), "k-", lw=1, label=name, zorder=3)
-        _shade_phases(ax, c)
-        ax.set_ylabel(f"{name} [deg]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="lower right")
+        _time_panel(ax, c, f"{name} [deg]")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Attitude and yaw control", x=0.02, ha="left")
     _phase_legend(fig)
@@ -244,10 +249,7 @@ def fig_translation(c: _Columns, path: Path) -> Path:
                 lw=0.8,
                 label="z_d (vision)",
             )
-        _shade_phases(ax, c)
-        ax.set_ylabel(f"{axis} [m]")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8, loc="lower right")
+        _time_panel(ax, c, f"{axis} [m]")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Translation control", x=0.02, ha="left")
     _phase_legend(fig)
