@@ -37,8 +37,9 @@ def test_phases_in_order_and_tracking_starts_when_forced(short_run):
 
 def test_tracking_errors_shrink(short_run):
     t = short_run["time"]
-    error = np.hypot(short_run["uav.x"] - short_run["target.xt"],
-                     short_run["uav.y"] - short_run["target.yt"])
+    error = np.hypot(
+        short_run["uav.x"] - short_run["target.xt"], short_run["uav.y"] - short_run["target.yt"]
+    )
     start = error[np.searchsorted(t, 14.0)]
     end = error[t > 22.0]
     assert start > 0.5
@@ -55,3 +56,24 @@ def test_same_config_and_seed_give_the_same_result(short_run):
     assert np.array_equal(first["time"], again["time"])
     for name in ("uav.x", "uav.z", "camera.u1", "vision.ex", "controller.U2"):
         assert np.array_equal(first[name], again[name]), name
+
+
+def test_plot_compare_and_animate_from_a_run_folder(short_run, tmp_path, capsys):
+    from orchestrator.cli import main
+    from orchestrator.figures import FIGURES
+    from orchestrator.observers import write_csv
+
+    folder = tmp_path / "short"
+    folder.mkdir()
+    write_csv(folder / "result.csv", short_run)
+    assert main(["plot", str(folder)]) == 0
+    for name in FIGURES:
+        assert (folder / name).stat().st_size > 10_000, name
+    metrics = (folder / "metrics.json").read_text()
+    assert '"phases": [\n    0,\n    1,\n    2\n  ]' in metrics
+    assert main(["compare", str(folder), str(folder), "--out", str(tmp_path / "cmp")]) == 0
+    assert "chattering_index" in capsys.readouterr().out
+    assert (tmp_path / "cmp" / "compare.png").stat().st_size > 10_000
+    gif = tmp_path / "a.gif"
+    assert main(["animate", str(folder), "--out", str(gif), "--fps", "2", "--speed", "8"]) == 0
+    assert gif.read_bytes()[:6] in (b"GIF89a", b"GIF87a")
