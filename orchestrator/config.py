@@ -68,7 +68,9 @@ class _Checker:
 
     def problem(self, path: tuple, message: str) -> None:
         key = ".".join(path)
-        self.problems.append(f"{self.origins.of(path)}: {key}: {message}")
+        line = f"{self.origins.of(path)}: {key}: {message}"
+        # one line each, whatever a key holds: control characters are written escaped
+        self.problems.append("".join(c if c.isprintable() else repr(c)[1:-1] for c in line))
 
     def keys(self, data, allowed, path: tuple) -> dict:
         if data is None:
