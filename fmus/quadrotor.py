@@ -143,7 +143,7 @@ class QuadrotorModel(Model):
         # The motors start at the commanded speeds (a lagged motor then follows later commands).
         self._motor = [self._clip(w) for w in (self.w1, self.w2, self.w3, self.w4)]
         self._landed = z0 == 0.0
-        self._write_outputs()
+        self._write_outputs(self.wrenches(*self._motor)[0])
 
     def _clip(self, w: float) -> float:
         return min(max(w, self.w_min), self.w_max)
@@ -235,7 +235,7 @@ class QuadrotorModel(Model):
                 f"pitch reached +/-90 deg at t={t + dt:.6g} s (Euler singularity)", "theta"
             )
         self._state = s
-        self._write_outputs()
+        self._write_outputs(wr[0])  # U1 of the final motor speeds
 
     def _ground_contact(self, s, U1):
         """Keep the vehicle on or above z = 0; on the ground it rests until thrust lifts it."""
@@ -251,7 +251,7 @@ class QuadrotorModel(Model):
 
     # -- outputs -------------------------------------------------------------------------------
 
-    def _write_outputs(self) -> None:
+    def _write_outputs(self, U1: float) -> None:
         s = self._state
         (
             self.x,
@@ -274,7 +274,7 @@ class QuadrotorModel(Model):
         self.theta_dot = cphi * self.q - sphi * self.r
         self.psi_dot = (sphi * self.q + cphi * self.r) / cth
         self.w1_actual, self.w2_actual, self.w3_actual, self.w4_actual = self._motor
-        self.U1 = self.wrenches(*self._motor)[0]
+        self.U1 = U1
         self.on_ground = self._landed
         self._write_sensors()
 
