@@ -106,6 +106,7 @@ connections:
   - camera.visible -> guidance.visible
   - camera.in_cca -> guidance.in_cca
   - camera.r_cca -> guidance.r_cca
+  - camera.r_cca_level -> guidance.r_cca_level   # the search circle: hover coverage
   - vision.ex -> guidance.vis_ex
   - vision.ey -> guidance.vis_ey
   - vision.ez -> guidance.vis_ez

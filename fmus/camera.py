@@ -48,7 +48,9 @@ dx_cov = 2 h tan(fov/2), tan(fov/2) = width / (2 kx f), and dy_cov = 2 h tan(fov
 tan(fov'/2) = height / (2 ky f), h the camera height. When the camera is not above the ground
 or a corner ray does not point down (the horizon is in the image) the footprint is unbounded:
 cca_valid = false, the centre is the point below the camera, the extents and r_cca are 0 and
-in_cca is false.
+in_cca is false. ``r_cca_level`` is r_cca of the same camera with the UAV level (phi = theta
+= 0) at its present position and heading: the coverage of hover, which the search circle is
+sized by.
 """
 
 from __future__ import annotations
@@ -119,6 +121,13 @@ VARIABLES = (
     Var("dx_cov", OUTPUT, 0.0, "footprint extent along the UAV heading", "m"),
     Var("dy_cov", OUTPUT, 0.0, "footprint extent along the UAV right axis", "m"),
     Var("r_cca", OUTPUT, 0.0, "coverage circle radius min(dx_cov, dy_cov)/2 (eq 36)", "m"),
+    Var(
+        "r_cca_level",
+        OUTPUT,
+        0.0,
+        "r_cca with the UAV level at its present position and heading (eq 36)",
+        "m",
+    ),
     Var("in_cca", OUTPUT, False, "target centre inside the coverage circle", type=bool),
     Var("cca_valid", OUTPUT, False, "footprint bounded (all corner rays hit z = 0)", type=bool),
     Var("detected", OUTPUT, False, "target found in the image (render 0: = visible)", type=bool),
@@ -247,20 +256,40 @@ class CameraModel(Model):
         self.visible = found.detected and all(flags)
         self.detection_confidence = found.confidence
 
+    def _footprint(self, rc, oc) -> list:
+        """The image corners' rays intersected with z = 0 (section 4.2), or [] if unbounded."""
+        if oc[2] <= 0.0:
+            return []
+        corners = []
+        fu, fn = self.kx * self.f, self.ky * self.f
+        for u, n in ((0, 0), (self.width, 0), (self.width, self.height), (0, self.height)):
+            d = apply(rc, ((u - self.u0) / fu, (n - self.n0) / fn, 1.0))
+            if d[2] >= -1e-9:
+                return []
+            s = -oc[2] / d[2]
+            corners.append((oc[0] + s * d[0], oc[1] + s * d[1]))
+        return corners
+
+    def _extents(self, corners) -> tuple[float, float]:
+        """(dx_cov, dy_cov): the footprint's extents along the heading and the right axis."""
+        cp, sp = math.cos(self.psi), math.sin(self.psi)
+        along = [cp * gx + sp * gy for gx, gy in corners]  # heading axis (cos psi, sin psi)
+        right = [sp * gx - cp * gy for gx, gy in corners]  # right axis (sin psi, -cos psi)
+        return max(along) - min(along), max(right) - min(right)  # (eq 35, from geometry)
+
     def _coverage(self, rc, oc) -> None:
         """Section 4.2 from geometry: the footprint of the image on z = 0 (module docstring)."""
-        corners = []
-        if oc[2] > 0.0:
-            fu, fn = self.kx * self.f, self.ky * self.f
-            for u, n in ((0, 0), (self.width, 0), (self.width, self.height), (0, self.height)):
-                d = apply(rc, ((u - self.u0) / fu, (n - self.n0) / fn, 1.0))
-                if d[2] >= -1e-9:
-                    corners = []
-                    break
-                s = -oc[2] / d[2]
-                corners.append((oc[0] + s * d[0], oc[1] + s * d[1]))
-        cp, sp = math.cos(self.psi), math.sin(self.psi)
-        if len(corners) != 4:
+        corners = self._footprint(rc, oc)
+        # The same footprint with the UAV level at its present position and heading: the
+        # search circle's radius is latched from it, so that it does not depend on the tilt
+        # of the moment (Fig. 1: the circle is sized by the camera's coverage in hover).
+        level = rotation_zyx(0.0, 0.0, self.psi)
+        offset = apply(level, (self.cam_x, self.cam_y, self.cam_z))
+        level_corners = self._footprint(
+            matmul(level, self._mount), (self.x + offset[0], self.y + offset[1], self.z + offset[2])
+        )
+        self.r_cca_level = 0.5 * min(self._extents(level_corners)) if level_corners else 0.0
+        if not corners:
             self.x_cca, self.y_cca = oc[0], oc[1]
             self.dx_cov = self.dy_cov = self.r_cca = 0.0
             self.in_cca = self.cca_valid = False
@@ -277,10 +306,7 @@ class CameraModel(Model):
         else:
             self.x_cca = sum(c[0] for c in corners) / 4.0
             self.y_cca = sum(c[1] for c in corners) / 4.0
-        along = [cp * gx + sp * gy for gx, gy in corners]  # heading axis (cos psi, sin psi)
-        right = [sp * gx - cp * gy for gx, gy in corners]  # right axis (sin psi, -cos psi)
-        self.dx_cov = max(along) - min(along)  # (eq 35, from geometry)
-        self.dy_cov = max(right) - min(right)
+        self.dx_cov, self.dy_cov = self._extents(corners)
         self.r_cca = 0.5 * min(self.dx_cov, self.dy_cov)  # (eq 36) inscribed radius
         dist = math.hypot(self.xt - self.x_cca, self.yt - self.y_cca)
         self.in_cca = dist <= self.r_cca

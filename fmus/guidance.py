@@ -6,8 +6,9 @@ them, which other code imports):
 * 0 CROSS: climb vertically to the cruise altitude ``z_cross`` (5 m), then fly to the search
   start point (``x_search``, ``y_search``) = (8, 7).
 * 1 SEARCH: climb to ``z_search`` (20 m) above the search centre, fly out to the circle of
-  radius R (the Camera's ``r_cca`` latched when the climb ends; ``r_search`` when the input is
-  not positive) and follow it counter-clockwise.
+  radius R (the Camera's level coverage radius ``r_cca_level`` latched when the climb ends;
+  ``r_cca`` when that input is not positive, ``r_search`` when neither is) and follow it
+  counter-clockwise.
 * 2 TRACK: vision-based tracking with the VisionEstimator's errors.
 * 3 LOST: the target was lost in TRACK: hold position and altitude; back to TRACK if it is
   seen again, else after ``lost_hold_time`` back to SEARCH (climb and circle) centred at the
@@ -73,6 +74,8 @@ VARIABLES = (
     Var("visible", INPUT, False, "Camera: all four target vertices in the image", type=bool),
     Var("in_cca", INPUT, False, "Camera: target inside the camera coverage area", type=bool),
     Var("r_cca", INPUT, 0.0, "Camera: radius of the camera coverage area", "m"),
+    Var("r_cca_level", INPUT, 0.0,
+        "Camera: radius of the coverage area with the UAV level (sizes the search circle)", "m"),
     *inputs("VisionEstimator horizontal error, target minus UAV", "vis_ex vis_ey", "m"),
     Var("vis_ez", INPUT, 0.0, "VisionEstimator vertical error z_d - z_rel", "m"),
     *inputs("VisionEstimator error rates", "vis_dex vis_dey vis_dez", "m/s"),
@@ -198,6 +201,15 @@ class MissionGuidanceModel(Model):
         self.dex, self.dey, self.dez = dex, dey, dez
         self.psi_d = self.psi_d_ref
 
+    def _search_radius(self) -> float:
+        """The search circle's radius, latched when the climb ends: the level coverage radius
+        (the tilt of the moment would change r_cca: 9.70 m instead of 9.58 m at 20 m), else
+        r_cca, else ``r_search`` when neither input is positive."""
+        for radius in (self.r_cca_level, self.r_cca):
+            if radius > 0.0:
+                return radius
+        return self.r_search
+
     def _detected(self, now: float) -> bool:
         seen = self.visible and (self.in_cca or not self.detect_require_cca)
         if not seen:
@@ -278,7 +290,7 @@ class MissionGuidanceModel(Model):
             )
             r[2], v[2] = _toward(r[2], v[2], self.z_search, self.v_climb, a, dt)
             if r[2] == self.z_search and abs(self.z - self.z_search) < self.arrive_tol:
-                self._radius = self.r_cca if self.r_cca > 0.0 else self.r_search
+                self._radius = self._search_radius()
                 self._stage = _OUT
         elif self._stage == _OUT:
             gx, gy = self._centre[0] + self._radius, self._centre[1]

@@ -17,7 +17,7 @@ F, KX, KY, U0, N0, W, H = 0.004, 125000.0, 125000.0, 320.0, 240.0, 640, 480
 S = 0.2
 PIXELS = [f"{c}{i}" for c in "un" for i in range(1, 5)]
 FLAGS = ["vis1", "vis2", "vis3", "vis4", "visible"]
-CCA = ["x_cca", "y_cca", "dx_cov", "dy_cov", "r_cca", "in_cca", "cca_valid"]
+CCA = ["x_cca", "y_cca", "dx_cov", "dy_cov", "r_cca", "r_cca_level", "in_cca", "cca_valid"]
 ALL = PIXELS + FLAGS + ["frame"] + CCA
 
 
@@ -176,8 +176,21 @@ def test_level_footprint_is_two_h_tan_half_fov_and_r_cca_inscribed(fmu):
         assert row["x_cca"] == pytest.approx(8.0, abs=1e-9)
         assert row["y_cca"] == pytest.approx(7.0, abs=1e-9)
         assert row["in_cca"]  # 9 m off centre, r_cca = 9.6 m
+        assert row["r_cca_level"] == row["r_cca"]  # level: the same footprint
     row = one_frame(fmu, (8.0, 7.0, z, 0.0, 0.0, 0.0), (8.0, 7.0 + 9.8, 0.0, 0.0))
     assert not row["in_cca"]
+
+
+def test_level_coverage_radius_does_not_depend_on_the_tilt(fmu):
+    """r_cca_level is the hover footprint's r_cca at the present height: h tan(fov'/2) with h
+    the level camera's height z + cam_z, whatever the tilt; r_cca itself grows with it."""
+    z = 20.05
+    tan_n = (H / 2) / (KY * F)
+    level = one_frame(fmu, (8.0, 7.0, z, 0.0, 0.0, 0.4), (8.0, 7.0, 0.0, 0.0))
+    for phi, theta in ((0.12, 0.0), (0.0, -0.15), (0.1, 0.1)):
+        row = one_frame(fmu, (8.0, 7.0, z, phi, theta, 0.4), (8.0, 7.0, 0.0, 0.0))
+        assert row["r_cca_level"] == pytest.approx((z - 0.05) * tan_n, rel=1e-12)
+        assert row["r_cca"] > level["r_cca"] + 0.01  # the tilted footprint is larger
 
 
 def test_pitched_footprint_matches_the_tangent_formula():

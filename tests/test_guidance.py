@@ -275,3 +275,23 @@ def test_lock_from_20m_with_the_target_6m_off_keeps_it_in_view():
     assert h_err < 0.1
     assert abs(end[7] - end[6]) < 0.15  # descended to z_d
     assert z[-1] < 6.0
+
+
+@pytest.mark.parametrize(
+    "r_cca_level, r_cca, expected",
+    [(9.58, 9.70, 9.58), (0.0, 9.70, 9.70), (0.0, 0.0, 9.6)],  # level, else r_cca, else r_search
+)
+def test_search_circle_radius_is_latched_from_the_level_coverage(r_cca_level, r_cca, expected):
+    """A UAV that follows its reference exactly: the circle it is sent on has the level
+    coverage radius (the tilted r_cca of the moment is larger), r_cca without it."""
+    g = MissionGuidanceModel(track_mode=0, x=0.0, y=0.0, z=0.1)
+    g.initialize()
+    g.r_cca_level, g.r_cca = r_cca_level, r_cca
+    dt, radii = 0.01, []
+    for k in range(6000):
+        g.step(k * dt, dt)
+        g.x, g.y, g.z = g.x_ref, g.y_ref, g.z_ref  # perfect tracking
+        g.vx = g.vy = g.vz = 0.0
+        if g.phase == SEARCH and abs(g.z - 20.0) < 1e-9:
+            radii.append(math.hypot(g.x_ref - 8.0, g.y_ref - 7.0))
+    assert radii and radii[-1] == pytest.approx(expected, abs=1e-9)

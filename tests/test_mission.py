@@ -61,14 +61,16 @@ def test_same_config_and_seed_give_the_same_result(short_run):
 
 def test_plot_compare_and_animate_from_a_run_folder(short_run, tmp_path, capsys):
     from orchestrator.cli import main
-    from orchestrator.mission.figures import FIGURES
+    from orchestrator.mission.figures import figure_names
     from orchestrator.observers import write_csv
 
     folder = tmp_path / "short"
     folder.mkdir()
     write_csv(folder / "result.csv", short_run)
     assert main(["plot", str(folder)]) == 0
-    for name in FIGURES:
+    names = figure_names()  # no run.json: a saturation run's numbers (Fig. 8 and 10)
+    assert "fig08_visual_errors.png" in names and "fig10_vertical_distance.png" in names
+    for name in names:
         assert (folder / name).stat().st_size > 10_000, name
     metrics = (folder / "metrics.json").read_text()
     assert '"phases": [\n    0,\n    1,\n    2\n  ]' in metrics

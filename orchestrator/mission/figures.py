@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from fmus.guidance import CROSS, LOST, PHASE_NAMES, SEARCH, TRACK  # noqa: E402
 
 from .spec import MissionSpec  # noqa: E402
+from .truths import vision_truths  # noqa: E402
 
 PHASE_COLORS = {CROSS: "tab:blue", SEARCH: "tab:orange", TRACK: "tab:green", LOST: "tab:red"}
 
@@ -31,10 +32,9 @@ class _Columns:
     def __call__(self, role, name):
         return np.asarray(self.result[f"{self.roles[role]}.{name}"], dtype=float)
 
-    def camera_height(self):
-        """The true height of the camera above the ground (it sits below the centre of mass)."""
-        tilt = np.cos(self("uav", "phi")) * np.cos(self("uav", "theta"))
-        return self("uav", "z") - self.spec.camera_offset * tilt
+    def truths(self):
+        """The true values of the visual estimates, at the optical centre (:mod:`.truths`)."""
+        return vision_truths(self.result, self.spec)
 
     def has(self, role, name):
         return f"{self.roles[role]}.{name}" in (self.result.dtype.names or ())
@@ -82,17 +82,10 @@ def _tracking(c):
 
 
 def fig_visual_errors(c: _Columns, path: Path) -> Path:
-    """Fig. 7/8: estimated against true position and velocity errors during tracking."""
+    """Fig. 7 (sign) / 8 (saturation): estimated against true position and velocity errors
+    during tracking."""
     track = _tracking(c) & (c("vision", "valid") > 0.5)
-    truth = {
-        "ex": c("target", "xt") - c("uav", "x"),
-        "ey": c("target", "yt") - c("uav", "y"),
-        "dex": c("target", "vxt") - c("uav", "vx"),
-        "dey": c("target", "vyt") - c("uav", "vy"),
-        "dez": -c("uav", "vz"),
-    }
-    z_rel = c.camera_height()
-    truth["ez"] = c("vision", "z_d") - z_rel
+    truth = c.truths()
     fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True)
     for ax, name, unit in zip(
         axes.T.flat, ["ex", "ey", "ez", "dex", "dey", "dez"], ["m"] * 3 + ["m/s"] * 3
@@ -118,9 +111,10 @@ def fig_visual_errors(c: _Columns, path: Path) -> Path:
 
 
 def fig_vertical_distance(c: _Columns, path: Path) -> Path:
-    """Fig. 9/10: vision-based vertical distance against the truth, and z_d."""
+    """Fig. 9 (sign) / 10 (saturation): vision-based vertical distance against the truth,
+    and z_d."""
     track = _tracking(c) & (c("vision", "valid") > 0.5)
-    z_rel = c.camera_height()
+    z_rel = c.truths()["z_rel"]
     fig, ax = plt.subplots(figsize=(9, 4))
     ax.plot(c.t, z_rel, "k-", lw=1, label="true camera height above target")
     ax.plot(
@@ -256,22 +250,37 @@ def fig_translation(c: _Columns, path: Path) -> Path:
     return _save(fig, path)
 
 
+#: The paper's figures: file name (the paper's number in ``{}``: the sign-function run's
+#: number first, the saturation run's second) -> drawing function. In the paper Fig. 7 and 9
+#: come from the run with sign(S), Fig. 8 and 10 from the run with sat(S/Phi); the other
+#: figures have one number.
 FIGURES = {
-    "fig07_visual_errors.png": fig_visual_errors,
-    "fig09_vertical_distance.png": fig_vertical_distance,
-    "fig11_flight_3d.png": fig_flight_3d,
-    "fig12_top_view.png": fig_top_view,
-    "fig13_attitude.png": fig_attitude,
-    "fig14_translation.png": fig_translation,
+    "fig{}_visual_errors.png": ((7, 8), fig_visual_errors),
+    "fig{}_vertical_distance.png": ((9, 10), fig_vertical_distance),
+    "fig{}_flight_3d.png": ((11, 11), fig_flight_3d),
+    "fig{}_top_view.png": ((12, 12), fig_top_view),
+    "fig{}_attitude.png": ((13, 13), fig_attitude),
+    "fig{}_translation.png": ((14, 14), fig_translation),
 }
 
 
+def figure_names(spec: MissionSpec | None = None) -> dict:
+    """File name -> drawing function of a run's figures: numbered as the paper numbers them
+    for the run's switching function (``spec.sign_function``: the controller's boundary
+    layers are all 0)."""
+    sign = (spec or MissionSpec()).sign_function
+    return {
+        pattern.format(f"{numbers[0 if sign else 1]:02d}"): draw
+        for pattern, (numbers, draw) in FIGURES.items()
+    }
+
+
 def mission_figures(result: np.ndarray, out_dir: str | Path, spec: MissionSpec | None = None):
-    """Write every figure of :data:`FIGURES` into ``out_dir``; return their paths."""
+    """Write every figure of :func:`figure_names` into ``out_dir``; return their paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     c = _Columns(result, spec)
-    return [draw(c, out_dir / name) for name, draw in FIGURES.items()]
+    return [draw(c, out_dir / name) for name, draw in figure_names(spec).items()]
 
 
 def compare_figure(results: dict, out_path: str | Path, spec: MissionSpec | None = None) -> Path:

@@ -11,11 +11,12 @@ The components of the roles and the settings come from the run's
   ``sqrt((x - xt)^2 + (y - yt)^2)`` (truth).
 - Visual estimate minus truth while the estimator is valid in track, the truth taken at the
   time the image was taken (``camera.frame / frame_rate``, interpolated in the recording), so
-  that the one-frame hold of a 30 frames/s camera is not counted as estimation error: ``ex`` against
-  ``xt - x``, ``ey`` against ``yt - y``, ``ez`` against ``z_d - z_rel_true`` (the camera's
-  height above the target), ``dex`` against ``vxt - vx``, ``dey`` against ``vyt - vy``,
-  ``dez`` against ``-vz`` (the target moves on the ground); ``z_rel`` against the truth.
-- ``altitude_error_rms``: ``z_rel_true - z_d`` after ``settle`` s of tracking.
+  that the one-frame hold of a 30 frames/s camera is not counted as estimation error, and at
+  the camera's optical centre, to which the estimates refer (:mod:`.truths`: ``ex`` against
+  ``xt - O_cx``, ``dex`` against ``vxt - O_cx'``, ``ez`` against ``z_d - z_rel_true`` with
+  ``z_rel_true`` the optical centre's height above the target, ``dez`` against
+  ``-z_rel_true'``, and so on).
+- ``altitude_error_rms``: ``z_rel_true - z_d`` (the camera's height) after ``settle`` s of tracking.
 - ``in_view_share``: share of the recorded tracking samples with all four vertices in the
   image; ``losses``: number of in-view -> out-of-view transitions in tracking.
 - ``control_effort``: integral of ``sum w_i^2`` over the run [rad^2/s].
@@ -31,6 +32,7 @@ import numpy as np
 from fmus.guidance import TRACK as TRACK_PHASE  # noqa: E402
 
 from .spec import MissionSpec  # noqa: E402
+from .truths import vision_truths  # noqa: E402
 
 #: The visual estimates compared with the truth (``vision_<name>_error_rms``).
 VISION_ESTIMATES = ("ex", "ey", "ez", "dex", "dey", "dez", "z_rel")
@@ -66,7 +68,7 @@ def mission_metrics(result: np.ndarray, spec: MissionSpec | None = None) -> dict
     lock_radius, settle = spec.lock_radius, spec.settle
     t = np.asarray(result["time"], dtype=float)
     col = lambda role, name: _col(result, spec, role, name)  # noqa: E731
-    x, y, z = col("uav", "x"), col("uav", "y"), col("uav", "z")
+    x, y = col("uav", "x"), col("uav", "y")
     xt, yt = col("target", "xt"), col("target", "yt")
     horizontal = np.hypot(x - xt, y - yt)
     phase = col("guidance", "phase")
@@ -90,19 +92,10 @@ def mission_metrics(result: np.ndarray, spec: MissionSpec | None = None) -> dict
         float(horizontal[settled].max()) if settled.any() else math.nan
     )
 
-    phi, theta = col("uav", "phi"), col("uav", "theta")
-    z_rel_true = z - spec.camera_offset * np.cos(phi) * np.cos(theta)
     valid = after_track & (col("vision", "valid") > 0.5)
     z_d = col("vision", "z_d")
-    truths = {  # the names of VISION_ESTIMATES
-        "ex": xt - x,
-        "ey": yt - y,
-        "ez": z_d - z_rel_true,
-        "dex": col("target", "vxt") - col("uav", "vx"),
-        "dey": col("target", "vyt") - col("uav", "vy"),
-        "dez": -col("uav", "vz"),
-        "z_rel": z_rel_true,
-    }
+    truths = vision_truths(result, spec)  # at the optical centre, as the estimates
+    z_rel_true = truths["z_rel"]
     image_time = col("camera", "frame") / spec.frame_rate
     for name, truth in truths.items():
         at_image = np.interp(image_time, t, truth)

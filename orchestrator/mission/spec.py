@@ -6,7 +6,7 @@ at load (:func:`check_section`): every role must name a component that has the v
 metrics and figures read. After a completed run the section writes ``metrics.json`` and,
 unless ``figures: false``, the paper's figures (``orchestrator.mission.outputs.SECTION``).
 
-The geometry the metrics need from the system (the camera's offset below the centre of mass,
+The geometry the metrics need from the system (the camera's offset from the centre of mass,
 the search centre) is read from the components' parameters, not repeated here.
 """
 
@@ -46,9 +46,13 @@ class MissionSpec:
     figures: bool = True
     lock_radius: float = 0.3  # [m] true horizontal error below which the target is locked
     settle: float = 20.0  # [s] of tracking after which errors count as settled
-    camera_offset: float = 0.05  # [m] camera below the centre of mass (the Camera's -cam_z)
+    #: [m] the camera's offset from the centre of mass in the body frame (cam_x, cam_y, cam_z)
+    camera_mount: tuple = (0.0, 0.0, -0.05)
     frame_rate: float = 30.0  # [Hz] of the camera
     search_centre: tuple = (8.0, 7.0)  # [m] the guidance's x_search, y_search
+    #: the controller switches with sign(S) (every boundary layer Phi_* is 0): the paper's
+    #: Fig. 7 and 9; else Fig. 8 and 10 (orchestrator.mission.figures)
+    sign_function: bool = False
 
     def column(self, role: str, name: str) -> str:
         return f"{self.roles[role]}.{name}"
@@ -62,8 +66,9 @@ class MissionSpec:
         known = {k: v for k, v in (data or {}).items() if k in cls.__dataclass_fields__}
         if "roles" in known:
             known["roles"] = {**DEFAULT_ROLES, **(known["roles"] or {})}
-        if "search_centre" in known:
-            known["search_centre"] = tuple(known["search_centre"])
+        for name in ("search_centre", "camera_mount"):
+            if name in known:
+                known[name] = tuple(known[name])
         return cls(**known)
 
 
@@ -105,16 +110,29 @@ def check_section(raw, comps: dict, check: Problems) -> MissionSpec:
         settle = None
     camera = comps.get(roles.get("camera"))
     guidance = comps.get(roles.get("guidance"))
+    controller = comps.get(roles.get("controller"))
     defaults = MissionSpec()
     return MissionSpec(
         roles=roles,
         figures=figures is not False,
         lock_radius=lock_radius or defaults.lock_radius,
         settle=defaults.settle if settle is None else settle,
-        camera_offset=-_parameter(camera, "cam_z", -defaults.camera_offset),
+        camera_mount=tuple(
+            _parameter(camera, name, default)
+            for name, default in zip(("cam_x", "cam_y", "cam_z"), defaults.camera_mount)
+        ),
         frame_rate=_parameter(camera, "frame_rate", defaults.frame_rate),
         search_centre=(
             _parameter(guidance, "x_search", defaults.search_centre[0]),
             _parameter(guidance, "y_search", defaults.search_centre[1]),
         ),
+        sign_function=_switches_by_sign(controller),
     )
+
+
+def _switches_by_sign(controller) -> bool:
+    """True for a controller with boundary layers ``Phi_*`` that are all 0 (sign(S))."""
+    if controller is None:
+        return False
+    layers = [v.name for v in controller.description.modelVariables if v.name[:4] == "Phi_"]
+    return bool(layers) and all(_parameter(controller, name, 1.0) == 0.0 for name in layers)
