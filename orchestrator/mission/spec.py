@@ -53,6 +53,9 @@ class MissionSpec:
     #: the controller switches with sign(S) (every boundary layer Phi_* is 0): the paper's
     #: Fig. 7 and 9; else Fig. 8 and 10 (orchestrator.mission.figures)
     sign_function: bool = False
+    #: the VisionEstimator's position errors refer to the centre of mass (its
+    #: ``com_reference``), not to the camera's optical centre (orchestrator.mission.truths)
+    estimates_at_com: bool = False
 
     def column(self, role: str, name: str) -> str:
         return f"{self.roles[role]}.{name}"
@@ -72,17 +75,30 @@ class MissionSpec:
         return cls(**known)
 
 
-def _parameter(component, name: str, default: float) -> float:
-    """A Real parameter's value in the config, else its start value in the FMU."""
+def _value(component, name: str):
+    """A parameter's value in the config, else its start value in the FMU (None when the
+    component or the variable does not exist)."""
     if component is None:
-        return default
+        return None
     values = dict(component.values)
     if name in values:
-        return float(values[name])
+        return values[name]
     for v in component.description.modelVariables:
-        if v.name == name and v.start is not None:
-            return float(v.start)
-    return default
+        if v.name == name:
+            return v.start
+    return None
+
+
+def _parameter(component, name: str, default: float) -> float:
+    """A Real parameter's value (:func:`_value`), ``default`` when it has none."""
+    value = _value(component, name)
+    return default if value is None else float(value)
+
+
+def _flag(component, name: str) -> bool:
+    """A Boolean parameter's value (:func:`_value`; an FMU's start is "true" or "false")."""
+    value = _value(component, name)
+    return str(value).lower() in ("true", "1") if isinstance(value, str) else bool(value)
 
 
 def check_section(raw, comps: dict, check: Problems) -> MissionSpec:
@@ -127,6 +143,7 @@ def check_section(raw, comps: dict, check: Problems) -> MissionSpec:
             _parameter(guidance, "y_search", defaults.search_centre[1]),
         ),
         sign_function=_switches_by_sign(controller),
+        estimates_at_com=_flag(comps.get(roles.get("vision")), "com_reference"),
     )
 
 

@@ -15,7 +15,8 @@ estimation error; the truths here are the optical centre's::
 
 with ``O_c'`` the time derivative of the recorded ``O_c`` (second-order central differences,
 :func:`numpy.gradient`, on the recording's time grid: the rotation rates are not recorded).
-A target without ``zt`` / ``vzt`` columns is on the ground (0).
+A target without ``zt`` / ``vzt`` columns is on the ground (0). When the VisionEstimator
+refers its errors to the centre of mass (``com_reference``), so do the truths (m = 0).
 """
 
 from __future__ import annotations
@@ -33,12 +34,13 @@ def _column(result, spec: MissionSpec, role: str, name: str, default=None):
 
 
 def optical_centre(result, spec: MissionSpec) -> np.ndarray:
-    """``O_c = p + R m`` per recorded sample: an array of shape (n, 3)."""
+    """``O_c = p + R m`` per recorded sample: an array of shape (n, 3); the centre of mass
+    ``p`` when the estimates refer to it (``spec.estimates_at_com``)."""
     col = lambda name: _column(result, spec, "uav", name)  # noqa: E731
     cf, sf = np.cos(col("phi")), np.sin(col("phi"))
     ct, st = np.cos(col("theta")), np.sin(col("theta"))
     cp, sp = np.cos(col("psi")), np.sin(col("psi"))
-    mx, my, mz = spec.camera_mount
+    mx, my, mz = (0.0, 0.0, 0.0) if spec.estimates_at_com else spec.camera_mount
     rows = (  # R m, R as in fmus.kinematics.rotation_zyx
         cp * ct * mx + (cp * st * sf - sp * cf) * my + (cp * st * cf + sp * sf) * mz,
         sp * ct * mx + (sp * st * sf + cp * cf) * my + (sp * st * cf - cp * sf) * mz,
