@@ -17,6 +17,11 @@ an FMU whose stored hash matches is not rebuilt. A kernel is compiled with mypyc
 and a C compiler are there, :func:`compile_kernel`) once per source, into a cache beside the
 FMUs, and bundled beside its ``.py`` (the one extension module per kernel, no shared
 library: the private renaming of the package does not break its import).
+
+The same table gives an FMI 3.0 FMU of every model (``fmi=3``: pythonfmu3 and
+``fmus.fmi3_adapter``, into ``build/fmi3``); the hash then covers that adapter's closure,
+the FMI version and the pythonfmu3 version, so that the two builds of a model are two FMUs
+with private packages of their own (both may be loaded in one process).
 """
 
 from __future__ import annotations
@@ -43,8 +48,10 @@ from . import kernels as _kernels
 PROJECT_ROOT = Path(__file__).resolve().parent.parent
 BUNDLED_PACKAGES = ("fmus", "estimators")
 HASH_ENTRY = "resources/quadtrack_source_hash.txt"
-#: The module every FMU script imports besides its model's.
-ADAPTER_MODULE = "fmus.fmi_adapter"
+#: The FMI versions built, and the adapter module every FMU script of each imports.
+FMI_VERSIONS = (2, 3)
+ADAPTER_MODULES = {2: "fmus.fmi_adapter", 3: "fmus.fmi3_adapter"}
+ADAPTER_MODULE = ADAPTER_MODULES[2]
 
 _SCRIPT = '''\
 """FMU script written by quadtrack build: the FMI adapter around {model_class}."""
@@ -59,13 +66,39 @@ class {model_name}(Fmi2Slave):
     script_globals = globals()
     script_globals_refs = [globals()]
 '''
+_SCRIPT3 = '''\
+"""FMU script written by quadtrack build: the FMI 3.0 adapter around {model_class}."""
+# pythonfmu3 finds the slave class by a regex: the first class whose bases name Fmi3Slave.
+from {package}.fmus.fmi3_adapter import Fmu3Adapter as Fmi3Slave
+from {package}.fmus.{module} import {model_class}
+
+
+class {model_name}(Fmi3Slave):
+    model_class = {model_class}
+    source_hash = "{source_hash}"
+'''
+SCRIPTS = {2: _SCRIPT, 3: _SCRIPT3}
+#: What pythonfmu3 would write wrongly unless told (it writes "false" for this flag: the
+#: last common option's value, a bug of 0.3.4); the FMI 2.0 build declares it true too.
+FMI3_OPTIONS = {"canHandleVariableCommunicationStepSize": True, "needsExecutionTool": True}
 
 _IMPORT = re.compile(r"^(\s*)(from|import)\s+(" + "|".join(BUNDLED_PACKAGES) + r")\b", re.M)
 
 
-def default_build_dir() -> Path:
-    """``$QUADTRACK_BUILD_DIR`` or ``build/fmus`` in the project."""
-    return Path(os.environ.get("QUADTRACK_BUILD_DIR", PROJECT_ROOT / "build" / "fmus"))
+def default_build_dir(fmi: int = 2) -> Path:
+    """FMI 2.0: ``$QUADTRACK_BUILD_DIR`` or ``build/fmus`` in the project; FMI 3.0:
+    ``$QUADTRACK_BUILD_DIR/fmi3`` or ``build/fmi3``."""
+    _check_version(fmi)
+    given = os.environ.get("QUADTRACK_BUILD_DIR")
+    if fmi == 3:
+        return Path(given) / "fmi3" if given else PROJECT_ROOT / "build" / "fmi3"
+    return Path(given or PROJECT_ROOT / "build" / "fmus")
+
+
+def _check_version(fmi) -> None:
+    if fmi not in FMI_VERSIONS:
+        versions = ", ".join(map(str, FMI_VERSIONS))
+        raise ValueError(f"FMI version {fmi!r}: expected one of {versions}")
 
 
 @dataclass(frozen=True)
@@ -190,22 +223,23 @@ def compile_kernel(name: str) -> Path | None:
     return extension if extension.is_file() else None
 
 
-def bundled_kernels(model_name: str) -> dict[str, Path | None]:
+def bundled_kernels(model_name: str, fmi: int = 2) -> dict[str, Path | None]:
     """The kernels the FMU ``model_name`` bundles, each -> its compiled extension or None."""
     here = _kernels.HERE
     return {
         path.stem: compile_kernel(path.stem)
-        for path in bundled_files(model_name)
+        for path in bundled_files(model_name, fmi)
         if path.parent == here and path.stem in _kernels.NAMES
     }
 
 
-def bundled_files(model_name: str) -> list[Path]:
+def bundled_files(model_name: str, fmi: int = 2) -> list[Path]:
     """The source files the FMU ``model_name`` bundles, sorted: the import closure of its
-    model's module and of the FMI adapter within the bundled packages, with the
-    ``__init__.py`` of every package (and parent package) of a bundled module."""
+    model's module and of the FMI adapter (of FMI version ``fmi``) within the bundled
+    packages, with the ``__init__.py`` of every package (and parent package) of a bundled
+    module."""
     module = MODELS[model_name].split(":")[0]
-    todo = [f"fmus.{module}", ADAPTER_MODULE]
+    todo = [f"fmus.{module}", ADAPTER_MODULES[fmi]]
     found: set[Path] = set()
     while todo:
         name = todo.pop()
@@ -219,17 +253,22 @@ def bundled_files(model_name: str) -> list[Path]:
     return sorted(found)
 
 
-def source_hash(model_name: str) -> str:
-    """Content hash of everything that goes into the FMU ``model_name``."""
-    import pythonfmu
-
+def source_hash(model_name: str, fmi: int = 2) -> str:
+    """Content hash of everything that goes into the FMU ``model_name`` (FMI ``fmi``)."""
     digest = hashlib.sha256()
-    digest.update(f"{model_name}\n{MODELS[model_name]}\n{_SCRIPT}\n".encode())
-    digest.update(f"pythonfmu {pythonfmu.__version__}\n".encode())
-    for path in bundled_files(model_name):
+    digest.update(f"{model_name}\n{MODELS[model_name]}\n{SCRIPTS[fmi]}\n".encode())
+    if fmi == 3:
+        import pythonfmu3
+
+        digest.update(f"fmi 3\npythonfmu3 {pythonfmu3.__version__}\n{FMI3_OPTIONS}\n".encode())
+    else:
+        import pythonfmu
+
+        digest.update(f"pythonfmu {pythonfmu.__version__}\n".encode())
+    for path in bundled_files(model_name, fmi):
         digest.update(path.relative_to(PROJECT_ROOT).as_posix().encode() + b"\0")
         digest.update(path.read_bytes() + b"\0")
-    for name, extension in bundled_kernels(model_name).items():
+    for name, extension in bundled_kernels(model_name, fmi).items():
         digest.update(f"kernel {name} {'compiled' if extension else 'pure'}\0".encode())
         if extension is not None:
             digest.update(extension.read_bytes() + b"\0")
@@ -245,24 +284,24 @@ def stored_hash(fmu: Path) -> str | None:
         return None
 
 
-def _stage(model_name: str, digest: str, staging: Path) -> Path:
+def _stage(model_name: str, digest: str, staging: Path, fmi: int = 2) -> Path:
     """Write the FMU script and the privately named source package into ``staging``."""
     package = f"qt_{model_name.lower()}_{digest[:8]}_src"
     root = staging / package
     root.mkdir()
     (root / "__init__.py").write_text('"""Sources bundled by quadtrack build."""\n')
-    for path in bundled_files(model_name):
+    for path in bundled_files(model_name, fmi):
         target = root / path.relative_to(PROJECT_ROOT)
         target.parent.mkdir(parents=True, exist_ok=True)
         text = _IMPORT.sub(lambda m: f"{m[1]}{m[2]} {package}.{m[3]}", path.read_text())
         target.write_text(text)
-    for extension in bundled_kernels(model_name).values():
+    for extension in bundled_kernels(model_name, fmi).values():
         if extension is not None:  # imported in preference to the .py beside it
             shutil.copyfile(extension, root / "fmus" / "kernels" / extension.name)
     module, model_class = MODELS[model_name].split(":")
     script = staging / f"qt_{model_name.lower()}_{digest[:8]}.py"
     script.write_text(
-        _SCRIPT.format(
+        SCRIPTS[fmi].format(
             package=package,
             module=module,
             model_class=model_class,
@@ -274,29 +313,37 @@ def _stage(model_name: str, digest: str, staging: Path) -> Path:
     return script
 
 
-def build_fmu(model_name: str, build_dir: Path | None = None, force: bool = False) -> BuildResult:
-    """Build ``<build_dir>/<model_name>.fmu`` unless an up-to-date one is there."""
+def build_fmu(
+    model_name: str, build_dir: Path | None = None, force: bool = False, fmi: int = 2
+) -> BuildResult:
+    """Build ``<build_dir>/<model_name>.fmu`` (FMI ``fmi``: 2 or 3) unless an up-to-date one
+    is there."""
     if model_name not in MODELS:
         raise KeyError(f"unknown FMU {model_name!r}; the project's FMUs are {sorted(MODELS)}")
-    from pythonfmu import FmuBuilder
+    _check_version(fmi)
+    if fmi == 3:
+        from pythonfmu3 import FmuBuilder
 
-    build_dir = Path(build_dir or default_build_dir())
+        options = dict(FMI3_OPTIONS)
+    else:
+        from pythonfmu import FmuBuilder
+
+        options = {"needsExecutionTool": "true"}
+    build_dir = Path(build_dir or default_build_dir(fmi))
     build_dir.mkdir(parents=True, exist_ok=True)
     target = build_dir / f"{model_name}.fmu"
-    digest = source_hash(model_name)
+    digest = source_hash(model_name, fmi)
     if not force and target.exists() and stored_hash(target) == digest:
         return BuildResult(model_name, target, digest, rebuilt=False)
 
     with tempfile.TemporaryDirectory(prefix="quadtrack_build_") as tmp:
         staging = Path(tmp) / "src"
         staging.mkdir()
-        script = _stage(model_name, digest, staging)
+        script = _stage(model_name, digest, staging, fmi)
         project_files = [p for p in staging.iterdir() if p != script]
         output = Path(tmp) / "out"
         try:
-            FmuBuilder.build_FMU(
-                script, dest=output, project_files=project_files, needsExecutionTool="true"
-            )
+            FmuBuilder.build_FMU(script, dest=output, project_files=project_files, **options)
         finally:
             # pythonfmu imports the script from its folder; leave no trace in this process.
             while str(staging) in sys.path:
@@ -311,10 +358,12 @@ def build_fmu(model_name: str, build_dir: Path | None = None, force: bool = Fals
     return BuildResult(model_name, target, digest, rebuilt=True)
 
 
-def build_all(build_dir: Path | None = None, force: bool = False) -> list[BuildResult]:
-    return [build_fmu(name, build_dir, force) for name in MODELS]
+def build_all(
+    build_dir: Path | None = None, force: bool = False, fmi: int = 2
+) -> list[BuildResult]:
+    return [build_fmu(name, build_dir, force, fmi) for name in MODELS]
 
 
-def fmu_path(model_name: str, build_dir: Path | None = None) -> Path:
-    """The path of the up-to-date FMU ``model_name``, building it first when needed."""
-    return build_fmu(model_name, build_dir).path
+def fmu_path(model_name: str, build_dir: Path | None = None, fmi: int = 2) -> Path:
+    """The path of the up-to-date FMU ``model_name`` (FMI ``fmi``), built first when needed."""
+    return build_fmu(model_name, build_dir, fmi=fmi).path

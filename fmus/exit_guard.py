@@ -1,5 +1,7 @@
 """A cure for the exit-order bug of pythonfmu 0.7.0's library (Linux), applied by the FMI
 adapter (``fmus.fmi_adapter``) at instantiation, after initialization and at terminate.
+pythonfmu3 0.3.4's library has the same global ``pyState``, the same library destructor and
+the same ``finalizePythonInterpreter``: the FMI 3.0 adapter applies the same cure.
 
 Its library keeps the interpreter's lifetime in a global ``std::shared_ptr<PyState> pyState``
 and resets it in a library destructor, ``__attribute__((destructor)) onLibraryUnload() ->
@@ -39,16 +41,17 @@ _exit_guarded: dict[str, ctypes.CDLL] = {}
 # only after new modules (possibly extension libraries) were imported.
 _exit_guard_epoch: dict[str, int] = {}
 _exit_guard_registrations = 0  # how many handlers were registered in this process (tests)
+_BINARY_FOLDERS = ("linux64", "x86_64-linux")
 
 
 def _loaded_fmu_library(resources: str | None) -> tuple[str, ctypes.CDLL] | None:
     """``(path, handle)`` of the loaded pythonfmu library of the FMU at ``resources``."""
     if not resources or not sys.platform.startswith("linux"):
         return None
-    pattern = os.path.join(
-        os.path.dirname(os.path.normpath(resources)), "binaries", "linux64", "*.so"
-    )
-    for path in sorted(glob.glob(pattern)):
+    root = os.path.dirname(os.path.normpath(resources))
+    # FMI 2.0 (pythonfmu) binaries are in linux64, FMI 3.0 (pythonfmu3) ones in x86_64-linux
+    found = [glob.glob(os.path.join(root, "binaries", f, "*.so")) for f in _BINARY_FOLDERS]
+    for path in sorted(p for paths in found for p in paths):
         if path in _exit_guarded:
             return path, _exit_guarded[path]
         try:

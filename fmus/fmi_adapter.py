@@ -33,14 +33,14 @@ validate`` finds no problem and the description says what the FMU does:
 
 The value references are those pythonfmu assigned when each variable was registered (read
 back from the registered variable, not assumed); the fast ``get_*``/``set_*`` map them to
-the model's attribute names.
+the model's attribute names. What this adapter shares with the FMI 3.0 one
+(``fmus.fmi3_adapter``) is in :mod:`fmus.model_binding`.
 """
 
 from __future__ import annotations
 
 import os
 import sys
-import traceback
 import uuid
 from xml.etree.ElementTree import Element
 
@@ -48,16 +48,11 @@ from pythonfmu import DefaultExperiment, Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
-from .exit_guard import guard_library_exit
-from .model import INPUT, OUTPUT, PARAMETER, Model, ModelError, Var
+from .model import INPUT, OUTPUT, PARAMETER, Var
+from .model_binding import MASTER_ENVIRONMENT, ForbiddenWrite, ModelBinding
 from .model_description import model_structure, unit_definitions, unit_of
 
-#: Set (to any value) by quadtrack's master while it instantiates an FMU: see the docstring.
-MASTER_ENVIRONMENT = "QUADTRACK_MASTER"
-
-
-class ForbiddenWrite(Exception):
-    """A write FMI forbids (an output; a fixed parameter after initialization)."""
+__all__ = ["FmuAdapter", "ForbiddenWrite", "MASTER_ENVIRONMENT"]
 
 _CAUSALITY = {
     INPUT: Fmi2Causality.input,
@@ -93,30 +88,10 @@ def _variability(var: Var) -> Fmi2Variability:
     return Fmi2Variability.continuous if var.type is float else Fmi2Variability.discrete
 
 
-def _register(slave: Fmi2Slave, model: Model, var: Var) -> int:
-    """Register ``var`` with pythonfmu; returns the value reference pythonfmu gave it."""
-    name = var.name
-    kind = var.type
-    initial = {OUTPUT: Fmi2Initial.calculated, PARAMETER: None, INPUT: None}[var.causality]
-    extra = {"unit": unit_of(var)} if kind is float else {}
-    registered = _FMI_CLASS[kind](
-        name,
-        **extra,
-        causality=_CAUSALITY[var.causality],
-        variability=_variability(var),
-        initial=initial,
-        description=var.description,
-        getter=lambda: getattr(model, name),
-        setter=lambda value: setattr(model, name, kind(value)),
-    )
-    slave.register_variable(registered)
-    return registered.value_reference
-
-
-class FmuAdapter(Fmi2Slave):
+class FmuAdapter(ModelBinding, Fmi2Slave):
     """FMI 2.0 co-simulation slave around ``model_class`` (a :class:`fmus.model.Model`)."""
 
-    model_class: type[Model] = Model
+    STATUS = Fmi2Status
     #: Content hash of the bundled sources, set by the build; the GUID derives from it so that
     #: the same sources always give the same modelDescription.
     source_hash: str = ""
@@ -136,64 +111,33 @@ class FmuAdapter(Fmi2Slave):
             # frees the dict and segfaults.
             self.script_globals_refs.append(self.script_globals)
         # pythonfmu set self.modelName to this class's name: the model's key in fmus.MODELS
-        self.description = self.model_class.description
         if self.source_hash:
             self.guid = uuid.uuid5(
                 uuid.NAMESPACE_URL, f"quadtrack/{self.modelName}/{self.source_hash}"
             )
-        self.model = self.model_class()
-        self.failed = False
         self._fatal_sent = False
         # hosted by quadtrack's master (it reads the log): see the module docstring
         self.in_master = MASTER_ENVIRONMENT in os.environ
-        # value reference -> attribute name, per type, for the fast get/set below; what may
-        # be set before and after initialization (FMI 2.0: no output ever, a fixed parameter
-        # only until the end of initialization mode)
-        self._names = {kind: {} for kind in (float, int, bool)}
-        self._settable_before = {kind: {} for kind in (float, int, bool)}
-        self._settable_after = {kind: {} for kind in (float, int, bool)}
-        for var in self.model_class.VARIABLES:
-            vr = _register(self, self.model, var)
-            self._names[var.type][vr] = var.name
-            if var.causality != OUTPUT:
-                self._settable_before[var.type][vr] = var.name
-                if var.causality == INPUT or var.tunable:
-                    self._settable_after[var.type][vr] = var.name
-        self._settable = self._settable_before
+        self._bind_model()
         self._guard_exit()
 
-    # -- get/set: the hot path --------------------------------------------------------------
-    # pythonfmu's own get_real & co. call an isinstance check against an ABC and a lambda per
-    # value (about 1 us each); a master reading 40 outputs of a plant every 1 ms step spent
-    # most of its time there. These read and write the model's attributes directly.
-
-    def _get(self, kind, vrs, convert):
-        names, values = self._names[kind], self.model.__dict__
-        try:
-            return [convert(values[names[vr]]) for vr in vrs]
-        except KeyError:
-            bad = next(vr for vr in vrs if vr not in names)
-            raise TypeError(f"value reference {bad} is not a {kind.__name__} variable") from None
-
-    def _set(self, kind, vrs, values, convert):
-        names, attributes = self._settable[kind], self.model.__dict__
-        for vr, value in zip(vrs, values):
-            name = names.get(vr)
-            if name is None:
-                self._refuse(kind, vr)
-            attributes[name] = convert(value)
-
-    def _refuse(self, kind, vr) -> None:
-        """Report a write FMI forbids and fail the call (pythonfmu: fmi2Fatal)."""
-        name = self._names[kind].get(vr)
-        if name is None:
-            what = f"value reference {vr} is not a {kind.__name__} variable"
-        elif self.model_class.variable(name).causality == OUTPUT:
-            what = f"{name} is an output: it cannot be set"
-        else:
-            what = f"{name} is a fixed parameter: it cannot be set after initialization"
-        self._report(f"{self.modelName}: refused write: {what}")
-        raise ForbiddenWrite(what)
+    def _register(self, var: Var) -> int:
+        """Register ``var`` with pythonfmu; returns the value reference pythonfmu gave it."""
+        kind = var.type
+        initial = Fmi2Initial.calculated if var.causality == OUTPUT else None
+        extra = {"unit": unit_of(var)} if kind is float else {}
+        registered = _FMI_CLASS[kind](
+            var.name,
+            **extra,
+            causality=_CAUSALITY[var.causality],
+            variability=_variability(var),
+            initial=initial,
+            description=var.description,
+            getter=self._getter(var),
+            setter=self._setter(var),
+        )
+        self.register_variable(registered)
+        return registered.value_reference
 
     def get_real(self, vrs):
         return self._get(float, vrs, float)
@@ -244,36 +188,15 @@ class FmuAdapter(Fmi2Slave):
         """Report the failure; outside quadtrack's master also end the call with fmi2Fatal
         (pythonfmu has no fmi2Error from Python), so that no host mistakes it for a normal
         end."""
-        self.failed = True
-        if isinstance(error, ModelError):
-            message = f"{self.modelName} {where}: {error}"
-        else:
-            detail = traceback.format_exception_only(type(error), error)[-1].strip()
-            message = f"{self.modelName} {where}: {detail}"
-        self._report(message)
+        message = self._failure(where, error)
         if not self.in_master and where.startswith("step"):
             raise RuntimeError(message) from None
 
     def exit_initialization_mode(self):
-        self._settable = self._settable_after
-        implementation = self.model_class.implementation()
-        if implementation:
-            self.log(f"{self.modelName}: {implementation}", Fmi2Status.ok)
-        try:
-            self.model.initialize()
-        except Exception as error:  # in the master: never let it escape (fmi2Fatal)
-            self._fail("initialization failed", error)
-        finally:
-            self._guard_exit()
+        self._initialize_model()
 
     def terminate(self):
         self._guard_exit()
-
-    def _guard_exit(self) -> None:
-        try:
-            guard_library_exit(self.resources)
-        except Exception as error:  # a failed guard must not fail the FMU
-            self.log(f"{self.modelName}: exit guard not registered: {error}", Fmi2Status.warning)
 
     def do_step(self, current_time: float, step_size: float) -> bool:
         if self.failed:
@@ -284,10 +207,4 @@ class FmuAdapter(Fmi2Slave):
                 self._fatal_sent = True
                 raise RuntimeError(f"{self.modelName}: not stepping after an earlier failure")
             return False
-        try:
-            self.model.check_inputs_finite()
-            self.model.step(current_time, step_size)
-            return True
-        except Exception as error:
-            self._fail(f"step at t={current_time:.6g} s failed", error)
-            return False
+        return self._step_model(current_time, step_size)

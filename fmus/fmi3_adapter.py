@@ -1,0 +1,182 @@
+"""The FMI 3.0 adapter: one pythonfmu3 slave class serves every pure model.
+
+The twin of ``fmus.fmi_adapter`` (FMI 2.0, pythonfmu), from the same ``VARIABLES`` table and
+the same model code, sharing :mod:`fmus.model_binding`. A generated FMU script
+(``fmus.build`` with ``fmi=3``) declares ``class Quadrotor(Fmi3Adapter): model_class =
+QuadrotorModel``; pythonfmu3 takes ``modelName`` and ``modelIdentifier`` from the class name.
+
+Types: ``float`` -> Float64, ``int`` -> Int32 (FMI 2.0's Integer: 32 bits), ``bool`` ->
+Boolean. pythonfmu3's other classes are avoided: Binary, Clock, Float32 and the small
+integers have no Python class in pythonfmu3 0.3.4 and abort the process when called.
+
+What it writes into ``modelDescription.xml`` beyond pythonfmu3's defaults, as the FMI 2.0
+build does, so that ``fmpy validate`` finds no problem:
+
+* ``description``, ``author``, ``license``, an ``instantiationToken`` derived from the
+  sources' content hash (pythonfmu3 draws a fresh uuid1 on every build), a
+  ``DefaultExperiment`` (start 0, step 1 ms);
+* per variable: causality, description, variability (``fixed``/``tunable`` parameters,
+  ``continuous`` Float64, ``discrete`` Int32 and Boolean), ``initial="calculated"`` on outputs,
+  a ``unit`` on every Float64 and ``UnitDefinitions`` with the SI base units;
+* the independent variable ``time`` (Float64, causality ``independent``: FMI 3.0 requires
+  one; the master neither sets nor records it), registered last so that the model's
+  variables keep the value references of their table positions;
+* a ``ModelStructure`` whose ``Output`` elements depend on nothing during a step and whose
+  ``InitialUnknown`` elements depend on the inputs and parameters.
+
+Failures: FMI 3.0 lets Python return an error from a step (``Fmi3StepResult``), and pythonfmu3
+forwards log messages without debug logging, so every host sees the message in its log and
+a failed step (or a step after a failed initialization) returns ``fmi3Error``; no exception
+escapes (it would be fatal and leave the instance half-freed). A forbidden write still raises
+(pythonfmu3's set functions cannot return a status: fatal), as in FMI 2.0.
+"""
+
+from __future__ import annotations
+
+import uuid
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu3 import Boolean, DefaultExperiment, Float64, Fmi3Slave, Fmi3StepResult, Int32
+from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variability
+
+from .model import INPUT, OUTPUT, PARAMETER, Var
+from .model_binding import ModelBinding
+from .model_description import unit_definitions, unit_of
+
+__all__ = ["Fmu3Adapter"]
+
+_CAUSALITY = {
+    INPUT: Fmi3Causality.input,
+    OUTPUT: Fmi3Causality.output,
+    PARAMETER: Fmi3Causality.parameter,
+}
+_FMI_CLASS = {float: Float64, int: Int32, bool: Boolean}
+#: The name of the independent variable (FMI 3.0 requires one).
+TIME = "time"
+
+
+def _variability(var: Var) -> Fmi3Variability:
+    if var.causality == PARAMETER:
+        return Fmi3Variability.tunable if var.tunable else Fmi3Variability.fixed
+    return Fmi3Variability.continuous if var.type is float else Fmi3Variability.discrete
+
+
+def model_structure3(variables, references: dict[str, int]) -> Element:
+    """FMI 3.0 ``<ModelStructure>``: outputs without direct feedthrough, and the initial
+    unknowns depending on the inputs and parameters (by value reference)."""
+    structure = Element("ModelStructure")
+    outputs = [v for v in variables if v.causality == OUTPUT]
+    known = " ".join(
+        str(references[v.name]) for v in variables if v.causality in (INPUT, PARAMETER)
+    )
+    for v in outputs:
+        SubElement(structure, "Output", valueReference=str(references[v.name]), dependencies="")
+    for v in outputs:
+        SubElement(
+            structure, "InitialUnknown", valueReference=str(references[v.name]),
+            dependencies=known,
+        )  # fmt: skip
+    return structure
+
+
+class Fmu3Adapter(ModelBinding, Fmi3Slave):
+    """FMI 3.0 co-simulation slave around ``model_class`` (a :class:`fmus.model.Model`)."""
+
+    STATUS = Fmi3Status
+    source_hash: str = ""
+    author = "quadtrack"
+    license = "MIT"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        # pythonfmu3's base __init__ set these on the instance: ours override them
+        self.author, self.license = type(self).author, type(self).license
+        self.default_experiment = DefaultExperiment(start_time=0.0, step_size=0.001)
+        if self.source_hash:
+            self.guid = uuid.uuid5(
+                uuid.NAMESPACE_URL, f"quadtrack/fmi3/{self.modelName}/{self.source_hash}"
+            )
+        self.time = 0.0
+        self._references: dict[str, int] = {}
+        self._bind_model()
+        self._time_vr = len(self.vars)
+        self.register_variable(
+            Float64(
+                TIME,
+                causality=Fmi3Causality.independent,
+                variability=Fmi3Variability.continuous,
+                description="simulated time",
+                unit="s",
+                getter=lambda: self.time,
+            )  # fmt: skip
+        )
+        self._guard_exit()
+
+    def _register(self, var: Var) -> int:
+        """Register ``var`` with pythonfmu3; returns the value reference it gave it."""
+        kind = var.type
+        extra = {"unit": unit_of(var)} if kind is float else {}
+        registered = _FMI_CLASS[kind](
+            var.name,
+            **extra,
+            causality=_CAUSALITY[var.causality],
+            variability=_variability(var),
+            initial=Fmi3Initial.calculated if var.causality == OUTPUT else None,
+            description=var.description,
+            getter=self._getter(var),
+            setter=self._setter(var),
+        )
+        self.register_variable(registered)
+        self._references[var.name] = registered.value_reference
+        return registered.value_reference
+
+    def get_float64(self, vrs):
+        if self._time_vr in vrs:  # the independent variable is the adapter's, not the model's
+            return [self.time if vr == self._time_vr else self._get(float, (vr,), float)[0]
+                    for vr in vrs]  # fmt: skip
+        return self._get(float, vrs, float)
+
+    def get_int32(self, vrs):
+        return self._get(int, vrs, int)
+
+    def get_boolean(self, vrs):
+        return self._get(bool, vrs, bool)
+
+    def set_float64(self, vrs, values):
+        self._set(float, vrs, values, float)
+
+    def set_int32(self, vrs, values):
+        self._set(int, vrs, values, int)
+
+    def set_boolean(self, vrs, values):
+        self._set(bool, vrs, values, bool)
+
+    # -- modelDescription.xml ------------------------------------------------------------
+
+    def to_xml(self, model_options=None) -> Element:
+        root = super().to_xml(model_options or {})
+        definitions = unit_definitions(self.model_class.VARIABLES)
+        if definitions is not None:
+            # FMI 3.0 orders UnitDefinitions right after the CoSimulation element.
+            position = list(root).index(root.find("CoSimulation")) + 1
+            root.insert(position, definitions)
+        root.remove(root.find("ModelStructure"))
+        root.append(model_structure3(self.model_class.VARIABLES, self._references))
+        return root
+
+    # -- callbacks -------------------------------------------------------------------------
+
+    def exit_initialization_mode(self):
+        self._initialize_model()
+
+    def terminate(self):
+        self._guard_exit()
+
+    def do_step(self, current_time: float, step_size: float) -> Fmi3StepResult:
+        if self.failed:
+            self.log(f"{self.modelName}: not stepping after an earlier failure", Fmi3Status.error)
+            return Fmi3StepResult(status=Fmi3Status.error)
+        if not self._step_model(current_time, step_size):
+            return Fmi3StepResult(status=Fmi3Status.error)
+        self.time = current_time + step_size
+        return Fmi3StepResult()
