@@ -53,6 +53,7 @@ _CAUSALITY = {
 _FMI_CLASS = {float: Float64, int: Int32, bool: Boolean}
 #: The name of the independent variable (FMI 3.0 requires one).
 TIME = "time"
+_TIME_UNIT = Var(TIME, OUTPUT, 0.0, "simulated time", "s")  # its unit, for UnitDefinitions
 
 
 def _variability(var: Var) -> Fmi3Variability:
@@ -155,7 +156,8 @@ class Fmu3Adapter(ModelBinding, Fmi3Slave):
 
     def to_xml(self, model_options=None) -> Element:
         root = super().to_xml(model_options or {})
-        definitions = unit_definitions(self.model_class.VARIABLES)
+        # the units of the model's variables and of the time (seconds)
+        definitions = unit_definitions(self.model_class.VARIABLES + (_TIME_UNIT,))
         if definitions is not None:
             # FMI 3.0 orders UnitDefinitions right after the CoSimulation element.
             position = list(root).index(root.find("CoSimulation")) + 1

@@ -36,6 +36,7 @@ import math
 from graphlib import CycleError, TopologicalSorter
 
 from .errors import OutputError
+from .fmi_types import TYPES
 from .slave import check
 
 
@@ -147,6 +148,14 @@ def schedule(nodes: list[Node], period: int) -> list[list[Node]]:
     return [[n for n in nodes if k % n.multiple == 0] for k in range(period)]
 
 
+def _discrete(batch) -> bool:
+    """An Integer, Enumeration or Boolean batch (of any width): set only what changed."""
+    kind = getattr(batch, "kind", None)
+    if kind is None:  # a batch of another kind of slave: its function names the type
+        return batch.function.endswith(("Integer", "Boolean"))
+    return TYPES[kind].family in ("Integer", "Enumeration", "Boolean")
+
+
 class FixedStep:
     """Base class: ``step(k)`` advances every due node over tick ``k``."""
 
@@ -164,9 +173,7 @@ class FixedStep:
         for node in nodes:
             node.real_sum = None if node.real_get is None else summable(node.real_get.values)
         for node in nodes:  # (batch, the values it last set or None: always set)
-            node.set_plan = [
-                (b, [] if b.function.endswith(("Integer", "Boolean")) else None) for b in node.sets
-            ]
+            node.set_plan = [(b, [] if _discrete(b) else None) for b in node.sets]
 
     def active(self, k: int) -> list[Node]:
         table = self.table
@@ -207,7 +214,7 @@ class FixedStep:
         status = node.do_step(t, node.h)
         node.fresh = True
         if status > 1:
-            check(node.slave, "fmi2DoStep", status, t)
+            check(node.slave, f"{getattr(node.slave, 'prefix', 'fmi2')}DoStep", status, t)
 
 
 class GaussSeidel(FixedStep):

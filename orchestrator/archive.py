@@ -25,7 +25,7 @@ import zlib
 from pathlib import Path, PurePosixPath
 
 from fmpy import platform as fmpy_platform
-from fmpy import read_model_description, sharedLibraryExtension
+from fmpy import platform_tuple, read_model_description, sharedLibraryExtension
 
 from .errors import FmuError, one_line
 
@@ -158,7 +158,7 @@ def unpacked(fmu: str | Path):
     """``(folder, model_description)`` of ``fmu``, extracted once per process and content.
 
     Raises :class:`FmuError` (one line, naming the file) for anything that is not a readable
-    FMI 2.0 co-simulation FMU with a binary for this platform.
+    FMI 2.0 or 3.0 co-simulation FMU with a binary for this platform.
     """
     path = Path(fmu)
     if not path.is_file() and not path.is_dir():
@@ -184,27 +184,37 @@ def _read_description(path: Path, folder: Path):
     if not xml.is_file():
         raise FmuError(f"{path}: no modelDescription.xml in the archive (not an FMU)")
     version = _fmi_version(xml)
-    if version is not None and version != "2.0":
-        raise FmuError(f"{path}: FMI version {version}, expected 2.0")
+    if version is not None and not _supported(version):
+        raise FmuError(f"{path}: FMI version {version}, expected {EXPECTED}")
     try:
         description = read_model_description(str(xml))
     except Exception as error:  # fmpy raises plain exceptions for bad XML
         problems = getattr(error, "problems", None)  # fmpy's ValidationError
         detail = problems[0] if problems else (str(error).splitlines() or [repr(error)])[0]
         raise FmuError(f"{path}: invalid modelDescription.xml: {one_line(detail)}") from None
-    if description.fmiVersion != "2.0":
-        raise FmuError(f"{path}: FMI version {description.fmiVersion}, expected 2.0")
+    if not _supported(description.fmiVersion):
+        raise FmuError(f"{path}: FMI version {description.fmiVersion}, expected {EXPECTED}")
     if description.coSimulation is None:
-        raise FmuError(f"{path}: not a co-simulation FMU (expected FMI 2.0 co-simulation)")
+        raise FmuError(f"{path}: not a co-simulation FMU (expected FMI {EXPECTED} co-simulation)")
     _check_references(path, description)
     identifier = description.coSimulation.modelIdentifier
-    binary = folder / "binaries" / fmpy_platform / (identifier + sharedLibraryExtension)
+    platform = platform_tuple if description.fmiVersion.startswith("3") else fmpy_platform
+    binary = folder / "binaries" / platform / (identifier + sharedLibraryExtension)
     if not binary.is_file():
         raise FmuError(
-            f"{path}: no binary for this platform (expected binaries/{fmpy_platform}/"
+            f"{path}: no binary for this platform (expected binaries/{platform}/"
             f"{identifier}{sharedLibraryExtension} in the archive)"
         )
     return description
+
+
+#: The FMI versions the master runs.
+EXPECTED = "2.0 or 3.0"
+
+
+def _supported(version: str) -> bool:
+    """FMI 2.0, and 3.0 with its minor releases (3.0.1, 3.0.2)."""
+    return version == "2.0" or version == "3.0" or version.startswith("3.0.")
 
 
 def _fmi_version(xml: Path) -> str | None:

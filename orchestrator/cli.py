@@ -17,7 +17,7 @@ from .errors import QuadtrackError, describe_error, silence_stdout
 def cmd_build(args) -> int:
     from fmus.build import build_all
 
-    for result in build_all(args.build_dir, force=args.force):
+    for result in build_all(args.build_dir, force=args.force, fmi=args.fmi):
         state = "built" if result.rebuilt else "up to date"
         print(f"{result.model_name:24s} {state:11s} {result.path}")
     return 0
@@ -26,7 +26,7 @@ def cmd_build(args) -> int:
 def cmd_validate(args) -> int:
     from .project import validate_fmus
 
-    rows = validate_fmus(args.build_dir)
+    rows = validate_fmus(args.build_dir, fmi=args.fmi)
     print(f"{'FMU':24s} {'model description':20s} {'0.1 s alone':14s} {'wall [ms]':>9s}")
     for row in rows:
         described = "ok" if not row["problems"] else f"{len(row['problems'])} problem(s)"
@@ -38,7 +38,7 @@ def cmd_validate(args) -> int:
         if row["run"] != "ok":
             print(f"    {row['run']}")
     failed = [r for r in rows if r["problems"] or r["run"] != "ok"]
-    print(f"{len(rows) - len(failed)} of {len(rows)} FMUs valid")
+    print(f"{len(rows) - len(failed)} of {len(rows)} FMI {args.fmi}.0 FMUs valid")
     return 1 if failed else 0
 
 
@@ -47,7 +47,7 @@ def cmd_run(args) -> int:
 
     from .project import load, simulate
 
-    system = load(args.config, args.set, stop=args.stop)
+    system = load(args.config, args.set, args.fmi, stop=args.stop)
     if not args.quiet:
         for warning in system.warnings:
             print(f"warning: {warning}", file=sys.stderr)
@@ -171,7 +171,7 @@ def cmd_info(args) -> int:
     from .project import models
 
     target = args.fmu
-    known = models()
+    known = models(args.fmi)
     if str(target).lower().endswith(".ssp"):
         from .errors import ConfigError
 
@@ -197,7 +197,7 @@ def cmd_export_ssp(args) -> int:
     from .project import load
     from .ssp_export import export_ssp
 
-    path = export_ssp(load(args.config, args.set, stop=args.stop), args.output)
+    path = export_ssp(load(args.config, args.set, args.fmi, stop=args.stop), args.output)
     print(f"SSP written to {path}")
     return 0
 
@@ -211,6 +211,7 @@ def add_interop_commands(sub) -> None:
         "--set", action="append", default=[], metavar="COMP.VAR=VALUE",
         help="override a parameter or start value (or any dotted key); repeatable",
     )  # fmt: skip
+    add_fmi_option(export)
     export.set_defaults(func=cmd_export_ssp)
 
 
@@ -254,6 +255,13 @@ def add_sweep_command(sub) -> None:
     sweep.set_defaults(func=cmd_sweep)
 
 
+def add_fmi_option(parser) -> None:
+    parser.add_argument(
+        "--fmi", type=int, choices=(2, 3), default=2,
+        help="the FMI version of the project's models (their builds: build/fmus, build/fmi3)",
+    )  # fmt: skip
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error (exit status 2) instead of usage plus error."""
 
@@ -292,12 +300,14 @@ def make_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     build = sub.add_parser("build", help="build every FMU (only what changed)")
-    build.add_argument("--build-dir", default=None, help="default: build/fmus")
+    build.add_argument("--build-dir", default=None, help="default: build/fmus (FMI 3: build/fmi3)")
+    add_fmi_option(build)
     build.add_argument("--force", action="store_true", help="rebuild even if up to date")
     build.set_defaults(func=cmd_build)
 
     validate = sub.add_parser("validate", help="build, validate and briefly run every FMU")
-    validate.add_argument("--build-dir", default=None, help="default: build/fmus")
+    validate.add_argument("--build-dir", default=None, help="default: build/fmus or build/fmi3")
+    add_fmi_option(validate)
     validate.set_defaults(func=cmd_validate)
 
     run = sub.add_parser("run", help="run a co-simulation from a YAML config")
@@ -312,6 +322,7 @@ def make_parser() -> argparse.ArgumentParser:
         help="override a parameter or start value (or any dotted key); repeatable",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar, no warnings")
+    add_fmi_option(run)
     run.set_defaults(func=cmd_run)
 
     plot = sub.add_parser("plot", help="redraw the figures and metrics of a run folder")
@@ -334,6 +345,7 @@ def make_parser() -> argparse.ArgumentParser:
 
     info = sub.add_parser("info", help="print an FMU's variables")
     info.add_argument("fmu", help="a project model name (e.g. Quadrotor) or a path to an .fmu")
+    add_fmi_option(info)
     info.set_defaults(func=cmd_info)
     add_interop_commands(sub)
     add_sweep_command(sub)
@@ -370,7 +382,6 @@ def _main(argv: list[str] | None) -> int:
             traceback.print_exc()
         print(f"error: {describe_error(error)}", file=sys.stderr)
         return 1
-
 
 
 if __name__ == "__main__":

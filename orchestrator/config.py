@@ -25,8 +25,7 @@ from typing import Any
 from .archive import unpacked
 from .config_wiring import check_connections, check_events, check_record, ticks_of
 from .errors import ConfigError, FmuError
-from .fmi_types import INT_MAX, INT_MIN, convert
-from .fmi_types import NAMES as TYPES
+from .fmi_types import INT_MAX, INT_MIN, TYPES, convert
 from .loader import (
     CORE_KEYS,
     Origins,
@@ -162,10 +161,11 @@ def _resolve_fmu(spec, path: tuple, models: Models, check: Problems):
 
 
 def variables_of(component: str, description) -> dict[str, Variable]:
-    """The variables of a model description that the master handles, by name."""
+    """The variables of a model description that the master handles, by name (not FMI 3.0's
+    independent variable: the master's own time, never set nor recorded)."""
     out = {}
     for v in description.modelVariables:
-        if v.type in TYPES:
+        if v.type in TYPES and v.causality != "independent":
             declared = getattr(v.declaredType, "items", None) or ()
             items = tuple((item.name, int(item.value)) for item in declared)
             unit = v.unit or getattr(v.declaredType, "unit", None) or ""
@@ -212,7 +212,7 @@ def _component_values(name, index, spec, variables, seed, check: Problems) -> tu
     auto = variables.get("seed")
     if (
         auto is not None
-        and auto.type == "Integer"
+        and TYPES[auto.type].family == "Integer"
         and auto.causality == "parameter"
         and "seed" not in values
         and seed is not None

@@ -10,7 +10,7 @@ from __future__ import annotations
 import fnmatch
 import math
 
-from .fmi_types import TYPES, convert
+from .fmi_types import TYPES, connectable, convert
 from .problems import Problems, close
 from .structure import Connection, Event, Variable
 
@@ -72,6 +72,12 @@ def _a(word: str) -> str:
     return f"{'an' if word[:1] in 'aeiou' else 'a'} {word}"
 
 
+def _narrowing(source: Variable, target: Variable) -> str:
+    if TYPES[source.type].family == TYPES[target.type].family:
+        return f" (a {target.type} cannot hold every {source.type} value)"
+    return ""
+
+
 def _connection_problems(source: Variable, target: Variable, factor, offset) -> list[str]:
     problems = []
     if source.causality not in ("output", "parameter", "calculatedParameter", "local"):
@@ -80,11 +86,15 @@ def _connection_problems(source: Variable, target: Variable, factor, offset) -> 
         )
     if target.causality != "input":
         problems.append(f"{target.full} is {_a(target.causality)}: expected an input as the target")
-    if source.type != target.type:
+    unsupported = [v for v in (source, target) if not TYPES[v.type].supported]
+    for v in unsupported:
+        problems.append(f"{v.full} is a {v.type} variable: not supported by this master")
+    if not unsupported and not connectable(source.type, target.type):
         problems.append(
             f"type mismatch: {source.full} is {source.type}, {target.full} is {target.type}"
+            + _narrowing(source, target)
         )
-    if (factor, offset) != (1.0, 0.0) and source.type != "Real":
+    if (factor, offset) != (1.0, 0.0) and TYPES[source.type].family != "Real":
         problems.append(f"factor/offset need Real variables, {source.full} is {source.type}")
     elif (
         not problems
@@ -175,10 +185,12 @@ def check_record(raw, comps: dict, step, check: Problems):
 
 
 def _recordable(variables: list[Variable], check: Problems) -> list[Variable]:
-    """``variables`` without those result.csv cannot hold (Strings), with a warning."""
-    left_out = [v.full for v in variables if not TYPES[v.type].recorded]
-    if left_out:
-        check.warn(f"record: {', '.join(left_out)}: String variables are not recorded")
+    """``variables`` without those result.csv cannot hold (Strings, Binaries, Clocks), with a
+    warning."""
+    left_out = [v for v in variables if not TYPES[v.type].recorded]
+    for kind in dict.fromkeys(v.type for v in left_out):
+        names = ", ".join(v.full for v in left_out if v.type == kind)
+        check.warn(f"record: {names}: {kind} variables are not recorded")
     return [v for v in variables if TYPES[v.type].recorded]
 
 

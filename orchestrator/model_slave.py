@@ -18,10 +18,11 @@ code, an in-process run therefore equals the FMI run to the last bit.
 from __future__ import annotations
 
 import traceback
+from ctypes import c_double
 from operator import itemgetter
 
 from .errors import SlaveError, one_line
-from .fmi_types import TYPES
+from .fmi_types import TYPES, call
 
 OK, DISCARD, ERROR = 0, 2, 3
 
@@ -31,15 +32,17 @@ class ModelBatch:
     interface: ``function``, ``n``, ``refs``, ``values`` and ``call() -> status``)."""
 
     __slots__ = (
-        "function", "n", "refs", "values", "call", "_names", "_attributes", "_convert",
+        "kind", "function", "n", "refs", "values", "call", "_names", "_attributes", "_convert",
         "_pick", "_view",
     )  # fmt: skip
 
     def __init__(self, slave: ModelSlave, kind: str, refs: list[int], setter: bool):
-        self.function = f"fmi2{'Set' if setter else 'Get'}{TYPES[kind].functions}"
+        ctype, suffix = call(slave.description.fmiVersion, kind)
+        self.kind = kind
+        self.function = f"{slave.prefix}{'Set' if setter else 'Get'}{suffix}"
         self.n = len(refs)
         self.refs = list(refs)
-        self.values = (TYPES[kind].ctype * self.n)()
+        self.values = (ctype * self.n)()
         self._names = [slave.names[kind][r] for r in refs]
         self._attributes = slave.model.__dict__
         self._convert = TYPES[kind].python
@@ -50,7 +53,7 @@ class ModelBatch:
         else:  # itemgetter of one name returns the value, not a tuple
             self._pick = lambda d, names=names: tuple(d[n] for n in names)
         # doubles read out of the array as Python floats (what float() of each gives), fast
-        real = kind == "Real" and self.n > 0
+        real = ctype is c_double and self.n > 0
         self._view = memoryview(self.values).cast("B").cast("d") if real else None
         self.call = self._set if setter else self._get
 
@@ -76,6 +79,7 @@ class ModelSlave:
         self.name = name
         self.model = model
         self.description = description
+        self.prefix = "fmi3" if description.fmiVersion.startswith("3") else "fmi2"
         self.variables = {v.name: v for v in description.modelVariables}
         self.names = {kind: {} for kind in TYPES}  # type -> value reference -> attribute
         for v in description.modelVariables:
@@ -110,13 +114,13 @@ class ModelSlave:
         except Exception as error:
             self._fail("initialization failed", error)
             raise SlaveError(
-                self.name, "fmi2ExitInitializationMode", ERROR, self._errors(), self.now
+                self.name, f"{self.prefix}ExitInitializationMode", ERROR, self._errors(), self.now
             ) from None
 
     def do_step(self, time: float, step: float) -> None:
         status = self._step(time, step)
         if status > 1:
-            raise SlaveError(self.name, "fmi2DoStep", status, self._errors(), time)
+            raise SlaveError(self.name, f"{self.prefix}DoStep", status, self._errors(), time)
 
     def terminate(self) -> None:
         pass

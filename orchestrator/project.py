@@ -4,8 +4,9 @@ The core (:mod:`orchestrator.config`, :mod:`orchestrator.simulation`, ...) knows
 only. This module passes it what quadtrack adds:
 
 * ``MODELS``: a component's ``fmu:`` may name one of the project's models (``Quadrotor``,
-  ``Camera``, ...); it resolves to ``build/fmus/<Model>.fmu``, built on demand from the
-  sources in ``fmus/`` (content-hash cached);
+  ``Camera``, ...); it resolves to ``build/fmus/<Model>.fmu`` (with ``fmi=3``: the FMI 3.0
+  build, ``build/fmi3/<Model>.fmu``), built on demand from the sources in ``fmus/``
+  (content-hash cached);
 * ``SECTIONS``: the ``mission:`` section (roles, metrics and figures after a run);
 * in-process slaves: with ``in_process=True`` every component whose FMU is one of the
   project's models runs its pure model class directly (:class:`ModelSlave`), with the same
@@ -28,12 +29,13 @@ from .model_slave import ModelSlave
 SECTIONS = {"mission": MISSION}
 
 
-def models() -> dict:
-    """The project's model names, each -> a function that returns its up-to-date FMU."""
+def models(fmi: int = 2) -> dict:
+    """The project's model names, each -> a function that returns its up-to-date FMU (of FMI
+    version ``fmi``: 2 or 3)."""
     from fmus import MODELS
     from fmus.build import fmu_path
 
-    return {name: functools.partial(fmu_path, name) for name in MODELS}
+    return {name: functools.partial(fmu_path, name, fmi=fmi) for name in MODELS}
 
 
 def model_class(name: str):
@@ -53,9 +55,10 @@ def in_process_slave(component):
     return ModelSlave(component.name, model_class(name)(), component.description)
 
 
-def load(config, overrides=None, **updates):
-    """:func:`orchestrator.config.load` with the project's models and sections."""
-    return core_config.load(config, overrides, models=models(), sections=SECTIONS, **updates)
+def load(config, overrides=None, fmi: int = 2, **updates):
+    """:func:`orchestrator.config.load` with the project's models (their FMI ``fmi`` builds)
+    and sections."""
+    return core_config.load(config, overrides, models=models(fmi), sections=SECTIONS, **updates)
 
 
 def simulate(
@@ -70,25 +73,30 @@ def simulate(
     )
 
 
-def run(config, out=None, set=None, progress=None, in_process: bool = False, **overrides):
-    """Load, check and run ``config``; return the structured result array.
+def run(
+    config, out=None, set=None, progress=None, in_process: bool = False, fmi: int = 2,
+    **overrides,
+):  # fmt: skip
+    """Load, check and run ``config`` (the project's models from their FMI ``fmi`` builds);
+    return the structured result array.
 
     >>> result = run("configs/paper.yaml", stop=2.0, set={"uav.m": 0.7})  # doctest: +SKIP
     """
-    system = load(config, set, **overrides)
+    system = load(config, set, fmi, **overrides)
     result, _info = simulate(system, out=out, progress=progress, in_process=in_process)
     return result
 
 
-def export_ssp(config, path, overrides=None, **updates):
+def export_ssp(config, path, overrides=None, fmi: int = 2, **updates):
     """Load ``config`` like :func:`load` and write it as an SSP 1.0 archive at ``path``."""
     from .ssp_export import export_ssp as write
 
-    return write(load(config, overrides, **updates), path)
+    return write(load(config, overrides, fmi, **updates), path)
 
 
-def validate_fmus(build_dir=None, run_seconds: float = 0.1) -> list[dict]:
-    """Build every FMU, validate its model description with fmpy and run it alone briefly."""
+def validate_fmus(build_dir=None, run_seconds: float = 0.1, fmi: int = 2) -> list[dict]:
+    """Build every FMU (of FMI version ``fmi``), validate its model description with fmpy
+    and run it alone briefly."""
     from fmpy.validation import validate_fmu
 
     from fmus.build import build_all
@@ -97,7 +105,7 @@ def validate_fmus(build_dir=None, run_seconds: float = 0.1) -> list[dict]:
     from .single import simulate_single
 
     rows = []
-    for result in build_all(build_dir):
+    for result in build_all(build_dir, fmi=fmi):
         problems = validate_fmu(str(result.path))
         started = time.perf_counter()
         try:

@@ -12,6 +12,11 @@ Two facts about pythonfmu FMUs (measured here; docs/fmus.md) shape this module:
   :func:`orchestrator.archive.unpacked` therefore extracts each FMU once per process (keyed by
   content hash) and :meth:`Slave.free` frees the instance without unloading the library.
 * After a fatal status nothing more may be called on the instance.
+
+An FMI 3.0 FMU gets the same interface over fmpy's ``FMU3Slave``:
+``Slave(name, fmu)`` returns an :class:`orchestrator.slave3.Slave3` for it, so that the
+execution, the batches and the recording are the same for both versions and one system
+mixes them.
 """
 
 from __future__ import annotations
@@ -33,7 +38,7 @@ from fmpy.fmi2 import defaultCallbacks as _fmpy_callbacks
 
 from .archive import unpacked
 from .errors import SlaveError, one_line
-from .fmi_types import TYPES, from_c, to_c
+from .fmi_types import NAMES, call, from_c, to_c
 
 #: The environment variable the project's FMI adapter reads at instantiation (the master's
 #: own name for it: the core imports nothing of the project).
@@ -41,7 +46,18 @@ MASTER_ENVIRONMENT = "QUADTRACK_MASTER"
 
 
 class Slave:
-    """One instance of an FMI 2.0 co-simulation FMU, named ``name`` in its system."""
+    """One instance of an FMI 2.0 co-simulation FMU, named ``name`` in its system (of an FMI
+    3.0 one: :class:`orchestrator.slave3.Slave3`, which ``Slave(name, fmu)`` returns)."""
+
+    #: The prefix of the FMI functions named in errors.
+    prefix = "fmi2"
+
+    def __new__(cls, name: str, fmu: str | Path, logging: bool = True):
+        if cls is Slave and unpacked(Path(fmu))[1].fmiVersion.startswith("3"):
+            from .slave3 import Slave3
+
+            cls = Slave3
+        return super().__new__(cls)
 
     def __init__(self, name: str, fmu: str | Path, logging: bool = True):
         self.name = name
@@ -53,11 +69,14 @@ class Slave:
         self.instantiated = False
         self.now: float | None = None  # simulated time named in lifecycle errors
         self._logging = logging
-        self._fmu = FMU2Slave(
+        self._fmu = self._open()
+
+    def _open(self):
+        return FMU2Slave(
             guid=self.description.guid,
             unzipDirectory=str(self.folder),
             modelIdentifier=self.description.coSimulation.modelIdentifier,
-            instanceName=name,
+            instanceName=self.name,
         )
 
     # -- lifecycle -------------------------------------------------------------------------
@@ -73,16 +92,22 @@ class Slave:
         callbacks.allocateMemory = _fmpy_callbacks.allocateMemory
         callbacks.freeMemory = _fmpy_callbacks.freeMemory
         self._callbacks = callbacks
+        self._instantiate(
+            "fmi2Instantiate",
+            lambda: self._fmu.instantiate(callbacks=callbacks, loggingOn=self._logging),
+        )
+
+    def _instantiate(self, function: str, instantiate) -> None:
         try:
             # quadtrack's own FMUs: report failures through the log only (we read it), not
             # also on stderr with fmi2Fatal as for other hosts (fmus/fmi_adapter.py)
             os.environ[MASTER_ENVIRONMENT] = "1"
             try:
-                self._fmu.instantiate(callbacks=callbacks, loggingOn=self._logging)
+                instantiate()
             finally:
                 os.environ.pop(MASTER_ENVIRONMENT, None)
         except Exception:
-            raise SlaveError(self.name, "fmi2Instantiate", None, self._errors(), self.now) from None
+            raise SlaveError(self.name, function, None, self._errors(), self.now) from None
         self.instantiated = True
 
     def _call(self, function: str, call, *args):
@@ -117,14 +142,14 @@ class Slave:
 
     def exit_initialization(self) -> None:
         before = len(self.messages)
-        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
+        self._call(f"{self.prefix}ExitInitializationMode", self._fmu.exitInitializationMode)
         # pythonfmu cannot return an error from exitInitializationMode: an FMU that logged an
         # error while initializing has failed to initialize.
         failed = [m for s, m in self.messages[before:] if s >= fmi2Error]
         if failed:
             raise SlaveError(
                 self.name,
-                "fmi2ExitInitializationMode",
+                f"{self.prefix}ExitInitializationMode",
                 fmi2Error,
                 one_line("; ".join(failed)),
                 self.now,
@@ -135,7 +160,7 @@ class Slave:
 
     def terminate(self) -> None:
         if self.instantiated and not self.dead:
-            self._call("fmi2Terminate", self._fmu.terminate)
+            self._call(f"{self.prefix}Terminate", self._fmu.terminate)
 
     def free(self) -> None:
         """Free the instance but keep the library loaded (see the module docstring)."""
@@ -183,14 +208,16 @@ class Slave:
 
 def _by_type(variables: dict, names) -> dict[str, list[str]]:
     """``names`` grouped by the FMI type of their variable (types in table order)."""
-    groups: dict[str, list[str]] = {kind: [] for kind in TYPES}
+    groups: dict[str, list[str]] = {kind: [] for kind in NAMES}
     for name in names:
         groups[variables[name].type].append(name)
     return {kind: chosen for kind, chosen in groups.items() if chosen}
 
 
 class Batch:
-    """One batched ``fmi2Get<Type>``/``fmi2Set<Type>`` on one slave, arrays preallocated.
+    """One batched ``fmi2Get<Type>``/``fmi2Set<Type>`` on one slave, arrays preallocated
+    (``fmi3Get<Type>``/``fmi3Set<Type>`` for an FMI 3.0 one: one more argument, the number of
+    values, equal to the number of scalar variables).
 
     ``values`` is a ctypes array (index it, or view it with ``numpy.ctypeslib.as_array``);
     ``call()`` returns the raw FMI status (0 ok, 1 warning, 2 discard, 3 error, 4 fatal) and
@@ -198,19 +225,23 @@ class Batch:
     :meth:`Slave.instantiate`. Check a non-zero status with :meth:`Slave.check`.
     """
 
-    __slots__ = ("function", "n", "refs", "vr", "values", "_raw", "_component")
+    __slots__ = ("kind", "function", "n", "refs", "vr", "values", "_raw", "_component", "call")
 
     def __init__(self, slave: Slave, kind: str, refs: list[int], setter: bool):
-        self.function = f"fmi2{'Set' if setter else 'Get'}{TYPES[kind].functions}"
+        ctype, suffix = call(slave.description.fmiVersion, kind)
+        self.kind = kind
+        self.function = f"{slave.prefix}{'Set' if setter else 'Get'}{suffix}"
         self.n = len(refs)
         self.refs = list(refs)
         self.vr = (fmi2ValueReference * self.n)(*refs)
-        self.values = (TYPES[kind].ctype * self.n)()
-        self._raw = slave._fmu._functions[self.function]
-        self._component = slave._fmu.component
-
-    def call(self) -> int:
-        return self._raw(self._component, self.vr, self.n, self.values)
+        self.values = (ctype * self.n)()
+        self._raw = raw = slave._fmu._functions[self.function]
+        self._component = component = slave._fmu.component
+        vr, n, values = self.vr, self.n, self.values
+        if slave.prefix == "fmi3":
+            self.call = lambda: raw(component, vr, n, values, n)
+        else:
+            self.call = lambda: raw(component, vr, n, values)
 
 
 def check(slave: Slave, function: str, status: int, time: float | None = None) -> None:

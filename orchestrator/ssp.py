@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+from .fmi_types import TYPES
+
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -41,11 +43,21 @@ def real_text(value: float) -> str:
     return repr(float(value))
 
 
+def ssp_type(fmi_type: str) -> str:
+    """The SSP 1.0 type (``ssc:Real`` ...) of an FMI 2.0 or 3.0 variable type: its family
+    (a Float64 is an ssc:Real, an Int16 an ssc:Integer)."""
+    return TYPES[fmi_type].family
+
+
 def value_text(kind: str, value) -> str:
-    if kind == "Real":
+    """``value`` of the FMI type ``kind`` as an SSP attribute value."""
+    family = ssp_type(kind) if kind in TYPES else kind
+    if family == "Real":
         return real_text(value)
-    if kind == "Integer":
+    if family in ("Integer", "Enumeration"):
         return str(int(value))
+    if family == "String":
+        return str(value)
     return "true" if value else "false"
 
 

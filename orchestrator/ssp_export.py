@@ -39,7 +39,7 @@ import zipfile
 from pathlib import Path
 
 from .errors import ConfigError
-from .fmi_types import NAMES as TYPES
+from .fmi_types import TYPES
 from .ssp import (
     FMU_TYPE,
     NS,
@@ -50,6 +50,7 @@ from .ssp import (
     entry_name,
     qname,
     real_text,
+    ssp_type,
     step_size_hint,
     value_text,
 )
@@ -127,7 +128,9 @@ def _component_element(elements, comp, source: str, step: float, taken) -> dict[
         elements, qname("ssd", "Component"), name=comp.name, type=FMU_TYPE, source=source
     )
     ports = [
-        v for v in comp.description.modelVariables if v.causality in _KINDS and v.type in TYPES
+        v
+        for v in comp.description.modelVariables
+        if v.causality in _KINDS and v.type in TYPES and TYPES[v.type].supported
     ]
     if ports:
         connectors = etree.SubElement(el, qname("ssd", "Connectors"))
@@ -135,7 +138,7 @@ def _component_element(elements, comp, source: str, step: float, taken) -> dict[
             c = etree.SubElement(
                 connectors, qname("ssd", "Connector"), name=v.name, kind=v.causality
             )
-            etree.SubElement(c, qname("ssc", v.type))
+            etree.SubElement(c, qname("ssc", ssp_type(v.type)))
     files = {}
     if comp.values:
         ssv_name = f"resources/{entry_name(comp.name)}.ssv"
@@ -226,5 +229,5 @@ def _parameter_set(comp) -> bytes:
     for name, value in comp.values:
         kind = comp.variables[name].type
         p = etree.SubElement(params, qname("ssv", "Parameter"), name=name)
-        etree.SubElement(p, qname("ssv", kind), value=value_text(kind, value))
+        etree.SubElement(p, qname("ssv", ssp_type(kind)), value=value_text(kind, value))
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)

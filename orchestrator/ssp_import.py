@@ -16,9 +16,10 @@ from pathlib import Path, PurePosixPath
 
 from .archive import extracted
 from .errors import ConfigError, FmuError
-from .fmi_types import NAMES as _TYPES
 from .problems import Problems
 from .ssp import FMU_TYPE, NS, OSP_TYPE, QUADTRACK_TYPE, qname
+
+_TYPES = ("Real", "Integer", "Boolean")  # the SSP value types read (of any FMI version)
 
 #: The longest step size hint read [s] (a component that steps once a day is a mistake).
 MAX_HINT = 86400.0
