@@ -19,7 +19,7 @@ from .errors import ConfigError, FmuError
 from .problems import Problems
 from .ssp import FMU_TYPE, NS, OSP_TYPE, QUADTRACK_TYPE, qname
 
-_TYPES = ("Real", "Integer", "Boolean")  # the SSP value types read (of any FMI version)
+_TYPES = ("Real", "Integer", "Boolean", "String")  # the SSP value types read (any FMI version)
 
 #: The longest step size hint read [s] (a component that steps once a day is a mistake).
 MAX_HINT = 86400.0
@@ -58,13 +58,15 @@ class _Reader(Problems):
 
 
 def _parse_value(reader: _Reader, el, where: str):
-    for kind in _TYPES + ("String", "Enumeration", "Binary"):
+    for kind in _TYPES + ("Enumeration", "Binary"):
         typed = el.find(f"ssv:{kind}", NS)
         if typed is None:
             continue
         if kind not in _TYPES:
-            reader.fail(where, f"{kind} values are not supported (Real, Integer, Boolean)")
+            reader.fail(where, f"{kind} values are not supported ({', '.join(_TYPES)})")
         text = reader.attr(typed, "value", f"{where}/ssv:{kind}")
+        if kind == "String":
+            return text
         try:
             if kind == "Real":
                 return float(text)
@@ -77,7 +79,7 @@ def _parse_value(reader: _Reader, el, where: str):
         if text in ("false", "0"):
             return False
         reader.fail(f"{where}/ssv:{kind}", f"expected true or false, got {text!r}")
-    reader.fail(where, "expected an ssv:Real, ssv:Integer or ssv:Boolean value")
+    reader.fail(where, "expected an ssv:Real, ssv:Integer, ssv:Boolean or ssv:String value")
 
 
 def _parameter_values(reader: _Reader, pset, where: str) -> dict:

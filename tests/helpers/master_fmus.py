@@ -7,6 +7,8 @@ with Enumeration and String variables) are tiny FMI 2.0 co-simulation FMUs writt
 compiled here with the system compiler: FMUs not made with pythonfmu. ``CHangTerminate`` and
 ``CHangStep`` are CGain compiled with ``QTT_HANG`` 1 and 2: a native hang (``sleep`` for ever)
 in ``fmi2Terminate`` and in ``fmi2DoStep`` from t = 0.005 s, which Python cannot interrupt.
+``C3Types`` (tests/fmu_sources/c3) is an FMI 3.0 co-simulation FMU in C with variables of
+most FMI 3.0 types (Float32, Int8, UInt16, Int64, UInt64, String, a Binary the master refuses).
 """
 
 from __future__ import annotations
@@ -41,14 +43,17 @@ def _build_python(script: Path, dest: Path) -> Path:
         sys.modules.pop(script.stem, None)
 
 
-def _build_c(dest: Path, name: str, folder: str, identifier: str, defines=()) -> Path:
-    """Compile ``tests/fmu_sources/<folder>/<identifier>.c`` (with the ``-D`` ``defines``) into
-    ``<dest>/<name>.fmu``."""
+def _build_c(
+    dest: Path, name: str, folder: str, identifier: str, defines=(), extra=(), platform="linux64"
+) -> Path:
+    """Compile ``tests/fmu_sources/<folder>/<identifier>.c`` and the ``extra`` sources there
+    (with the ``-D`` ``defines``) into ``<dest>/<name>.fmu``, the library in
+    ``binaries/<platform>`` (FMI 3.0: ``x86_64-linux``)."""
     import fmpy
 
     headers = Path(fmpy.__file__).parent / "c-code"
     work = dest / name
-    binaries = work / "binaries" / "linux64"
+    binaries = work / "binaries" / platform
     binaries.mkdir(parents=True)
     compiler = shutil.which("cc") or shutil.which("gcc")
     subprocess.run(
@@ -60,6 +65,7 @@ def _build_c(dest: Path, name: str, folder: str, identifier: str, defines=()) ->
             f"-I{headers}",
             *(f"-D{define}" for define in defines),
             str(HERE / folder / f"{identifier}.c"),
+            *(str(HERE / folder / source) for source in extra),
             "-o",
             str(binaries / f"{identifier}.so"),
         ],
@@ -82,6 +88,9 @@ def build_test_fmus() -> dict[str, Path]:
     if os.name == "posix" and (shutil.which("cc") or shutil.which("gcc")):
         out["CGain"] = _build_c(dest, "CGain", "c", "cgain")
         out["CEnum"] = _build_c(dest, "CEnum", "c_enum", "cenum")
+        out["C3Types"] = _build_c(
+            dest, "C3Types", "c3", "c3types", extra=["stubs3.c"], platform="x86_64-linux"
+        )
         for name, where in (("CHangTerminate", 1), ("CHangStep", 2)):
             out[name] = _build_c(dest, name, "c", "cgain", [f"QTT_HANG={where}"])
     return out
