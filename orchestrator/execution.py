@@ -53,6 +53,7 @@ from .manipulators import Scheduler
 from .observers import Recorder, WriteError, check_budget
 from .signals import Reaper, Signals, StepTimeout
 from .slave import Slave, check
+from .slave3 import open_slave
 from .structure import System
 
 
@@ -91,7 +92,7 @@ class Execution(Ending):
         system = self.system
         exp = system.experiment
         for comp in system.components:
-            slave = self.make_slave(comp) or Slave(comp.name, comp.fmu, logging=self.logging)
+            slave = self.make_slave(comp) or open_slave(comp.name, comp.fmu, self.logging)
             slave.now = exp.start
             self.slaves.append(slave)  # cleaned up if instantiate returns (even failed)
             self._guarded(slave, "fmi2Instantiate", slave.instantiate)

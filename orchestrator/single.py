@@ -15,7 +15,7 @@ import numpy as np
 from . import signals
 from .errors import SlaveError
 from .fmi_types import TYPES
-from .slave import Slave
+from .slave3 import open_slave
 
 
 def simulate_single(
@@ -37,7 +37,7 @@ def simulate_single(
     (also for an ``fmi2Terminate``/``fmi2FreeInstance`` that does not return within
     ``orchestrator.signals.CLEANUP_TIMEOUT`` seconds: the instance is abandoned).
     """
-    slave = Slave(name, fmu)
+    slave = open_slave(name, fmu)
     if outputs is None:
         outputs = [v.name for v in slave.description.modelVariables if v.causality == "output"]
     n = int(round((stop_time - start_time) / step))

@@ -13,10 +13,10 @@ Two facts about pythonfmu FMUs (measured here; docs/fmus.md) shape this module:
   content hash) and :meth:`Slave.free` frees the instance without unloading the library.
 * After a fatal status nothing more may be called on the instance.
 
-An FMI 3.0 FMU gets the same interface over fmpy's ``FMU3Slave``:
-``Slave(name, fmu)`` returns an :class:`orchestrator.slave3.Slave3` for it, so that the
-execution, the batches and the recording are the same for both versions and one system
-mixes them.
+An FMI 3.0 FMU gets the same interface over fmpy's ``FMU3Slave``
+(:class:`orchestrator.slave3.Slave3`; :func:`orchestrator.slave3.open_slave` picks the class
+by the FMU's version), so that the execution, the batches and the recording are the same for
+both versions and one system mixes them.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ from fmpy.fmi2 import (
 from fmpy.fmi2 import defaultCallbacks as _fmpy_callbacks
 
 from .archive import unpacked
-from .errors import SlaveError, one_line
+from .errors import FmuError, SlaveError, one_line
 from .fmi_types import NAMES, call, from_c, to_c
 
 #: The environment variable the project's FMI adapter reads at instantiation (the master's
@@ -47,17 +47,10 @@ MASTER_ENVIRONMENT = "QUADTRACK_MASTER"
 
 class Slave:
     """One instance of an FMI 2.0 co-simulation FMU, named ``name`` in its system (of an FMI
-    3.0 one: :class:`orchestrator.slave3.Slave3`, which ``Slave(name, fmu)`` returns)."""
+    3.0 one: :class:`orchestrator.slave3.Slave3`)."""
 
-    #: The prefix of the FMI functions named in errors.
+    #: The prefix of the FMI functions named in errors, and the FMI major version served.
     prefix = "fmi2"
-
-    def __new__(cls, name: str, fmu: str | Path, logging: bool = True):
-        if cls is Slave and unpacked(Path(fmu))[1].fmiVersion.startswith("3"):
-            from .slave3 import Slave3
-
-            cls = Slave3
-        return super().__new__(cls)
 
     def __init__(self, name: str, fmu: str | Path, logging: bool = True):
         self.name = name
@@ -69,6 +62,9 @@ class Slave:
         self.instantiated = False
         self.now: float | None = None  # simulated time named in lifecycle errors
         self._logging = logging
+        if self.description.fmiVersion[0] != self.prefix[-1]:
+            raise FmuError(f"{self.path}: an FMI {self.description.fmiVersion} FMU: open it with "
+                           "orchestrator.slave3.open_slave")  # fmt: skip
         self._fmu = self._open()
 
     def _open(self):

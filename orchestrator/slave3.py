@@ -19,10 +19,18 @@ interface are the slave's):
 from __future__ import annotations
 
 from ctypes import byref
+from pathlib import Path
 
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
 
+from .archive import unpacked
 from .slave import Slave
+
+
+def open_slave(name: str, fmu: str | Path, logging: bool = True) -> Slave:
+    """A :class:`Slave` of the FMI 2.0 FMU ``fmu``, or a :class:`Slave3` of an FMI 3.0 one."""
+    version = unpacked(Path(fmu))[1].fmiVersion
+    return (Slave3 if version.startswith("3") else Slave)(name, fmu, logging)
 
 
 class Slave3(Slave):

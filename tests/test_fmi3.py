@@ -256,7 +256,8 @@ def test_info_shows_both_versions(fmu3, capsys):
 
 
 def test_an_unsupported_fmi_version_is_refused_in_one_line(tmp_path, fmu3):
-    with zipfile.ZipFile(fmu3("Wind")) as source, zipfile.ZipFile(tmp_path / "x.fmu", "w") as out:
+    source = zipfile.ZipFile(fmu3("Wind"))
+    with source, zipfile.ZipFile(tmp_path / "x.fmu", "w") as out:
         for item in source.infolist():
             data = source.read(item)
             if item.filename == "modelDescription.xml":
@@ -269,10 +270,13 @@ def test_an_unsupported_fmi_version_is_refused_in_one_line(tmp_path, fmu3):
 
 
 def test_a_slave_of_an_fmi3_fmu_names_fmi3_functions(c3):
+    from orchestrator.errors import FmuError
     from orchestrator.slave import Slave
-    from orchestrator.slave3 import Slave3
+    from orchestrator.slave3 import Slave3, open_slave
 
-    slave = Slave("c", c3)
+    with pytest.raises(FmuError, match="an FMI 3.0 FMU: open it with"):
+        Slave("c", c3)
+    slave = open_slave("c", c3)
     assert isinstance(slave, Slave3)
     slave.instantiate()
     try:

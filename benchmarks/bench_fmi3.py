@@ -1,0 +1,80 @@
+"""The paper mission's per-step cost from the FMI 2.0 builds and from the FMI 3.0 builds.
+
+    python benchmarks/bench_fmi3.py [--repeat 3] [--stop 20] [--config configs/paper.yaml]
+
+Each run is a fresh process (``quadtrack run``'s engine: ``orchestrator.project.load(config,
+fmi=N)`` then ``simulate``); it prints, per FMI version, the median over ``--repeat`` runs of
+the loop's wall time and of the process CPU time of ``simulate``, and both per base step (1 ms
+tick, all components), and checks that the two versions wrote the same ``result.csv`` bytes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import textwrap
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+_CHILD = textwrap.dedent(
+    """
+    import json, sys, time
+    from orchestrator.project import load, simulate
+    config, stop, fmi, out = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+    system = load(config, fmi=fmi, stop=stop)
+    cpu = time.process_time()
+    result, info = simulate(system, out=out)
+    print(json.dumps({"loop": info["wall_time"] - info["setup_wall_time"],
+                      "cpu": time.process_time() - cpu, "ticks": system.experiment.ticks}))
+    """
+)
+
+
+def child(config: str, stop: float, fmi: int, out: Path) -> dict:
+    done = subprocess.run(
+        [sys.executable, "-c", _CHILD, config, str(stop), str(fmi), str(out)],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )  # fmt: skip
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--stop", type=float, default=20.0)
+    parser.add_argument("--config", default="configs/paper.yaml")
+    args = parser.parse_args(argv)
+    rows = {}
+    with tempfile.TemporaryDirectory(prefix="quadtrack_bench_fmi3_") as tmp:
+        for fmi in (2, 3):  # build first (not measured)
+            subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--fmi",
+                            str(fmi)], cwd=ROOT, check=True, capture_output=True)  # fmt: skip
+        runs = {2: [], 3: []}
+        for i in range(args.repeat):
+            for fmi in (2, 3):  # interleaved: a change of load hits both alike
+                runs[fmi].append(child(args.config, args.stop, fmi, Path(tmp) / f"{fmi}_{i}"))
+        same = all(
+            (Path(tmp) / f"2_{i}" / "result.csv").read_bytes()
+            == (Path(tmp) / f"3_{i}" / "result.csv").read_bytes()
+            for i in range(args.repeat)
+        )
+        for fmi, measured in runs.items():
+            ticks = measured[0]["ticks"]
+            loop = statistics.median(m["loop"] for m in measured)
+            cpu = statistics.median(m["cpu"] for m in measured)
+            rows[fmi] = (loop, cpu, 1e6 * loop / ticks, 1e6 * cpu / ticks)
+    print(f"{args.config}, {args.stop:g} s, median of {args.repeat}; result.csv identical: {same}")
+    print("| FMI | loop wall [s] | simulate CPU [s] | per step, wall [us] | per step, CPU [us] |")
+    print("|---|---|---|---|---|")
+    for fmi, (loop, cpu, per_wall, per_cpu) in rows.items():
+        print(f"| {fmi}.0 | {loop:.2f} | {cpu:.2f} | {per_wall:.1f} | {per_cpu:.1f} |")
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
