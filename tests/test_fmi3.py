@@ -284,3 +284,46 @@ def test_a_slave_of_an_fmi3_fmu_names_fmi3_functions(c3):
             slave.set_values({"x": 1.0})  # an output: the C FMU refuses it
     finally:
         slave.free()
+
+
+def _have_ecos() -> bool:
+    try:
+        import ecospy  # noqa: F401  (ecos's C++ library needs Debian's libtbb12)
+    except (ImportError, OSError):  # pragma: no cover - .ci/run installs both
+        return False
+    return True
+
+
+@pytest.mark.skipif(not _have_ecos(), reason="ecospy cannot be loaded (libtbb12?)")
+def test_every_fmi3_build_runs_alone_in_ecos(fmu3, tmp_path):
+    """All eight FMI 3.0 builds side by side in one SSP, unconnected (each alone, with its
+    default parameters), in ecos's own process: the first Real output of each as ours."""
+    import subprocess
+    import sys
+
+    from fmpy import read_model_description
+
+    from orchestrator.config import load
+    from orchestrator.ssp_export import export_ssp
+
+    components, names = {}, []
+    for model in sorted(MODELS):
+        path = fmu3(model)
+        components[model.lower()] = {"fmu": str(path)}
+        first = next(v.name for v in read_model_description(str(path)).modelVariables
+                     if v.causality == "output" and v.type == "Float64")  # fmt: skip
+        names.append(f"{model.lower()}.{first}")
+    system = {"experiment": {"stop": 0.1, "step": 0.001, "algorithm": "jacobi"},
+              "components": components, "record": {"variables": names}}  # fmt: skip
+    ssp = export_ssp(load(system), tmp_path / "alone.ssp")
+    out = tmp_path / "ecos.json"
+    done = subprocess.run(
+        [sys.executable, "-m", "orchestrator.interop", "ecos-ssp", str(ssp), "--stop", "0.1",
+         "--every", "10", *[a for n in names for a in ("--var", n)], "--out", str(out)],
+        cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    theirs = json.loads(out.read_text())
+    ours = run_core(system)
+    for name in names:
+        assert np.allclose(theirs[name], ours[name][10::10], rtol=1e-9, atol=1e-12), name
