@@ -21,8 +21,8 @@ fmu_bad_xml.fmu: invalid modelDescription.xml
 fmu_duplicate_name.fmu: The variable name "y" (line 7) is not unique
 fmu_duplicate_vr.fmu: value reference 0 (Real) is shared by u (input) and y2 (output)
 fmu_empty.fmu: not a zip archive
-fmu_fmi1.fmu: FMI version 1.0, expected 2.0
-fmu_fmi3.fmu: FMI version 3.0, expected 2.0
+fmu_fmi1.fmu: FMI version 1.0, expected 2.0 or 3.0
+fmu_fmi3.fmu: "attribute 'guid' is not allowed"
 fmu_missing_vr.fmu: '''valueReference'' is required but missing'
 fmu_model_exchange_only.fmu: not a co-simulation FMU
 fmu_no_binary.fmu: no binary for this platform
