@@ -117,8 +117,6 @@ def test_fmi2_and_fmi3_builds_of_one_model_mix_in_one_system(fmu, fmu3):
 
 
 def test_a_failed_initialization_of_an_fmi3_build_is_one_error(fmu3, tmp_path, capsys):
-    config = tmp_path / "bad.yaml"
-    config.write_text(PAPER.read_text().replace("components:", "components:", 1))
     status = main(["run", str(PAPER), "--stop", "0.01", "--quiet", "--fmi", "3",
                    "--set", "uav.z0=-1", "--out", str(tmp_path / "out")])  # fmt: skip
     err = capsys.readouterr().err
