@@ -14,6 +14,14 @@
 # never stops (so the target's acceleration, unknown to the UAV, is never zero), and the UAV
 # knows neither its path nor its speed. Its phase puts it in view when tracking starts at
 # 55 s, as in the paper's evaluation ("the target is always visible").
+#
+# Tracking without GPS (section 2.2: in the tracking phase the UAV relies on vision, the IMU
+# and the altimeter): guidance.track_nav 1. In track the guidance reads no GPS input: Kalman
+# filters on the visual errors with the accelerometer as known input (relative position,
+# velocity and the target's acceleration per axis) and on the altimeter (altitude and its
+# rate); the estimated target acceleration is fed forward as the x_d'' of eq (22), which the
+# paper takes as 0 (docs/control.md). configs/paper_law.yaml is this scenario with the law
+# and the wiring as printed; configs/paper_gps_denied.yaml denies the GPS from 55 s.
 experiment:
   start: 0.0
   stop: 120.0
@@ -35,6 +43,7 @@ components:
       imu_att_noise: 0.001
       imu_rate_noise: 0.005
       alt_noise: 0.02
+      imu_acc_noise: 0.05  # m/s2, a MEMS accelerometer's noise at 1 kHz
   target:
     fmu: GroundTarget
     parameters:
@@ -65,6 +74,11 @@ components:
       # phase (section 2.2). The optic-flow dez of a 40 px target is noisy and, fed to the z
       # loop, drove a 1 Hz vertical oscillation of +/-7 cm (guidance.track_dez_source: 0).
       track_dez_source: 1
+      # GPS-free tracking (fmus/track_navigation.py; docs/guidance.md): in track the errors,
+      # their rates and the target's acceleration come from Kalman filters on vision, IMU
+      # and altimeter (dez = -vz from the altitude filter instead of the GPS of
+      # track_dez_source 1), the feedforward ddx_d ddy_d from the target's estimate.
+      track_nav: 1
   controller:
     fmu: SlidingModeController
 
@@ -113,7 +127,22 @@ connections:
   - vision.dey -> guidance.vis_dey
   - vision.dez -> guidance.vis_dez
   - vision.valid -> guidance.vis_valid
-  # the controller: errors from the guidance, IMU attitude and rates, GPS velocity
+  # ... and for the GPS-free tracking: the estimate's frame, IMU attitude, accelerometer,
+  # altimeter
+  - vision.estimate_frame -> guidance.vis_frame
+  - uav.imu_phi -> guidance.phi
+  - uav.imu_theta -> guidance.theta
+  - uav.imu_psi -> guidance.psi
+  - uav.imu_ax -> guidance.acc_x
+  - uav.imu_ay -> guidance.acc_y
+  - uav.imu_az -> guidance.acc_z
+  - uav.alt -> guidance.alt
+  # the controller: errors and the desired acceleration x_d'' (eq 22) from the guidance, IMU
+  # attitude and rates, and for the drag term the guidance's navigation velocity (GPS out of
+  # track; in track the altitude filter's and the accelerometer's dead reckoning)
+  - guidance.ddx_d -> controller.ddx_d
+  - guidance.ddy_d -> controller.ddy_d
+  - guidance.ddz_d -> controller.ddz_d
   - guidance.ex -> controller.ex
   - guidance.ey -> controller.ey
   - guidance.ez -> controller.ez
@@ -127,9 +156,9 @@ connections:
   - uav.imu_p -> controller.p
   - uav.imu_q -> controller.q
   - uav.imu_r -> controller.r
-  - uav.gps_vx -> controller.vx
-  - uav.gps_vy -> controller.vy
-  - uav.gps_vz -> controller.vz
+  - guidance.nav_vx -> controller.vx
+  - guidance.nav_vy -> controller.vy
+  - guidance.nav_vz -> controller.vz
   # the rotors
   - controller.w1 -> uav.w1
   - controller.w2 -> uav.w2

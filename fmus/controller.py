@@ -15,13 +15,14 @@ For the control model ``x'' = f(x) + g(x) U + d`` (eq 14-15) we have
 with ``sat(s) = clip(s, -1, 1)`` (boundary layer Phi; Phi = 0 is the paper's ``sign``).
 :func:`reaching_law` computes S and the bracket for one loop; every loop below applies it.
 
-Outer loop (translation, inertial frame, eq 10 and 26): the target's acceleration x_d'' is
-unknown and left to D (eq 23-25), so it is taken as 0. With the drag terms from the measured
-velocity:
+Outer loop (translation, inertial frame, eq 10 and 26). The paper takes the target's
+acceleration x_d'' as unknown and leaves it to D (eq 23-25), i.e. x_d'' = 0; here it is the
+inputs ``ddx_d ddy_d ddz_d`` (the guidance's estimate, docs/control.md), 0 when unconnected,
+which is the law as printed to the bit. With the drag terms from the measured velocity:
 
-    a_z = g + (kftz/m) vz + lambda_z ez' + (K_z + D_z) sat(S_z/Phi_z) + q_z S_z
+    a_z = g + (kftz/m) vz + z_d'' + lambda_z ez' + (K_z + D_z) sat(S_z/Phi_z) + q_z S_z
     U1  = m a_z / (cos(phi) cos(theta))                                          (eq 26)
-    a_x = (kftx/m) vx + lambda_x ex' + (K_x + D_x) sat(S_x/Phi_x) + q_x S_x
+    a_x = (kftx/m) vx + x_d'' + lambda_x ex' + (K_x + D_x) sat(S_x/Phi_x) + q_x S_x
     ux  = m a_x / U1,   uy likewise                                               (eq 26)
 
 The horizontal thrust direction (ux, uy) is scaled down (direction kept) to at most
@@ -131,7 +132,9 @@ VARIABLES = (
     Var("psi_d", "input", 0.0, "desired yaw", "rad"),
     *inputs("measured attitude (IMU)", "phi theta psi", "rad"),
     *inputs("measured body rates (IMU)", "p q r", "rad/s"),
-    *inputs("measured velocity, inertial frame (GPS)", "vx vy vz", "m/s"),
+    *inputs("measured velocity, inertial frame (GPS; the drag term)", "vx vy vz", "m/s"),
+    *inputs("desired acceleration x_d'' of eq (22), inertial frame; 0: the law as printed",
+            "ddx_d ddy_d ddz_d", "m/s2"),
     # nominal model (the controller's own copy; names as the plant's)
     *airframe_parameters(nominal=True, rotor_note="commanded"),
     Var(

@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import math
 
+from . import track_navigation as nav
 from .model import (
     INPUT,
     OUTPUT,
@@ -77,6 +78,12 @@ VARIABLES = (
     Var("vis_ez", INPUT, 0.0, "VisionEstimator vertical error z_d - z_rel", "m"),
     *inputs("VisionEstimator error rates", "vis_dex vis_dey vis_dez", "m/s"),
     Var("vis_valid", INPUT, False, "VisionEstimator: estimate valid", type=bool),
+    Var("vis_frame", INPUT, 0, "VisionEstimator: camera frame of its estimate (track_nav 1)",
+        type=int),
+    *inputs("IMU attitude (track_nav 1)", "phi theta psi", "rad"),
+    *inputs("accelerometer, specific force, body frame (track_nav 1)", "acc_x acc_y acc_z",
+            "m/s2"),
+    Var("alt", INPUT, 0.0, "altimeter (track_nav 1)", "m"),
     Var("z_cross", PARAMETER, 5.0, "cruise altitude of the cross phase", "m"),
     Var("x_search", PARAMETER, 8.0, "search start point / circle centre x", "m"),
     Var("y_search", PARAMETER, 7.0, "search start point / circle centre y", "m"),
@@ -105,11 +112,16 @@ VARIABLES = (
     Var("lost_hold_time", PARAMETER, 3.0, "hold this long when lost, then search again", "s"),
     Var("track_dez_source", PARAMETER, 0,
         "vertical error rate in track: 0 the estimator's, 1 -vz (ground target)", type=int),
+    *nav.PARAMETERS,
     *outputs("error desired minus actual, inertial frame", "ex ey ez", "m"),
     *outputs("rate of the error, inertial frame", "dex dey dez", "m/s"),
     Var("psi_d", OUTPUT, 0.0, "desired yaw", "rad"),
     Var("phase", OUTPUT, CROSS, _PHASES, type=int),
     *outputs("reference position (target estimate in track)", "x_ref y_ref z_ref", "m"),
+    *outputs("desired acceleration x_d'' (eq 22): the reference's, in track the target's "
+             "estimate (track_nav 1)", "ddx_d ddy_d ddz_d", "m/s2"),
+    *outputs("navigation velocity: GPS, in track (track_nav 1) without it",
+             "nav_vx nav_vy nav_vz", "m/s"),
 )  # fmt: skip
 
 
@@ -173,7 +185,12 @@ class MissionGuidanceModel(Model):
         self._lost_since = 0.0
         self._target = None  # last valid target estimate (x, y, vx, vy)
         self._track_since = 0.0
+        require(self.track_nav in (0, 1), "track_nav", "0 or 1", self.track_nav)
+        require_non_negative(self, *nav.NON_NEGATIVE)
+        require_positive(self, *nav.POSITIVE)
+        self._nav = nav.TrackNavigator(self) if self.track_nav == 1 else None
         self._write_reference()
+        self._write_feedforward((0.0, 0.0, 0.0), 1.0)
 
     # -- helpers --------------------------------------------------------------------------
 
@@ -209,6 +226,8 @@ class MissionGuidanceModel(Model):
 
     def _enter_track(self, now: float) -> None:
         self.phase = TRACK
+        if self._nav is not None:  # dead reckoning from the last GPS fix (read before track)
+            self._nav.start(*self._fix)
         self._invalid_since = None
         self._track_since = now
 
@@ -225,6 +244,10 @@ class MissionGuidanceModel(Model):
 
     def step(self, t: float, dt: float) -> None:
         now = t + dt
+        if self._nav is not None:  # the UAV's acceleration and the altitude filter
+            f_body = (self.acc_x, self.acc_y, self.acc_z)
+            self._nav.sense(self.phi, self.theta, self.psi, f_body, self.alt, dt)
+        v_before = tuple(self._vref)
         if not self._started:
             self._started = True
             self._ref = [self.x, self.y, self.z]
@@ -250,8 +273,24 @@ class MissionGuidanceModel(Model):
                 self._write_reference()
         if forced:
             self._forced_done = True
-        if self.phase == TRACK:
+        if self.phase != TRACK:
+            self._write_feedforward(v_before, dt)
+        elif self._nav is not None:
+            self._track_gps_free(now, dt)
+        else:
             self._track(now)
+            self.ddx_d = self.ddy_d = self.ddz_d = 0.0
+            self.nav_vx, self.nav_vy, self.nav_vz = self.vx, self.vy, self.vz
+
+    def _write_feedforward(self, v_before, dt: float) -> None:
+        """Out of track: the reference's acceleration (its velocity's change over the step,
+        clipped to a_ff_max: a stop at a waypoint is a one-step change), the GPS velocity,
+        and the GPS fix that track's dead reckoning starts from."""
+        a = [(v - v0) / dt for v, v0 in zip(self._vref, v_before)]
+        self.ddx_d, self.ddy_d = nav.clip_norm(a[0], a[1], self.a_ff_max)
+        self.ddz_d = min(max(a[2], -self.a_ff_max), self.a_ff_max)
+        self.nav_vx, self.nav_vy, self.nav_vz = self.vx, self.vy, self.vz
+        self._fix = ((self.x, self.y, self.z), (self.vx, self.vy, self.vz))
 
     def _advance_reference(self, dt: float) -> None:
         r, v = self._ref, self._vref
@@ -340,3 +379,40 @@ class MissionGuidanceModel(Model):
         if self.e_h_ramp > 0.0:  # soft start: the tilt of the first approach stays small
             return min(self.e_h_max, self.e_h_ramp * (now - self._track_since))
         return self.e_h_max
+
+    def _track_gps_free(self, now: float, dt: float) -> None:
+        """TRACK with ``track_nav = 1``: reads no GPS input (fmus.track_navigation)."""
+        n = self._nav
+        vision = (self.vis_ex, self.vis_ey), (self.vis_dex, self.vis_dey)
+        seen = n.track(dt, self.vis_frame, self.vis_valid, *vision)
+        z_hat, vz_hat = n.altitude.x
+        if self.vis_valid:
+            self._invalid_since = None
+        elif self._invalid_since is None:
+            self._invalid_since = now
+            self._hold_z = z_hat
+        if not seen or (
+            self._invalid_since is not None and now - self._invalid_since >= self.lost_time - 1e-12
+        ):
+            self.phase = LOST  # the LOST and SEARCH phases fly on GPS again
+            self._lost_since = now
+            self._ref = [n.position[0], n.position[1], z_hat]
+            self._vref = [0.0, 0.0, 0.0]
+            self._write_reference()
+            return
+        ex, dex, _ = n.relative(0)
+        ey, dey, _ = n.relative(1)
+        if self.vis_valid:
+            ez = self.vis_ez
+            half_footprint = self.r_cca if self.r_cca > 0.0 else z_hat * self.tan_half_fov
+            if math.hypot(ex, ey) > self.centre_fraction * half_footprint:
+                ez = max(ez, 0.0)  # no descent while the target is off centre
+        else:  # a short loss: the target dead-reckoned by the filters, altitude held
+            ez = self._hold_z - z_hat
+        x, y = n.position
+        self._target = (x + ex, y + ey, n.velocity[0] + dex, n.velocity[1] + dey)
+        self._set_errors(ex, ey, ez, dex, dey, -vz_hat, self._track_clip(now))
+        self.x_ref, self.y_ref, self.z_ref = x + ex, y + ey, z_hat + self.ez
+        self.ddx_d, self.ddy_d = n.feedforward()
+        self.ddz_d = 0.0  # a ground target; z_d changes slowly
+        self.nav_vx, self.nav_vy, self.nav_vz = n.velocity[0], n.velocity[1], vz_hat

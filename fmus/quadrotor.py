@@ -60,7 +60,13 @@ VARIABLES = (
     Var("imu_att_noise", PARAMETER, 0.0, "IMU attitude noise standard deviation", "rad"),
     Var("imu_rate_noise", PARAMETER, 0.0, "IMU body-rate noise standard deviation", "rad/s"),
     Var("alt_noise", PARAMETER, 0.0, "altimeter noise standard deviation", "m"),
+    Var("imu_acc_noise", PARAMETER, 0.0, "accelerometer noise standard deviation", "m/s2"),
     Var("seed", PARAMETER, 0, "seed of the sensor noise", type=int),
+    Var("gps_denied_from", PARAMETER, -1.0,
+        "GPS denied from this time on (its outputs frozen or garbage); < 0: never", "s"),
+    Var("gps_denied_mode", PARAMETER, 0,
+        "denied GPS: 0 outputs frozen at their last value, 1 garbage (random, +/-1 km, "
+        "+/-100 m/s)", type=int),
     *outputs("true position, inertial frame", "x y z", "m"),
     *outputs("true velocity, inertial frame", "vx vy vz", "m/s"),
     *outputs("true attitude, ZYX Euler angles", "phi theta psi", "rad"),
@@ -79,7 +85,9 @@ VARIABLES = (
     *outputs("IMU body rates", "imu_p imu_q imu_r", "rad/s"),
     Var("imu_psi_dot", OUTPUT, 0.0, "IMU yaw rate (Euler rate from the IMU rates)", "rad/s"),
     Var("alt", OUTPUT, 0.1, "altimeter: height above the ground plane", "m"),
-)
+    *outputs("accelerometer: specific force R^T (xi'' + g e3), body frame",
+             "imu_ax imu_ay imu_az", "m/s2"),
+)  # fmt: skip
 
 
 class QuadrotorModel(Model):
@@ -110,7 +118,11 @@ class QuadrotorModel(Model):
             "imu_att_noise",
             "imu_rate_noise",
             "alt_noise",
+            "imu_acc_noise",
         )
+        require(self.gps_denied_mode in (0, 1), "gps_denied_mode", "0 or 1", self.gps_denied_mode)
+        require(math.isfinite(self.gps_denied_from), "gps_denied_from", "a finite number",
+                self.gps_denied_from)  # fmt: skip
         require(self.w_min <= self.w_max, "w_min", f"<= w_max ({self.w_max})", self.w_min)
         require(self.n_substeps >= 1, "n_substeps", "an integer >= 1", self.n_substeps)
         require(abs(self.theta0) < math.pi / 2, "theta0", "|theta0| < pi/2", self.theta0)
@@ -119,6 +131,12 @@ class QuadrotorModel(Model):
             require(math.isfinite(value), name, "a finite number", value)
         require(self.z0 >= 0, "z0", ">= 0 (the ground is z = 0)", self.z0)
         self._rng = random.Random(self.seed)
+        # The accelerometer and the GPS garbage draw from streams of their own, so that adding
+        # them changed no other output by a bit (the sensors above keep their draws).
+        self._acc_rng = random.Random(f"accelerometer-{self.seed}")
+        self._garbage_rng = random.Random(f"gps-garbage-{self.seed}")
+        self._now = 0.0
+        self._gps_held = None  # the GPS outputs frozen at denial
         self._sensors = None  # (output, truth, sigma) once the noise parameters are final
         self._constants = (self.m, self.Ixx, self.Iyy, self.Izz, self.Jr, self.kftx, self.kfty,
                            self.kftz, self.kfax, self.kfay, self.kfaz, self.g)  # fmt: skip
@@ -167,6 +185,7 @@ class QuadrotorModel(Model):
             )
         self._state = s
         self._motor = motor
+        self._now = t + dt
         self._write_outputs(U1)  # U1 of the final motor speeds
 
     # -- outputs -------------------------------------------------------------------------------
@@ -175,12 +194,38 @@ class QuadrotorModel(Model):
         values = self.__dict__
         if self._sensors is None:  # the noise parameters are final once initialized
             self._sensors = [float(values[sigma]) for _, _, sigma in self.SENSORS]
+        denied = 0.0 <= self.gps_denied_from <= self._now + 1e-9
+        if denied and self._gps_held is None:  # the last GPS outputs before the denial
+            self._gps_held = tuple(values[name] for name in self.GPS)
         rng = self._rng
         out, rng.gauss_next = _plant.measure(
             self._state, self._motor, U1, self._sensors, rng.random, rng.gauss_next
         )
         values.update(zip(_plant.OUTPUTS, out))
         self.on_ground = self._landed
+        force = _plant.specific_force(
+            self._state, U1, self._constants, self._disturbance, self._landed
+        )
+        acc = self._acc_rng
+        (self.imu_ax, self.imu_ay, self.imu_az), acc.gauss_next = _plant.sensors(
+            list(force), [self.imu_acc_noise] * 3, acc.random, acc.gauss_next
+        )
+        if denied:
+            self._deny_gps(values)
+
+    def _deny_gps(self, values: dict) -> None:
+        """The GPS outputs once denied: frozen at their last value before the denial, or
+        garbage (uniform, +/-1 km and +/-100 m/s, a new draw every step)."""
+        if self.gps_denied_mode == 0:
+            values.update(zip(self.GPS, self._gps_held))
+            return
+        uniform = self._garbage_rng.uniform
+        for name, held in zip(self.GPS, self._gps_held):
+            spread = 1000.0 if name in self.GPS[:3] else 100.0
+            values[name] = held + uniform(-spread, spread)
+
+    #: the GPS outputs (gps_denied_from)
+    GPS = ("gps_x", "gps_y", "gps_z", "gps_vx", "gps_vy", "gps_vz")
 
     #: (sensor output, true output, standard deviation parameter), in the order of the draws
     #: (that of fmus.kernels.plant.measure): sensor = truth + N(0, sigma^2), seeded; a zero

@@ -255,3 +255,35 @@ def sensors(
             spare = math.sin(x2pi) * g2rad
         out.append(truth[i] + (0.0 + z * sigma))
     return out, spare
+
+
+def specific_force(
+    s: State, U1: float, c: Constants, dist: Disturbance, landed: bool
+) -> tuple[float, float, float]:
+    """What an accelerometer at the centre of mass measures, body frame (m/s2)::
+
+        f = R^T (xi'' + g e3) = R^T (R (0, 0, U1) - diag(kft) xi' + f_dist) / m   (eq 6-8)
+
+    i.e. every force but gravity, per unit mass: (0, 0, U1/m) plus the drag and the
+    disturbance rotated into the body frame. At rest on the ground the ground's reaction
+    carries the weight, ``f = R^T (0, 0, g)``. ``U1``: the thrust of the final motor speeds.
+    """
+    _, _, _, vx, vy, vz, phi, theta, psi, _, _, _ = s
+    m = c[0]
+    g = c[11]
+    if landed:
+        fx, fy, fz = 0.0, 0.0, g
+    else:
+        fx = (-c[5] * vx + dist[0]) / m
+        fy = (-c[6] * vy + dist[1]) / m
+        fz = (-c[7] * vz + dist[2]) / m
+    cf, sf = math.cos(phi), math.sin(phi)
+    ct, st = math.cos(theta), math.sin(theta)
+    cp, sp = math.cos(psi), math.sin(psi)
+    # R^T f with R = Rz(psi) Ry(theta) Rx(phi) (fmus.kinematics.rotation_zyx): its columns
+    bx = cp * ct * fx + sp * ct * fy - st * fz
+    by = (cp * st * sf - sp * cf) * fx + (sp * st * sf + cp * cf) * fy + ct * sf * fz
+    bz = (cp * st * cf + sp * sf) * fx + (sp * st * cf - cp * sf) * fy + ct * cf * fz
+    if not landed:
+        bz += U1 / m  # the thrust acts along +z_body
+    return bx, by, bz

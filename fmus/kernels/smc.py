@@ -186,9 +186,10 @@ def mix(
     )
 
 
-#: the order of law()'s ``inputs``: errors, desired yaw, attitude, body rates, velocity
+#: the order of law()'s ``inputs``: errors, desired yaw, attitude, body rates, velocity, the
+#: desired acceleration x_d'' of eq (22)
 INPUTS = ("ex", "ey", "ez", "dex", "dey", "dez", "psi_d", "phi", "theta", "psi", "p", "q", "r",
-          "vx", "vy", "vz")  # fmt: skip
+          "vx", "vy", "vz", "ddx_d", "ddy_d", "ddz_d")  # fmt: skip
 #: the order of law()'s ``params``: the nominal model, the tilt limit, then per loop x, y, z,
 #: phi, theta, psi its gains lambda, K, D, Phi, q
 PARAMS = (
@@ -213,19 +214,21 @@ def law(
     ``inputs``: the values of :data:`INPUTS`, ``params`` those of :data:`PARAMS`; ``w``: the
     rotor speeds commanded at the previous step. Returns the values of :data:`OUTPUTS`.
     """
-    ex, ey, ez, dex, dey, dez, psi_d, phi, theta, psi, p, q, r, vx, vy, vz = inputs
+    ex, ey, ez, dex, dey, dez, psi_d, phi, theta, psi, p, q, r, vx, vy, vz = inputs[:16]
+    ddx_d, ddy_d, ddz_d = inputs[16:19]
     m, g, kftx, kfty, kftz, b, l, d, w_min, w_max = params[:10]
     Ixx, Iyy, Izz, Jr, kfax, kfay, kfaz, tilt_max = params[10:18]
     lx, Kx, Dx, Px, qx, ly, Ky, Dy, Py, qy, lz, Kz, Dz, Pz, qz = params[18:33]
     lf, Kf, Df, Pf, qf, lt, Kt, Dt, Pt, qt, ls, Ks, Ds, Ps, qs = params[33:48]
 
-    # -- outer loop: altitude -> U1 (eq 24, 26; U1 line: -f = g + (kftz/m) vz) ---------------
-    S_z, a_z = reaching_law(ez, dez, lz, Kz, Dz, Pz, qz, g + kftz / m * vz)
+    # -- outer loop: altitude -> U1 (eq 24, 26; x_d'' - f = g + (kftz/m) vz + z_d'') --------
+    # (x_d'' added last: with x_d'' = 0 the sum is the printed law's, bit for bit)
+    S_z, a_z = reaching_law(ez, dez, lz, Kz, Dz, Pz, qz, g + kftz / m * vz + ddz_d)
     U1, _ = thrust(a_z, phi, theta, m, b, w_min, w_max)  # (eq 26)
 
-    # -- outer loop: horizontal -> ux, uy (eq 24, 26: -f = (kft/m) v) -------------------------
-    S_x, a_x = reaching_law(ex, dex, lx, Kx, Dx, Px, qx, kftx / m * vx)
-    S_y, a_y = reaching_law(ey, dey, ly, Ky, Dy, Py, qy, kfty / m * vy)
+    # -- outer loop: horizontal -> ux, uy (eq 24, 26: x_d'' - f = (kft/m) v + x_d'') ----------
+    S_x, a_x = reaching_law(ex, dex, lx, Kx, Dx, Px, qx, kftx / m * vx + ddx_d)
+    S_y, a_y = reaching_law(ey, dey, ly, Ky, Dy, Py, qy, kfty / m * vy + ddy_d)
     phi_ref, theta_ref, _ = attitude_references(m * a_x, m * a_y, U1, psi, tilt_max)
 
     # -- inner loop: attitude -> U2, U3, U4 (eq 12, eq 9: e' = -p, -q, -r) --------------------
