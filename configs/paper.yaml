@@ -79,8 +79,17 @@ components:
       # and altimeter (dez = -vz from the altitude filter instead of the GPS of
       # track_dez_source 1), the feedforward ddx_d ddy_d from the target's estimate.
       track_nav: 1
+      # soft start of the horizontal clip at 2 m/s (1 by default): with the lag gone the lock
+      # from 20 m is what is left to shorten (4.75 s at 1 m/s, 4.3 s at 2 m/s with lambda 1)
+      e_h_ramp: 2.0
   controller:
     fmu: SlidingModeController
+    parameters:
+      # steeper horizontal surfaces (1 by default): with the target's acceleration fed forward
+      # the reaching law no longer carries it, and the faster approach locks in < 4 s
+      # (chattering below the printed law's 4.28)
+      lambda_x: 1.5
+      lambda_y: 1.5
 
 connections:
   # the camera sees the true poses
