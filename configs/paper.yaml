@@ -90,6 +90,11 @@ components:
       # (chattering below the printed law's 4.28)
       lambda_x: 1.5
       lambda_y: 1.5
+      # an integral sliding surface S = e' + lambda e + ki int(e) (0 by default: eq 13 as
+      # printed) for what the feedforward does not know: the filter's residual, the wind
+      # (paper_wind.yaml: 0.24 m RMS, 0.69 m max without it, 0.08 / 0.37 with it)
+      ki_x: 1.0
+      ki_y: 1.0
 
 connections:
   # the camera sees the true poses

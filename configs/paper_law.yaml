@@ -10,6 +10,13 @@ components:
   guidance:
     parameters:
       track_nav: 0
+      e_h_ramp: 1.0       # the defaults (paper.yaml retunes them for the feedforward)
+  controller:
+    parameters:
+      lambda_x: 1.0
+      lambda_y: 1.0
+      ki_x: 0.0
+      ki_y: 0.0
 
 connections:
   remove:

@@ -146,6 +146,9 @@ VARIABLES = (
         tunable=True,
     ),  # fmt: skip
     *_gain_vars(),
+    *(Var(f"ki_{loop}", PARAMETER, 0.0,
+          f"integral gain of the sliding surface S = e' + lambda e + ki int(e), {loop} loop; "
+          "0: the surface as printed (eq 13)", "1/s2", tunable=True) for loop in "xyz"),
     *outputs("commanded rotor speed", "w1 w2 w3 w4", "rad/s"),
     Var("U1", OUTPUT, 0.0, "total thrust after mixing and clipping (eq 3)", "N"),
     Var("U2", OUTPUT, 0.0, "roll torque after mixing and clipping (eq 3)", "N.m"),
@@ -225,14 +228,17 @@ class SlidingModeControllerModel(Model):
         for loop in LOOPS:
             require_positive(self, f"lambda_{loop}")
             require_non_negative(self, f"K_{loop}", f"q_{loop}", f"D_{loop}", f"Phi_{loop}")
+        require_non_negative(self, "ki_x", "ki_y", "ki_z")
         self._w = (0.0, 0.0, 0.0, 0.0)
-        self._compute()
+        self._integrals = (0.0, 0.0, 0.0)
+        self._compute(0.0)
 
     def step(self, t: float, dt: float) -> None:
-        self._compute()
+        self._compute(dt)
 
-    def _compute(self) -> None:
+    def _compute(self, dt: float) -> None:
         values = self.__dict__
-        outputs = _smc.law(_law_inputs(values), _law_params(values), self._w)
+        outputs = _smc.law(_law_inputs(values), _law_params(values), self._w, self._integrals, dt)
         values.update(zip(_smc.OUTPUTS, outputs))
         self._w = outputs[:4]
+        self._integrals = outputs[16:19]

@@ -9,7 +9,9 @@ gravity removed (z up, docs/conventions.md)::
 
 * per horizontal axis, the target relative to the UAV, ``(e, e', a_t)``:
   ``e'' = a_t - a_uav``; measured by the VisionEstimator's ``e`` (and ``e'`` when
-  ``kf_vel_noise > 0``) on each new estimate; between frames, and during a short loss of the
+  ``kf_vel_noise > 0``; by default not: the optic flow's ``e'`` lags, and while the UAV
+  accelerates the filter took the lag for a target acceleration, up to 1.9 m/s^2 in
+  paper_wind.yaml's first second of tracking) on each new estimate; between frames, and during a short loss of the
   target, the filter predicts (the dead reckoning from the last visual estimate);
 * the altitude and its rate ``(z, z')``: ``z'' = a_uav_z``, measured by the altimeter every
   step (it runs in every phase, so that it has converged when tracking starts); in track
@@ -45,7 +47,7 @@ PARAMETERS = (
     Var("kf_acc_noise", PARAMETER, 0.05,
         "standard deviation of the UAV acceleration from the IMU, per step", "m/s2"),
     Var("kf_pos_noise", PARAMETER, 0.01, "standard deviation of the visual e", "m"),
-    Var("kf_vel_noise", PARAMETER, 0.1,
+    Var("kf_vel_noise", PARAMETER, 0.0,
         "standard deviation of the visual e' (0: e' not used as a measurement)", "m/s"),
     Var("kf_init_acc_std", PARAMETER, 0.3, "initial standard deviation of a_t", "m/s2"),
     Var("kf_alt_noise", PARAMETER, 0.02, "standard deviation of the altimeter", "m"),

@@ -65,6 +65,35 @@ def reaching_law(
     return S, feedforward + lam * de + (K + D) * sat(S, Phi) + q * S  # (eq 21-24)
 
 
+def integral_reaching_law(
+    e: float,
+    de: float,
+    integral: float,
+    ki: float,
+    gains: Gains,
+    feedforward: float,
+    dt: float,
+) -> tuple[float, float, float]:
+    """:func:`reaching_law` on the integral sliding surface, ``(S, v, integral)``::
+
+        S = e' + lambda e + ki int(e dt)
+        v = feedforward + ki e + lambda e' + (K + D) sat(S/Phi) + q S
+
+    (S' = e'' + lambda e' + ki e with the reaching law of eq 21). The integral grows only
+    inside the boundary layer, |S| < Phi (conditional integration: no wind-up during a large
+    approach; with Phi = 0 it never grows). ``ki = 0`` is :func:`reaching_law` exactly.
+    """
+    lam, K, D, Phi, q = gains
+    if ki == 0.0:
+        S, v = reaching_law(e, de, lam, K, D, Phi, q, feedforward)
+        return S, v, integral
+    S = de + lam * e + ki * integral
+    v = feedforward + ki * e + lam * de + (K + D) * sat(S, Phi) + q * S
+    if abs(S) < Phi:
+        integral += e * dt
+    return S, v, integral
+
+
 def thrust(
     a_z: float, phi: float, theta: float, m: float, b: float, w_min: float, w_max: float
 ) -> tuple[float, float]:
@@ -191,12 +220,13 @@ def mix(
 INPUTS = ("ex", "ey", "ez", "dex", "dey", "dez", "psi_d", "phi", "theta", "psi", "p", "q", "r",
           "vx", "vy", "vz", "ddx_d", "ddy_d", "ddz_d")  # fmt: skip
 #: the order of law()'s ``params``: the nominal model, the tilt limit, then per loop x, y, z,
-#: phi, theta, psi its gains lambda, K, D, Phi, q
+#: phi, theta, psi its gains lambda, K, D, Phi, q, then the integral gains of x, y, z
 PARAMS = (
     "m", "g", "kftx", "kfty", "kftz", "b", "l", "d", "w_min", "w_max",
     "Ixx", "Iyy", "Izz", "Jr", "kfax", "kfay", "kfaz", "tilt_max",
     *(f"{gain}_{loop}" for loop in ("x", "y", "z", "phi", "theta", "psi")
       for gain in ("lambda", "K", "D", "Phi", "q")),
+    "ki_x", "ki_y", "ki_z",
 )  # fmt: skip
 #: the order of law()'s result
 OUTPUTS = ("w1", "w2", "w3", "w4", "U1", "U2", "U3", "U4", "phi_ref", "theta_ref",
@@ -204,15 +234,22 @@ OUTPUTS = ("w1", "w2", "w3", "w4", "U1", "U2", "U3", "U4", "phi_ref", "theta_ref
 
 
 def law(
-    inputs: tuple[float, ...], params: tuple[float, ...], w: Quad
+    inputs: tuple[float, ...],
+    params: tuple[float, ...],
+    w: Quad,
+    integrals: tuple[float, float, float],
+    dt: float,
 ) -> tuple[
     float, float, float, float, float, float, float, float,
     float, float, float, float, float, float, float, float,
+    float, float, float,
 ]:  # fmt: skip
     """The whole SMC of Fig. 3: outer loop, eq (11) references, inner loop, mixing.
 
     ``inputs``: the values of :data:`INPUTS`, ``params`` those of :data:`PARAMS`; ``w``: the
-    rotor speeds commanded at the previous step. Returns the values of :data:`OUTPUTS`.
+    rotor speeds commanded at the previous step; ``integrals``: the x, y, z error integrals
+    of the integral surfaces (:func:`integral_reaching_law`), advanced by ``dt``. Returns the
+    values of :data:`OUTPUTS`, then the three integrals.
     """
     ex, ey, ez, dex, dey, dez, psi_d, phi, theta, psi, p, q, r, vx, vy, vz = inputs[:16]
     ddx_d, ddy_d, ddz_d = inputs[16:19]
@@ -220,15 +257,19 @@ def law(
     Ixx, Iyy, Izz, Jr, kfax, kfay, kfaz, tilt_max = params[10:18]
     lx, Kx, Dx, Px, qx, ly, Ky, Dy, Py, qy, lz, Kz, Dz, Pz, qz = params[18:33]
     lf, Kf, Df, Pf, qf, lt, Kt, Dt, Pt, qt, ls, Ks, Ds, Ps, qs = params[33:48]
+    kix, kiy, kiz = params[48:51]
+    Ix, Iy, Iz = integrals
 
     # -- outer loop: altitude -> U1 (eq 24, 26; x_d'' - f = g + (kftz/m) vz + z_d'') --------
     # (x_d'' added last: with x_d'' = 0 the sum is the printed law's, bit for bit)
-    S_z, a_z = reaching_law(ez, dez, lz, Kz, Dz, Pz, qz, g + kftz / m * vz + ddz_d)
+    ff_z = g + kftz / m * vz + ddz_d
+    S_z, a_z, Iz = integral_reaching_law(ez, dez, Iz, kiz, (lz, Kz, Dz, Pz, qz), ff_z, dt)
     U1, _ = thrust(a_z, phi, theta, m, b, w_min, w_max)  # (eq 26)
 
     # -- outer loop: horizontal -> ux, uy (eq 24, 26: x_d'' - f = (kft/m) v + x_d'') ----------
-    S_x, a_x = reaching_law(ex, dex, lx, Kx, Dx, Px, qx, kftx / m * vx + ddx_d)
-    S_y, a_y = reaching_law(ey, dey, ly, Ky, Dy, Py, qy, kfty / m * vy + ddy_d)
+    ff_x, ff_y = kftx / m * vx + ddx_d, kfty / m * vy + ddy_d
+    S_x, a_x, Ix = integral_reaching_law(ex, dex, Ix, kix, (lx, Kx, Dx, Px, qx), ff_x, dt)
+    S_y, a_y, Iy = integral_reaching_law(ey, dey, Iy, kiy, (ly, Ky, Dy, Py, qy), ff_y, dt)
     phi_ref, theta_ref, _ = attitude_references(m * a_x, m * a_y, U1, psi, tilt_max)
 
     # -- inner loop: attitude -> U2, U3, U4 (eq 12, eq 9: e' = -p, -q, -r) --------------------
@@ -243,5 +284,5 @@ def law(
     w1, w2, w3, w4, U1, U2, U3, U4 = mix(U1, U2, U3, U4, b, l, d, w_min, w_max)
     return (
         w1, w2, w3, w4, U1, U2, U3, U4, phi_ref, theta_ref,
-        S_x, S_y, S_z, S_phi, S_th, S_psi,
+        S_x, S_y, S_z, S_phi, S_th, S_psi, Ix, Iy, Iz,
     )  # fmt: skip
