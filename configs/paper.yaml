@@ -1,212 +1,24 @@
-# The paper's evaluation scenario (ICINCO 2022, section 6).
-#
-# The UAV starts level at (0, 0, 0.1) m, crosses at 5 m to the search start point (8, 7),
-# climbs to 20 m and searches on the circle of radius R_cca around it; tracking is forced at
-# t = 55 s (track_mode 1) with the target in view, as in the paper's evaluation. Sensor and
-# pixel noise are on, and the controller uses the saturation function sat(S/Phi).
-#
-# Parameter mismatch: the PLANT is 15 % heavier and 15 % more inert than the controller's
-# nominal model (m, Ixx, Iyy, Izz +15 %), i.e. the controller underestimates the plant; this
-# is the harder side of the paper's +/-15 % for hover thrust.
-#
-# Target: a person walking at 1.2 m/s who keeps turning (motion 2: a circle of 6 m radius,
-# turn rate 0.2 rad/s, round the search start point). It is fair: walking pace, a turn that
-# never stops (so the target's acceleration, unknown to the UAV, is never zero), and the UAV
-# knows neither its path nor its speed. Its phase puts it in view when tracking starts at
-# 55 s, as in the paper's evaluation ("the target is always visible").
-#
-# Tracking without GPS (section 2.2: in the tracking phase the UAV relies on vision, the IMU
-# and the altimeter): guidance.track_nav 1. In track the guidance reads no GPS input: Kalman
-# filters on the visual errors with the accelerometer as known input (relative position,
-# velocity and the target's acceleration per axis) and on the altimeter (altitude and its
-# rate); the estimated target acceleration is fed forward as the x_d'' of eq (22), which the
-# paper takes as 0 (docs/control.md). configs/paper_law.yaml is this scenario with the law
-# and the wiring as printed; configs/paper_gps_denied.yaml denies the GPS from 55 s.
-experiment:
-  start: 0.0
-  stop: 120.0
-  step: 0.001
-  seed: 7
-  algorithm: gauss-seidel
+# The paper's evaluation (configs/paper_scenario.yaml: the mission, GPS-free tracking with
+# the target's acceleration fed forward) with the SMC tuned for the feedforward. The reference
+# results (results/paper) come from this file.
+extends: paper_scenario.yaml
 
 components:
-  uav:
-    fmu: Quadrotor
-    parameters:
-      m: 0.7475          # 0.65 kg + 15 %
-      Ixx: 0.008625      # +15 %
-      Iyy: 0.008625      # +15 %
-      Izz: 0.01495       # +15 %
-      z0: 0.1
-      gps_pos_noise: 0.02
-      gps_vel_noise: 0.02
-      imu_att_noise: 0.001
-      imu_rate_noise: 0.005
-      alt_noise: 0.02
-      imu_acc_noise: 0.05  # m/s2, a MEMS accelerometer's noise at 1 kHz
-  target:
-    fmu: GroundTarget
-    parameters:
-      motion: 2
-      xt0: 13.86
-      yt0: 8.29
-      psit0: 1.787
-      speed: 1.2
-      turn_rate: 0.2
-  camera:
-    fmu: Camera
-    parameters:
-      pixel_noise: 0.5
-  vision:
-    fmu: VisionEstimator
-    parameters:
-      flow_method: 1     # Kalman-smoothed optic flow
-      # eq (39) with the camera height from the altimeter, as the paper's Remark 1 says
-      # (the eq 49 height of a 10 px target at 20 m is uncertain by ~5 %, and eq 39 with it)
-      depth_source: 1
   guidance:
-    fmu: MissionGuidance
     parameters:
-      track_mode: 1      # forced at track_start_time (the paper's evaluation setting)
-      track_start_time: 55.0
-      # The vertical rate in track from the altimeter/GPS (-vz, exact for a ground target):
-      # the paper combines the visual measurements with the IMU and the altimeter in this
-      # phase (section 2.2). The optic-flow dez of a 40 px target is noisy and, fed to the z
-      # loop, drove a 1 Hz vertical oscillation of +/-7 cm (guidance.track_dez_source: 0).
-      track_dez_source: 1
-      # GPS-free tracking (fmus/track_navigation.py; docs/guidance.md): in track the errors,
-      # their rates and the target's acceleration come from Kalman filters on vision, IMU
-      # and altimeter (dez = -vz from the altitude filter instead of the GPS of
-      # track_dez_source 1), the feedforward ddx_d ddy_d from the target's estimate.
-      track_nav: 1
       # soft start of the horizontal clip at 2 m/s (1 by default): with the lag gone the lock
-      # from 20 m is what is left to shorten (4.75 s at 1 m/s, 4.3 s at 2 m/s with lambda 1)
+      # from 20 m is what is left to shorten (4.75 s to lock at 1 m/s, 4.3 s at 2 m/s, before
+      # the retuning below)
       e_h_ramp: 2.0
   controller:
-    fmu: SlidingModeController
     parameters:
       # steeper horizontal surfaces (1 by default): with the target's acceleration fed forward
-      # the reaching law no longer carries it, and the faster approach locks in < 4 s
-      # (chattering below the printed law's 4.28)
+      # the reaching law no longer carries it, and the approach is faster (chattering stays
+      # below the printed law's 4.28)
       lambda_x: 1.5
       lambda_y: 1.5
-      # an integral sliding surface S = e' + lambda e + ki int(e) (0 by default: eq 13 as
+      # an integral sliding surface S = e' + lambda e + lambda_i int(e) (0 by default: eq 13 as
       # printed) for what the feedforward does not know: the filter's residual, the wind
       # (paper_wind.yaml: 0.24 m RMS, 0.69 m max without it, 0.08 / 0.37 with it)
-      ki_x: 1.0
-      ki_y: 1.0
-
-connections:
-  # the camera sees the true poses
-  - uav.x -> camera.x
-  - uav.y -> camera.y
-  - uav.z -> camera.z
-  - uav.phi -> camera.phi
-  - uav.theta -> camera.theta
-  - uav.psi -> camera.psi
-  - target.xt -> camera.xt
-  - target.yt -> camera.yt
-  - target.zt -> camera.zt
-  - target.psit -> camera.psit
-  # the estimator: image features and the IMU
-  - camera.u1 -> vision.u1
-  - camera.u2 -> vision.u2
-  - camera.u3 -> vision.u3
-  - camera.u4 -> vision.u4
-  - camera.n1 -> vision.n1
-  - camera.n2 -> vision.n2
-  - camera.n3 -> vision.n3
-  - camera.n4 -> vision.n4
-  - camera.visible -> vision.visible
-  - camera.frame -> vision.frame
-  - uav.imu_phi -> vision.phi
-  - uav.imu_theta -> vision.theta
-  - uav.imu_psi -> vision.psi
-  - uav.imu_psi_dot -> vision.psi_dot
-  - uav.alt -> vision.alt
-  # the guidance: GPS, camera detection, vision errors
-  - uav.gps_x -> guidance.x
-  - uav.gps_y -> guidance.y
-  - uav.gps_z -> guidance.z
-  - uav.gps_vx -> guidance.vx
-  - uav.gps_vy -> guidance.vy
-  - uav.gps_vz -> guidance.vz
-  - camera.visible -> guidance.visible
-  - camera.in_cca -> guidance.in_cca
-  - camera.r_cca -> guidance.r_cca
-  - vision.ex -> guidance.vis_ex
-  - vision.ey -> guidance.vis_ey
-  - vision.ez -> guidance.vis_ez
-  - vision.dex -> guidance.vis_dex
-  - vision.dey -> guidance.vis_dey
-  - vision.dez -> guidance.vis_dez
-  - vision.valid -> guidance.vis_valid
-  # ... and for the GPS-free tracking: the estimate's frame, IMU attitude, accelerometer,
-  # altimeter
-  - vision.estimate_frame -> guidance.vis_frame
-  - uav.imu_phi -> guidance.phi
-  - uav.imu_theta -> guidance.theta
-  - uav.imu_psi -> guidance.psi
-  - uav.imu_ax -> guidance.acc_x
-  - uav.imu_ay -> guidance.acc_y
-  - uav.imu_az -> guidance.acc_z
-  - uav.alt -> guidance.alt
-  # the controller: errors and the desired acceleration x_d'' (eq 22) from the guidance, IMU
-  # attitude and rates, and for the drag term the guidance's navigation velocity (GPS out of
-  # track; in track the altitude filter's and the accelerometer's dead reckoning)
-  - guidance.ddx_d -> controller.ddx_d
-  - guidance.ddy_d -> controller.ddy_d
-  - guidance.ddz_d -> controller.ddz_d
-  - guidance.ex -> controller.ex
-  - guidance.ey -> controller.ey
-  - guidance.ez -> controller.ez
-  - guidance.dex -> controller.dex
-  - guidance.dey -> controller.dey
-  - guidance.dez -> controller.dez
-  - guidance.psi_d -> controller.psi_d
-  - uav.imu_phi -> controller.phi
-  - uav.imu_theta -> controller.theta
-  - uav.imu_psi -> controller.psi
-  - uav.imu_p -> controller.p
-  - uav.imu_q -> controller.q
-  - uav.imu_r -> controller.r
-  - guidance.nav_vx -> controller.vx
-  - guidance.nav_vy -> controller.vy
-  - guidance.nav_vz -> controller.vz
-  # the rotors
-  - controller.w1 -> uav.w1
-  - controller.w2 -> uav.w2
-  - controller.w3 -> uav.w3
-  - controller.w4 -> uav.w4
-
-record:
-  interval: 0.01
-  variables:
-    - uav.x
-    - uav.y
-    - uav.z
-    - uav.vx
-    - uav.vy
-    - uav.vz
-    - uav.phi
-    - uav.theta
-    - uav.psi
-    - uav.w*_actual
-    - target.*
-    - camera.u?
-    - camera.n?
-    - camera.visible
-    - camera.frame
-    - camera.x_cca
-    - camera.y_cca
-    - camera.r_cca
-    - camera.in_cca
-    - vision.*
-    - guidance.*
-    - controller.U?
-    - controller.phi_ref
-    - controller.theta_ref
-    - controller.S_*
-
-mission:          # after the run: metrics.json and the paper's figures in the output folder
-  figures: true
+      lambda_i_x: 1.0
+      lambda_i_y: 1.0

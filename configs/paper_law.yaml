@@ -4,19 +4,12 @@
 # velocity in the vertical rate of track (track_dez_source 1) and in the drag terms, in every
 # phase. Its results are those of paper.yaml before the GPS-free tracking, to the bit (the
 # recording has the new variables besides).
-extends: paper.yaml
+extends: paper_scenario.yaml
 
 components:
   guidance:
     parameters:
       track_nav: 0
-      e_h_ramp: 1.0       # the defaults (paper.yaml retunes them for the feedforward)
-  controller:
-    parameters:
-      lambda_x: 1.0
-      lambda_y: 1.0
-      ki_x: 0.0
-      ki_y: 0.0
 
 connections:
   remove:

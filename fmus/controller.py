@@ -133,8 +133,11 @@ VARIABLES = (
     *inputs("measured attitude (IMU)", "phi theta psi", "rad"),
     *inputs("measured body rates (IMU)", "p q r", "rad/s"),
     *inputs("measured velocity, inertial frame (GPS; the drag term)", "vx vy vz", "m/s"),
-    *inputs("desired acceleration x_d'' of eq (22), inertial frame; 0: the law as printed",
-            "ddx_d ddy_d ddz_d", "m/s2"),
+    *inputs(
+        "desired acceleration x_d'' of eq (22), inertial frame; 0: the law as printed",
+        "ddx_d ddy_d ddz_d",
+        "m/s2",
+    ),
     # nominal model (the controller's own copy; names as the plant's)
     *airframe_parameters(nominal=True, rotor_note="commanded"),
     Var(
@@ -146,9 +149,18 @@ VARIABLES = (
         tunable=True,
     ),  # fmt: skip
     *_gain_vars(),
-    *(Var(f"ki_{loop}", PARAMETER, 0.0,
-          f"integral gain of the sliding surface S = e' + lambda e + ki int(e), {loop} loop; "
-          "0: the surface as printed (eq 13)", "1/s2", tunable=True) for loop in "xyz"),
+    *(
+        Var(
+            f"lambda_i_{loop}",
+            PARAMETER,
+            0.0,
+            f"integral slope of the sliding surface S = e' + lambda e + lambda_i int(e), "
+            f"{loop} loop; 0: the surface as printed (eq 13)",
+            "1/s2",
+            tunable=True,
+        )
+        for loop in "xyz"
+    ),
     *outputs("commanded rotor speed", "w1 w2 w3 w4", "rad/s"),
     Var("U1", OUTPUT, 0.0, "total thrust after mixing and clipping (eq 3)", "N"),
     Var("U2", OUTPUT, 0.0, "roll torque after mixing and clipping (eq 3)", "N.m"),
@@ -228,7 +240,7 @@ class SlidingModeControllerModel(Model):
         for loop in LOOPS:
             require_positive(self, f"lambda_{loop}")
             require_non_negative(self, f"K_{loop}", f"q_{loop}", f"D_{loop}", f"Phi_{loop}")
-        require_non_negative(self, "ki_x", "ki_y", "ki_z")
+        require_non_negative(self, "lambda_i_x", "lambda_i_y", "lambda_i_z")
         self._w = (0.0, 0.0, 0.0, 0.0)
         self._integrals = (0.0, 0.0, 0.0)
         self._compute(0.0)

@@ -13,9 +13,12 @@ Outer loop (translation, inertial frame), one PID per axis on the error ``e`` wi
 error rate ``de`` given by the guidance (computed from measured velocities, so the D term
 acts on the measurement: no derivative kick when the set point jumps):
 
-    a_x = kftx/m vx + kp_x e_x + ki_x I_x + kd_x D_x                (drag compensated as in eq 26)
-    a_y = kfty/m vy + kp_y e_y + ki_y I_y + kd_y D_y
-    a_z = g + kftz/m vz + kp_z e_z + ki_z I_z + kd_z D_z,   a_z >= 0
+    a_x = kftx/m vx + x_d'' + kp_x e_x + ki_x I_x + kd_x D_x         (drag compensated as in eq 26)
+    a_y = kfty/m vy + y_d'' + kp_y e_y + ki_y I_y + kd_y D_y
+    a_z = g + kftz/m vz + z_d'' + kp_z e_z + ki_z I_z + kd_z D_z,   a_z >= 0
+
+(``x_d''``: the inputs ``ddx_d ddy_d ddz_d``, the desired acceleration, as the SMC's; 0 when
+unconnected.)
     U1  = m a_z / (cos(phi) cos(theta))                               (eq 26), clipped
     (phi_ref, theta_ref) from (m a_x, m a_y) with the tilt limit and eq (11)
 
@@ -205,8 +208,13 @@ class PidControllerModel(Model):
         # -- outer loop: altitude -> U1 ------------------------------------------------------
         I_z = self._integrate("z", self.ez, dt)
         S_z, a_z = pid_law(
-            self.ez, self.dez, I_z, D["z"], *_GAINS["z"](self), g + self.kftz / m * self.vz
-        )  # PID + gravity and drag compensation (eq 26 U1 line)
+            self.ez,
+            self.dez,
+            I_z,
+            D["z"],
+            *_GAINS["z"](self),
+            g + self.kftz / m * self.vz + self.ddz_d,
+        )  # PID + gravity and drag compensation (eq 26 U1 line) + the desired acceleration
         U1, clip = thrust_command(self, a_z)  # (eq 26)
         sat_z = clip if clip else (-1.0 if a_z < 0.0 else 0.0)
 
@@ -214,10 +222,10 @@ class PidControllerModel(Model):
         I_x = self._integrate("x", self.ex, dt)
         I_y = self._integrate("y", self.ey, dt)
         S_x, a_x = pid_law(
-            self.ex, self.dex, I_x, D["x"], *_GAINS["x"](self), self.kftx / m * self.vx
+            self.ex, self.dex, I_x, D["x"], *_GAINS["x"](self), self.kftx / m * self.vx + self.ddx_d
         )
         S_y, a_y = pid_law(
-            self.ey, self.dey, I_y, D["y"], *_GAINS["y"](self), self.kfty / m * self.vy
+            self.ey, self.dey, I_y, D["y"], *_GAINS["y"](self), self.kfty / m * self.vy + self.ddy_d
         )
         phi_ref, theta_ref, limited = attitude_references(
             m * a_x, m * a_y, U1, self.psi, self.tilt_max

@@ -11,8 +11,9 @@ gravity removed (z up, docs/conventions.md)::
   ``e'' = a_t - a_uav``; measured by the VisionEstimator's ``e`` (and ``e'`` when
   ``kf_vel_noise > 0``; by default not: the optic flow's ``e'`` lags, and while the UAV
   accelerates the filter took the lag for a target acceleration, up to 1.9 m/s^2 in
-  paper_wind.yaml's first second of tracking) on each new estimate; between frames, and during a short loss of the
-  target, the filter predicts (the dead reckoning from the last visual estimate);
+  paper_wind.yaml's first second of tracking) on each new estimate; between frames, and
+  during a short loss of the target, the filter predicts (the dead reckoning from the last
+  visual estimate);
 * the altitude and its rate ``(z, z')``: ``z'' = a_uav_z``, measured by the altimeter every
   step (it runs in every phase, so that it has converged when tracking starts); in track
   ``dez = -z'`` (a ground target: the relative vertical rate is the UAV's own);

@@ -68,8 +68,13 @@ VARIABLES = (
     Var("z_d", OUTPUT, 0.0, "desired height above the target (eq 43)", "m"),
     Var("r_trg", OUTPUT, 0.0, "target radius in the virtual image (eq 40)", "px"),
     Var("valid", OUTPUT, False, "outputs computed from the current frame", type=bool),
-    Var("estimate_frame", OUTPUT, -1,
-        "camera frame of the last valid estimate (a new value: a new estimate)", type=int),
+    Var(
+        "estimate_frame",
+        OUTPUT,
+        -1,
+        "camera frame of the last valid estimate (a new value: a new estimate)",
+        type=int,
+    ),
 )
 
 _HELD = ("ex", "ey", "ez", "dex", "dey", "dez", "z_rel", "z_d", "r_trg")

@@ -226,7 +226,7 @@ PARAMS = (
     "Ixx", "Iyy", "Izz", "Jr", "kfax", "kfay", "kfaz", "tilt_max",
     *(f"{gain}_{loop}" for loop in ("x", "y", "z", "phi", "theta", "psi")
       for gain in ("lambda", "K", "D", "Phi", "q")),
-    "ki_x", "ki_y", "ki_z",
+    "lambda_i_x", "lambda_i_y", "lambda_i_z",
 )  # fmt: skip
 #: the order of law()'s result
 OUTPUTS = ("w1", "w2", "w3", "w4", "U1", "U2", "U3", "U4", "phi_ref", "theta_ref",

@@ -1,0 +1,124 @@
+"""GPS-free tracking (fmus/track_navigation.py, MissionGuidance track_nav 1): nothing in
+track reads the GPS (through FMI and pure), the filters' estimates with scripted inputs, and
+in closed loop the feedforward of the target's acceleration removes the SMC's lag on a turning
+target."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fmus.controller import SlidingModeControllerModel
+from fmus.guidance import TRACK, MissionGuidanceModel
+from fmus.quadrotor import QuadrotorModel
+from orchestrator.single import simulate_single
+
+G = 9.81
+TRACKED = ["phase", "ex", "ey", "ez", "dex", "dey", "dez", "ddx_d", "ddy_d", "ddz_d",
+           "x_ref", "y_ref", "z_ref", "nav_vx", "nav_vy", "nav_vz"]  # fmt: skip
+START = {"track_nav": 1, "track_mode": 1, "track_start_time": 1.0, "e_h_ramp": 0.0}
+A_T = 0.1  # the scripted target's acceleration along x [m/s2]
+
+
+def scripted(garbage_from):
+    """The UAV hovers at 5 m over (8, 7); the target 0.2 m ahead accelerates at A_T along x;
+    the vision sees it at 30 frames/s. GPS sane, or garbage from ``garbage_from`` on."""
+
+    def inputs(t):
+        frame = int(t * 30.0)
+        tf = frame / 30.0
+        gps = {"x": 8.0, "y": 7.0, "z": 5.0, "vx": 0.0, "vy": 0.0, "vz": 0.0}
+        if t >= garbage_from:
+            gps = {k: 1e3 * math.sin(1e4 * t + i) for i, k in enumerate(gps)}
+        return {
+            **gps, "visible": True, "in_cca": True, "vis_valid": True, "r_cca": 2.4,
+            "vis_frame": frame, "vis_ex": 0.2 + 0.5 * A_T * tf * tf, "vis_ey": -0.5,
+            "vis_ez": -0.3, "vis_dex": A_T * tf, "alt": 5.0, "acc_z": G,
+        }  # fmt: skip
+
+    return inputs
+
+
+def test_through_fmi_garbage_gps_from_the_start_of_track_changes_no_output(fmu):
+    """Garbage GPS from the very step that enters track: every output identical."""
+    runs = [
+        simulate_single(
+            fmu("MissionGuidance"), 4.0, inputs=scripted(after), outputs=TRACKED, start_values=START
+        )  # fmt: skip
+        for after in (math.inf, 0.999)
+    ]
+    assert np.array_equal(runs[0], runs[1])
+    track = runs[0][runs[0]["phase"] == TRACK]
+    assert track["time"][0] == pytest.approx(1.0)
+    late = track[track["time"] > 3.5]
+    # the filters: e and a_t of the scripted target, the altitude rate 0, the fix kept
+    assert np.allclose(late["ddx_d"], A_T, atol=0.02) and np.allclose(late["ddy_d"], 0, atol=0.01)
+    assert np.allclose(late["ex"], 0.2 + 0.5 * A_T * late["time"] ** 2, atol=0.01)
+    assert np.allclose(late["dex"], A_T * late["time"], atol=0.02)
+    assert np.allclose(late["dez"], 0.0, atol=0.01) and np.allclose(late["x_ref"] - 8, late["ex"])
+
+
+def test_pure_model_reads_no_gps_in_track():
+    """The pure model with GPS attributes that raise when read in track."""
+
+    class NoGps(MissionGuidanceModel):
+        def __getattribute__(self, name):
+            if name in ("x", "y", "z", "vx", "vy", "vz"):
+                if object.__getattribute__(self, "phase") == TRACK:
+                    raise AssertionError(f"GPS input {name} read in track")
+            return object.__getattribute__(self, name)
+
+    model = NoGps(**START)
+    inputs = scripted(math.inf)
+    for name, value in inputs(0.0).items():
+        setattr(model, name, value)
+    model.initialize()
+    for k in range(3000):
+        t = k * 1e-3
+        for name, value in inputs(t).items():
+            if model.phase != TRACK or name not in ("x", "y", "z", "vx", "vy", "vz"):
+                object.__setattr__(model, name, value)
+        model.step(t, 1e-3)
+    assert model.phase == TRACK
+
+
+def _turning_target(feedforward: bool, seconds=15.0, dt=1e-3):
+    """Plant and SMC (defaults) tracking a target on a 6 m circle at 1.2 m/s (0.24 m/s2),
+    errors from the truth; x_d'' = the target's acceleration or 0 (the printed law).
+    Returns the horizontal errors over the last 3 s."""
+    radius, omega = 6.0, 0.2
+    plant = QuadrotorModel(z0=5.0, x0=radius)
+    plant.initialize()
+    control = SlidingModeControllerModel()
+    errors = []
+    for k in range(int(seconds / dt) + 1):
+        t = k * dt
+        c, s = math.cos(omega * t), math.sin(omega * t)
+        xt, yt = radius * c, radius * s
+        control.ex, control.ey, control.ez = xt - plant.x, yt - plant.y, 5.0 - plant.z
+        control.dex = -radius * omega * s - plant.vx
+        control.dey = radius * omega * c - plant.vy
+        control.dez = -plant.vz
+        control.phi, control.theta, control.psi = plant.phi, plant.theta, plant.psi
+        control.p, control.q, control.r = plant.p, plant.q, plant.r
+        control.vx, control.vy, control.vz = plant.vx, plant.vy, plant.vz
+        if feedforward:
+            control.ddx_d, control.ddy_d = -omega * omega * xt, -omega * omega * yt
+        if k == 0:
+            control.initialize()
+            continue
+        control.step(t - dt, dt)
+        plant.w1, plant.w2, plant.w3, plant.w4 = control.w1, control.w2, control.w3, control.w4
+        plant.step(t - dt, dt)
+        if t > seconds - 3.0:
+            errors.append(math.hypot(xt - plant.x, yt - plant.y))
+    return np.array(errors)
+
+
+def test_the_feedforward_removes_the_lag_on_a_turning_target():
+    """The printed law lags by about a_t / (lambda (K/Phi + q)) = 0.24 / 3 = 0.08 m; with the
+    target's acceleration fed forward (x_d'' of eq 22) the lag is gone."""
+    lag = _turning_target(False)
+    fed = _turning_target(True)
+    assert np.mean(lag) == pytest.approx(0.08, rel=0.15)
+    assert np.max(fed) < 0.1 * np.mean(lag)
