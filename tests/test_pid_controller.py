@@ -148,7 +148,10 @@ def test_fmu_closed_loop_through_fmi_matches_in_process(fmu):
 def test_paper_pid_is_a_one_line_swap_and_loads():
     text = (ROOT / "configs" / "paper_pid.yaml").read_text()
     body = [line for line in text.splitlines() if line.strip() and not line.startswith("#")]
-    assert body == ["extends: paper.yaml", "components:", "  controller: {fmu: PidController}"]
+    # on the scenario (paper.yaml adds the SMC's tuning, which the PID has no names for)
+    assert body == [
+        "extends: paper_scenario.yaml", "components:", "  controller: {fmu: PidController}"
+    ]  # fmt: skip
     system = load(ROOT / "configs" / "paper_pid.yaml")
     assert system.component("controller").description.modelName == "PidController"
 
@@ -156,10 +159,12 @@ def test_paper_pid_is_a_one_line_swap_and_loads():
 def test_incompatible_swapped_controller_names_every_mismatch(tmp_path):
     bad = _build_python(HERE / "qtt_bad_controller.py", tmp_path)
     with pytest.raises(ValidationError) as info:
-        load(ROOT / "configs" / "paper.yaml", {"components.controller.fmu": str(bad)})
+        load(ROOT / "configs" / "paper_scenario.yaml", {"components.controller.fmu": str(bad)})
     problems = info.value.problems
     text = "\n".join(problems)
     assert "component controller has no variable 'psi_d'" in text
     assert "controller.ex is an output: expected an input as the target" in text
     assert "type mismatch: controller.w1 is Integer, uav.w1 is Real" in text
-    assert len(problems) == 3, text
+    for name in ("ddx_d", "ddy_d", "ddz_d"):  # the feedforward inputs it lacks
+        assert f"component controller has no variable '{name}'" in text
+    assert len(problems) == 6, text
