@@ -59,6 +59,7 @@ from .model import (
     require_non_negative,
     require_positive,
 )
+from .reference import _toward, _toward_2d
 
 #: The mission phases (the ``phase`` output) and their names: the one table of them, which
 #: the ``phase`` variable's description and the orchestrator's figures read.
@@ -123,31 +124,6 @@ VARIABLES = (
     *outputs("navigation velocity: GPS, in track (track_nav 1) without it",
              "nav_vx nav_vy nav_vz", "m/s"),
 )  # fmt: skip
-
-
-def _toward(p, v, goal, v_max, a_max, dt):
-    """Move a 1-D reference ``p`` (speed ``v``) toward ``goal``: |v| <= v_max, |v'| <= a_max,
-    braking in time (v <= sqrt(2 a d)). Returns ``(p, v)``."""
-    dist = goal - p
-    d = abs(dist)
-    speed = min(v_max, math.sqrt(2.0 * a_max * d), abs(v) + a_max * dt)
-    if speed * dt >= d:
-        return goal, 0.0
-    speed = math.copysign(speed, dist)
-    return p + speed * dt, speed
-
-
-def _toward_2d(px, py, vx, vy, gx, gy, v_max, a_max, dt):
-    """2-D :func:`_toward` along the straight line to (gx, gy)."""
-    dx, dy = gx - px, gy - py
-    d = math.hypot(dx, dy)
-    if d == 0.0:
-        return gx, gy, 0.0, 0.0
-    speed = min(v_max, math.sqrt(2.0 * a_max * d), math.hypot(vx, vy) + a_max * dt)
-    if speed * dt >= d:
-        return gx, gy, 0.0, 0.0
-    ux, uy = dx / d, dy / d
-    return px + speed * ux * dt, py + speed * uy * dt, speed * ux, speed * uy
 
 
 class MissionGuidanceModel(Model):
