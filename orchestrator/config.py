@@ -35,6 +35,7 @@ from .loader import (
     load_file,
     merge,
     parent_files,
+    resolve_connections,
 )
 from .problems import Problems, close
 from .structure import Component, Experiment, Section, System, Variable
@@ -368,6 +369,7 @@ def load(
             raise ConfigError(f"{source}: an FMU, expected a config (YAML) or an SSP; a config "
                               "names FMUs under components (quadtrack info shows one)")  # fmt: skip
         data = load_file(Path(config), origins)
+    data = resolve_connections(data, source)
     data = apply_overrides(data, overrides or [], origins, top_keys)
     exp_updates = {f"experiment.{k}": v for k, v in updates.items() if v is not None}
     if exp_updates:

@@ -42,11 +42,21 @@ def merge(base: dict, over: dict, where: str = "") -> dict:
     (:func:`edit_connections`)."""
     out = dict(base)
     for key, value in over.items():
-        if (
+        if key == "connections" and isinstance(value, dict) and out.get(key) is None:
+            # a fragment's edit with no base yet (``extends: [base.yaml, wind.yaml]`` loads
+            # wind.yaml alone first): kept, to edit the base's list it is merged onto;
+            # resolve_connections applies what is left at the end
+            out[key] = copy.deepcopy(value)
+        elif (
             key == "connections"
             and isinstance(value, dict)
             and (isinstance(out.get(key), list) or set(value) <= set(EDIT_KEYS))
         ):
+            if isinstance(out.get(key), dict):
+                raise ConfigError(
+                    f"{where}: connections: two edits ({{add, remove}}) with no list of "
+                    "connections under them: extend a config that has one"
+                )
             out[key] = edit_connections(out.get(key), value, where)
         elif isinstance(value, dict) and isinstance(out.get(key), dict):
             out[key] = merge(out[key], value, where)
@@ -66,6 +76,13 @@ def _ends(entry) -> tuple[str, str] | None:
     if isinstance(entry, dict) and isinstance(entry.get("from"), str):
         return entry["from"].strip(), str(entry.get("to", "")).strip()
     return None
+
+
+def resolve_connections(data: dict, where: str = "") -> dict:
+    """``data`` with a connection edit that found no base applied to an empty list."""
+    if isinstance(data.get("connections"), dict):
+        data["connections"] = edit_connections(None, data["connections"], where)
+    return data
 
 
 def edit_connections(base, edit: dict, where: str = "") -> list:

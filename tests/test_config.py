@@ -286,3 +286,37 @@ def test_extends_edits_the_base_connections(tmp_path, test_fmus):
     child.write_text("extends: parent.yaml\nconnections: {replace: []}\n")
     with pytest.raises(ConfigError, match="unknown key"):
         load(child)
+
+
+def test_a_part_edits_the_connections_of_the_config_it_is_put_on(tmp_path, test_fmus):
+    """``extends: [full.yaml, part.yaml]``: the part's {add, remove} edits the full config's
+    list (it is loaded alone first, with no list to edit); a part used alone adds to nothing."""
+    full = base(test_fmus)
+    (tmp_path / "full.yaml").write_text(yaml.safe_dump(full))
+    part = {
+        "components": {"other": {"fmu": full["components"]["gain"]["fmu"]}},
+        "connections": {"remove": ["gain.u"], "add": ["src.y -> other.u", "other.y -> gain.u"]},
+    }
+    (tmp_path / "part.yaml").write_text(yaml.safe_dump(part))
+    child = tmp_path / "child.yaml"
+    child.write_text("extends: [full.yaml, part.yaml]\n")
+    system = load(child)
+    assert [(c.source.full, c.target.full) for c in system.connections] == [
+        ("src.y", "other.u"),
+        ("other.y", "gain.u"),
+    ]
+    child.write_text("extends: part.yaml\n")  # nothing to remove from: the typo rule holds
+    with pytest.raises(ConfigError, match="matches no connection"):
+        load(child)
+
+
+def test_the_wind_part_records_what_the_paper_scenario_records():
+    """configs/parts/wind.yaml replaces the record list: it must keep paper_scenario.yaml's."""
+    scenario = yaml.safe_load(open("configs/paper_scenario.yaml"))["record"]
+    wind = yaml.safe_load(open("configs/parts/wind.yaml"))["record"]
+    assert wind["interval"] == scenario["interval"]
+    assert wind["variables"][: len(scenario["variables"])] == scenario["variables"]
+    system = load("configs/paper_wind_pid.yaml")
+    assert {"wind.fdx -> uav.fdx", "uav.vx -> wind.vx"} <= {
+        f"{c.source.full} -> {c.target.full}" for c in system.connections
+    }
