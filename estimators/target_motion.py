@@ -41,13 +41,6 @@ from __future__ import annotations
 import math
 
 
-def _transition(order: int, h: float) -> list[list[float]]:
-    return [
-        [h ** (j - i) / math.factorial(j - i) if j >= i else 0.0 for j in range(order)]
-        for i in range(order)
-    ]
-
-
 def process_noise(order: int, h: float, q: float, sigma_u: float) -> list[list[float]]:
     """``Q = q Q_c + sigma_u^2 G G^T`` of the module docstring (a list of rows)."""
     n = order
@@ -98,7 +91,6 @@ class KinematicFilter:
         self.x = [0.0] * order
         self.P = [[0.0] * order for _ in range(order)]
         self._h = math.nan
-        self._F: list[list[float]] = []
         self._Q: list[list[float]] = []
         self._G: list[float] = []
 
@@ -109,20 +101,41 @@ class KinematicFilter:
         self.P = [[float(std[i]) ** 2 if i == j else 0.0 for j in range(n)] for i in range(n)]
 
     def predict(self, u: float, h: float) -> None:
-        """``x <- F x + G u``, ``P <- F P F^T + Q`` over ``h`` seconds."""
-        if h != self._h:  # F, G, Q for this step (the step is constant: computed once)
+        """``x <- F x + G u``, ``P <- F P F^T + Q`` over ``h`` seconds.
+
+        Written out for the two orders (``F`` is the integrator chain, ``P`` symmetric): the
+        filters run every 1 ms step, where the generic matrix products cost 30-40 us each."""
+        if h != self._h:  # G, Q for this step (the step is constant: computed once)
             self._h = h
-            self._F = _transition(self.order, h)
             self._G = input_gain(self.order, h)
             self._Q = process_noise(self.order, h, self.q, self.sigma_u)
-        F, G, Q, P, x = self._F, self._G, self._Q, self.P, self.x
-        n = self.order
-        self.x = [sum(F[i][k] * x[k] for k in range(i, n)) + G[i] * u for i in range(n)]
-        FP = [[sum(F[i][k] * P[k][j] for k in range(i, n)) for j in range(n)] for i in range(n)]
-        self.P = [
-            [sum(FP[i][k] * F[j][k] for k in range(j, n)) + Q[i][j] for j in range(n)]
-            for i in range(n)
-        ]
+        G, Q, P, x = self._G, self._Q, self.P, self.x
+        if self.order == 2:
+            (p00, p01), (_, p11) = P
+            a = p01 + h * p11  # (F P)_01; (F P)_00 = p00 + h p01
+            self.x = [x[0] + h * x[1] + G[0] * u, x[1] + G[1] * u]
+            p01n = a + Q[0][1]
+            self.P = [
+                [p00 + h * p01 + h * a + Q[0][0], p01n],
+                [p01n, p11 + Q[1][1]],
+            ]
+            return
+        h2 = 0.5 * h * h
+        (p00, p01, p02), (_, p11, p12), (_, _, p22) = P
+        # F P, row by row: row0 = P0 + h P1 + h2 P2, row1 = P1 + h P2, row2 = P2
+        r00 = p00 + h * p01 + h2 * p02
+        r01 = p01 + h * p11 + h2 * p12
+        r02 = p02 + h * p12 + h2 * p22
+        r11, r12 = p11 + h * p12, p12 + h * p22
+        # (F P) F^T: column j of F^T is row j of F
+        n00 = r00 + h * r01 + h2 * r02 + Q[0][0]
+        n01 = r01 + h * r02 + Q[0][1]
+        n02 = r02 + Q[0][2]
+        n11 = r11 + h * r12 + Q[1][1]
+        n12 = r12 + Q[1][2]
+        n22 = p22 + Q[2][2]
+        self.x = [x[0] + h * x[1] + h2 * x[2] + G[0] * u, x[1] + h * x[2] + G[1] * u, x[2]]
+        self.P = [[n00, n01, n02], [n01, n11, n12], [n02, n12, n22]]
 
     def update(self, i: int, z: float, r: float) -> None:
         """The scalar measurement ``z = x_i + v``, ``v ~ N(0, r)``."""
