@@ -42,7 +42,8 @@ def merge(base: dict, over: dict, where: str = "") -> dict:
     (:func:`edit_connections`)."""
     out = dict(base)
     for key, value in over.items():
-        if key == "connections" and isinstance(value, dict) and out.get(key) is None:
+        edit = isinstance(value, dict) and set(value) <= set(EDIT_KEYS)
+        if key == "connections" and edit and out.get(key) is None:
             # a fragment's edit with no base yet (``extends: [base.yaml, wind.yaml]`` loads
             # wind.yaml alone first): kept, to edit the base's list it is merged onto;
             # resolve_connections applies what is left at the end
@@ -80,8 +81,9 @@ def _ends(entry) -> tuple[str, str] | None:
 
 def resolve_connections(data: dict, where: str = "") -> dict:
     """``data`` with a connection edit that found no base applied to an empty list."""
-    if isinstance(data.get("connections"), dict):
-        data["connections"] = edit_connections(None, data["connections"], where)
+    edit = data.get("connections")
+    if isinstance(edit, dict) and set(edit) <= set(EDIT_KEYS):
+        data["connections"] = edit_connections(None, edit, where)
     return data
 
 
