@@ -56,6 +56,10 @@ from .slave import Slave, check
 from .slave3 import open_slave
 from .structure import System
 
+#: The types whose outputs are checked for NaN/inf after every read (FMI 2.0's Real, FMI 3.0's
+#: Float64: the same 64-bit type; one such get per node, summed as doubles).
+CHECKED_FINITE = ("Real", "Float64")
+
 
 class Execution(Ending):
     def __init__(
@@ -112,7 +116,7 @@ class Execution(Ending):
                 v
                 for v in comp.variables.values()
                 if v.causality == "output"
-                and v.type == "Real"
+                and v.type in CHECKED_FINITE
                 and v.full not in recorded
                 and v.full not in fed
             )
@@ -145,10 +149,10 @@ class Execution(Ending):
                     (node.gets if hot else node.cold).append(batch)
                     for i, v in enumerate(chosen):
                         out_slot[v.full] = (batch.values, i)
-                    if kind == "Real" and hot:
+                    if kind in CHECKED_FINITE and hot:
                         node.real_get = batch
                         node.real_names = [v.name for v in chosen]
-                    elif kind == "Real":
+                    elif kind in CHECKED_FINITE:
                         node.cold_real = batch
                         node.cold_real_names = [v.name for v in chosen]
                     if n_rec:

@@ -190,6 +190,19 @@ def test_a_c_fmi3_fmu_gives_the_results_of_fmpy_simulate_fmu(c3):
     assert "c.blob" not in ours.dtype.names and "c.time" not in ours.dtype.names
 
 
+def test_a_float64_output_that_overflows_is_named_as_a_real_one_is(c3):
+    """The master's NaN/inf check covers FMI 3.0's Float64 outputs (FMI 2.0's Real): x' =
+    gain u overflows to inf in the first step (at the step size 1 ms: 1e308 * 1e308 * 1e-3)."""
+    from orchestrator.errors import OutputError
+
+    system = _c3_system(c3)
+    system["components"]["c"]["parameters"]["gain"] = 1.0e308
+    system["components"]["c"]["start"]["u"] = 1.0e308
+    system["record"] = {"variables": ["c.steps"]}  # x neither recorded nor connected
+    with pytest.raises(OutputError, match=r"component c: output x is inf \(at t = 0.001 s\)"):
+        run_core(system)
+
+
 def test_a_c_fmi3_fmu_mixed_with_fmi2_components(c3, test_fmus):
     """An FMI 2.0 C FMU feeds the FMI 3.0 one (Real -> Float64) and the FMI 3.0 outputs feed
     FMI 2.0 inputs back (Float64 -> Real, Float32 -> Real); c's outputs are those of
