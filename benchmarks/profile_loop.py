@@ -2,6 +2,7 @@
 cProfile over one ``simulate``; prints the top functions and each model's step time.
 
     python benchmarks/profile_loop.py configs/paper_multirate.yaml [--stop 20] [--in-process]
+                                      [--fmi 3]     # the FMI 3.0 builds
 """
 
 from __future__ import annotations
@@ -26,9 +27,11 @@ def main(argv=None) -> int:
     parser.add_argument("--stop", type=float, default=20.0)
     parser.add_argument("--in-process", action="store_true")
     parser.add_argument("--top", type=int, default=16)
+    parser.add_argument("--fmi", type=int, choices=(2, 3), default=2)
     args = parser.parse_args(argv)
-    system = load(args.config, stop=args.stop)
-    simulate(load(args.config, stop=0.1), in_process=args.in_process)  # warm: imports, FMUs
+    system = load(args.config, fmi=args.fmi, stop=args.stop)
+    warm = load(args.config, fmi=args.fmi, stop=0.1)
+    simulate(warm, in_process=args.in_process)  # warm: imports, FMUs
     profiler = cProfile.Profile()
     profiler.enable()
     simulate(system, in_process=args.in_process)
