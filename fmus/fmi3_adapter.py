@@ -54,6 +54,10 @@ _FMI_CLASS = {float: Float64, int: Int32, bool: Boolean}
 #: The name of the independent variable (FMI 3.0 requires one).
 TIME = "time"
 _TIME_UNIT = Var(TIME, OUTPUT, 0.0, "simulated time", "s")  # its unit, for UnitDefinitions
+#: A step's results (immutable: made once, not on every step; pythonfmu3 reads their status
+#: and terminateSimulation).
+_STEP_OK = Fmi3StepResult()
+_STEP_FAILED = Fmi3StepResult(status=Fmi3Status.error)
 
 
 def _variability(var: Var) -> Fmi3Variability:
@@ -132,10 +136,14 @@ class Fmu3Adapter(ModelBinding, Fmi3Slave):
         return registered.value_reference
 
     def get_float64(self, vrs):
-        if self._time_vr in vrs:  # the independent variable is the adapter's, not the model's
-            return [self.time if vr == self._time_vr else self._get(float, (vr,), float)[0]
-                    for vr in vrs]  # fmt: skip
-        return self._get(float, vrs, float)
+        try:  # the hot path: the model's variables only (no search for the time's reference)
+            return self._get(float, vrs, float)
+        except TypeError:  # a reference that is no model Float64: the time's, or a bad one
+            if self._time_vr not in vrs:
+                raise
+        # the independent variable is the adapter's, not the model's
+        return [self.time if vr == self._time_vr else self._get(float, (vr,), float)[0]
+                for vr in vrs]  # fmt: skip
 
     def get_int32(self, vrs):
         return self._get(int, vrs, int)
@@ -177,8 +185,8 @@ class Fmu3Adapter(ModelBinding, Fmi3Slave):
     def do_step(self, current_time: float, step_size: float) -> Fmi3StepResult:
         if self.failed:
             self.log(f"{self.modelName}: not stepping after an earlier failure", Fmi3Status.error)
-            return Fmi3StepResult(status=Fmi3Status.error)
+            return _STEP_FAILED
         if not self._step_model(current_time, step_size):
-            return Fmi3StepResult(status=Fmi3Status.error)
+            return _STEP_FAILED
         self.time = current_time + step_size
-        return Fmi3StepResult()
+        return _STEP_OK

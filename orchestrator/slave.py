@@ -22,6 +22,7 @@ both versions and one system mixes them.
 from __future__ import annotations
 
 import os
+from ctypes import c_size_t
 from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
@@ -233,7 +234,8 @@ class Batch:
         self.values = (ctype * self.n)()
         self._raw = raw = slave._fmu._functions[self.function]
         self._component = component = slave._fmu.component
-        vr, n, values = self.vr, self.n, self.values
+        # the count as a C size_t once (ctypes converts a Python int on every call)
+        vr, n, values = self.vr, c_size_t(self.n), self.values
         if slave.prefix == "fmi3":
             self.call = lambda: raw(component, vr, n, values, n)
         else:
