@@ -22,11 +22,50 @@ constant, as :func:`orchestrator.single.simulate_single` does). Results are JSON
 from __future__ import annotations
 
 import argparse
+import io
 import json
 import sys
+import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
+
+from .errors import one_line
 
 NS_PER_S = 1_000_000_000
+#: The tools of this module that run FMI 2.0 FMUs only (libcosim has no FMI 3.0 support: an
+#: FMI 3.0 FMU as a local slave crashes the process, in an SSP it fails the execution).
+FMI2_ONLY = ("libcosim-ssp", "libcosim-fmu")
+
+
+def fmi_versions(path: str | Path) -> dict[str, str]:
+    """``{FMU name: fmiVersion}`` of an FMU, or of every FMU inside an SSP archive (read from
+    the archives' ``modelDescription.xml``: nothing is loaded)."""
+
+    def version(archive: zipfile.ZipFile) -> str:
+        return ElementTree.fromstring(archive.read("modelDescription.xml")).get("fmiVersion", "")
+
+    with zipfile.ZipFile(path) as archive:
+        if str(path).endswith(".fmu"):
+            return {Path(path).name: version(archive)}
+        found = {}
+        for name in archive.namelist():
+            if name.endswith(".fmu"):
+                with zipfile.ZipFile(io.BytesIO(archive.read(name))) as fmu:
+                    found[Path(name).name] = version(fmu)
+        return found
+
+
+def refuse_fmi3(tool: str, path: str | Path) -> str | None:
+    """The one-line reason ``tool`` cannot run ``path`` (an FMI 3.0 FMU, or an SSP with one),
+    or None."""
+    if tool not in FMI2_ONLY:
+        return None
+    newer = sorted(n for n, v in fmi_versions(path).items() if v.startswith("3"))
+    if not newer:
+        return None
+    return (f"{path}: {', '.join(newer)} {'is' if len(newer) == 1 else 'are'} FMI 3.0: "
+            "libcosim runs FMI 1.0 and 2.0 FMUs only (fmpy-fmu, ecos-ssp and quadtrack run "
+            "take FMI 3.0)")  # fmt: skip
 
 
 def _ns(seconds: float) -> int:
@@ -206,7 +245,8 @@ def fmpy_fmu(fmu: str | Path, table: dict) -> dict:
 
     description = read_model_description(str(fmu))
     types = {v.name: v.type for v in description.modelVariables}
-    np_type = {"Real": np.float64, "Integer": np.int32, "Boolean": np.bool_}
+    np_type = {"Real": np.float64, "Float64": np.float64, "Integer": np.int32,
+               "Int32": np.int32, "Boolean": np.bool_}  # fmt: skip
     names = list(table["inputs"])
     signal = None
     if names:
@@ -244,14 +284,23 @@ def main(argv: list[str] | None = None) -> int:
         p.add_argument("--inputs", required=True, help="input table (JSON)")
         p.add_argument("--out", required=True)
     args = parser.parse_args(argv)
-    if args.tool in ("libcosim-ssp", "ecos-ssp"):
-        run = libcosim_ssp if args.tool == "libcosim-ssp" else ecos_ssp
-        result = run(args.ssp, args.stop, args.var, args.every)
-    else:
-        table = json.loads(Path(args.inputs).read_text())
-        run = libcosim_fmu if args.tool == "libcosim-fmu" else fmpy_fmu
-        result = run(args.fmu, table)
-    Path(args.out).write_text(json.dumps(result))
+    path = args.ssp if args.tool in ("libcosim-ssp", "ecos-ssp") else args.fmu
+    try:  # every failure one line on stderr, exit status 1 (no traceback)
+        reason = refuse_fmi3(args.tool, path)
+        if reason is not None:
+            raise ValueError(reason)
+        if args.tool in ("libcosim-ssp", "ecos-ssp"):
+            run = libcosim_ssp if args.tool == "libcosim-ssp" else ecos_ssp
+            result = run(args.ssp, args.stop, args.var, args.every)
+        else:
+            table = json.loads(Path(args.inputs).read_text())
+            run = libcosim_fmu if args.tool == "libcosim-fmu" else fmpy_fmu
+            result = run(args.fmu, table)
+        Path(args.out).write_text(json.dumps(result))
+    except Exception as error:  # noqa: BLE001 - the tool's own exceptions are many
+        print(f"error: {args.tool}: {one_line(str(error)) or type(error).__name__}",
+              file=sys.stderr)  # fmt: skip
+        return 1
     return 0
 
 

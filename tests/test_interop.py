@@ -278,3 +278,32 @@ def test_each_fmu_alone_in_libcosim_matches_simulate_single(alone, model):
     # libcosim hands the FMU t = k * 1e6 ns / 1e9 and h = t(k+1) - t(k) (in doubles), not
     # k * 0.001 and 0.001: integrating models may differ in the last bits
     assert max(worst.values()) < 1e-12, {k: v for k, v in worst.items() if v}
+
+
+def test_libcosim_refuses_an_fmi3_fmu_or_ssp_in_one_line(tmp_path):
+    """libcosim has no FMI 3.0 support (an FMI 3.0 local slave crashes its process): the
+    runner refuses it before loading anything, one line on stderr, exit status 1; an FMI 2.0
+    SSP of the same system is not refused."""
+    from fmus.build import fmu_path
+    from orchestrator.interop import refuse_fmi3
+
+    table = tmp_path / "table.json"
+    table.write_text(json.dumps({"stop": 0.01, "step": 0.001, "time": [], "inputs": {},
+                                 "outputs": ["x"]}))  # fmt: skip
+    fmu = fmu_path("GroundTarget", fmi=3)
+    ssp = export_ssp(PAPER, tmp_path / "paper3.ssp", fmi=3)
+    for args, named in (
+        (["libcosim-fmu", fmu, "--inputs", table], "GroundTarget.fmu is FMI 3.0"),
+        (["libcosim-ssp", ssp, "--stop", 0.01], "Camera.fmu, GroundTarget.fmu, "),
+    ):
+        done = subprocess.run(
+            [sys.executable, "-m", "orchestrator.interop", *map(str, args), "--out",
+             str(tmp_path / "r.json")],
+            cwd=ROOT, capture_output=True, text=True, timeout=120,
+        )  # fmt: skip
+        assert done.returncode == 1, done.stderr
+        lines = done.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith(f"error: {args[0]}: "), done.stderr
+        assert named in lines[0] and "libcosim runs FMI 1.0 and 2.0 FMUs only" in lines[0]
+    assert refuse_fmi3("libcosim-ssp", export_ssp(PAPER, tmp_path / "paper2.ssp")) is None
+    assert refuse_fmi3("ecos-ssp", ssp) is None
