@@ -4,8 +4,11 @@
 
 Each run is a fresh process (``quadtrack run``'s engine: ``orchestrator.project.load(config,
 fmi=N)`` then ``simulate``); it prints, per FMI version, the median over ``--repeat`` runs of
-the loop's wall time and of the process CPU time of ``simulate``, and both per base step (1 ms
-tick, all components), and checks that the two versions wrote the same ``result.csv`` bytes.
+the process CPU time of a first ``simulate`` (cold: with the FMUs' loading, their imports and
+initialization, and the run's files: ``result.csv``, ``run.json``, the metrics), and of the
+loop's wall time and the process CPU time of a second one (warm: instantiation,
+initialization and loop only; per base step, a 1 ms tick of all components, this is the
+figure to compare), and checks that the two versions wrote the same ``result.csv`` bytes.
 """
 
 from __future__ import annotations
@@ -28,8 +31,11 @@ _CHILD = textwrap.dedent(
     config, stop, fmi, out = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
     system = load(config, fmi=fmi, stop=stop)
     cpu = time.process_time()
-    result, info = simulate(system, out=out)
-    print(json.dumps({"loop": info["wall_time"] - info["setup_wall_time"],
+    simulate(system, out=out)  # cold: the FMUs are loaded; result.csv, run.json, metrics
+    cold = time.process_time() - cpu
+    cpu = time.process_time()
+    result, info = simulate(system)
+    print(json.dumps({"loop": info["wall_time"] - info["setup_wall_time"], "cold": cold,
                       "cpu": time.process_time() - cpu, "ticks": system.experiment.ticks}))
     """
 )
@@ -65,14 +71,15 @@ def main(argv=None) -> int:
         )
         for fmi, measured in runs.items():
             ticks = measured[0]["ticks"]
-            loop = statistics.median(m["loop"] for m in measured)
-            cpu = statistics.median(m["cpu"] for m in measured)
-            rows[fmi] = (loop, cpu, 1e6 * loop / ticks, 1e6 * cpu / ticks)
+            loop, cold, cpu = (statistics.median(m[key] for m in measured)
+                               for key in ("loop", "cold", "cpu"))  # fmt: skip
+            rows[fmi] = (loop, cold, cpu, 1e6 * loop / ticks, 1e6 * cpu / ticks)
     print(f"{args.config}, {args.stop:g} s, median of {args.repeat}; result.csv identical: {same}")
-    print("| FMI | loop wall [s] | simulate CPU [s] | per step, wall [us] | per step, CPU [us] |")
-    print("|---|---|---|---|---|")
-    for fmi, (loop, cpu, per_wall, per_cpu) in rows.items():
-        print(f"| {fmi}.0 | {loop:.2f} | {cpu:.2f} | {per_wall:.1f} | {per_cpu:.1f} |")
+    print("| FMI | loop wall [s] | cold simulate CPU [s] | warm simulate CPU [s] | "
+          "per step, wall [us] | per step, warm CPU [us] |")  # fmt: skip
+    print("|---|---|---|---|---|---|")
+    for fmi, (loop, cold, cpu, per_wall, per_cpu) in rows.items():
+        print(f"| {fmi}.0 | {loop:.2f} | {cold:.2f} | {cpu:.2f} | {per_wall:.1f} | {per_cpu:.1f} |")
     return 0 if same else 1
 
 
