@@ -297,6 +297,26 @@ def test_a_slave_of_an_fmi3_fmu_names_fmi3_functions(c3):
         slave.free()
 
 
+def test_the_independent_time_reads_with_the_model_float64s(fmu3):
+    """fmi3GetFloat64 of ``time`` alone, or among the model's variables (the adapter's slow
+    path: the fast one serves the model's variables only), after two steps of 1 ms."""
+    from orchestrator.slave3 import open_slave
+
+    slave = open_slave("uav", fmu3("Quadrotor"))
+    slave.instantiate()
+    try:
+        slave.setup(0.0, None)
+        slave.enter_initialization()
+        slave.exit_initialization()
+        slave.do_step(0.0, 0.001)
+        slave.do_step(0.001, 0.001)
+        both = slave.get_values(["z", "time", "x"])
+        assert both["time"] == 0.002 and both == {**slave.get_values(["z", "x"]), "time": 0.002}
+        assert slave.get_values(["time"]) == {"time": 0.002}
+    finally:
+        slave.free()
+
+
 def _have_ecos() -> bool:
     try:
         import ecospy  # noqa: F401  (ecos's C++ library needs Debian's libtbb12)
