@@ -190,6 +190,19 @@ def test_a_c_fmi3_fmu_gives_the_results_of_fmpy_simulate_fmu(c3):
     assert "c.blob" not in ours.dtype.names and "c.time" not in ours.dtype.names
 
 
+def test_a_float64_output_that_overflows_is_named_as_a_real_one_is(c3):
+    """The master's NaN/inf check covers FMI 3.0's Float64 outputs (FMI 2.0's Real): x' =
+    gain u overflows to inf in the first step (at the step size 1 ms: 1e308 * 1e308 * 1e-3)."""
+    from orchestrator.errors import OutputError
+
+    system = _c3_system(c3)
+    system["components"]["c"]["parameters"]["gain"] = 1.0e308
+    system["components"]["c"]["start"]["u"] = 1.0e308
+    system["record"] = {"variables": ["c.steps"]}  # x neither recorded nor connected
+    with pytest.raises(OutputError, match=r"component c: output x is inf \(at t = 0.001 s\)"):
+        run_core(system)
+
+
 def test_a_c_fmi3_fmu_mixed_with_fmi2_components(c3, test_fmus):
     """An FMI 2.0 C FMU feeds the FMI 3.0 one (Real -> Float64) and the FMI 3.0 outputs feed
     FMI 2.0 inputs back (Float64 -> Real, Float32 -> Real); c's outputs are those of
@@ -280,6 +293,26 @@ def test_a_slave_of_an_fmi3_fmu_names_fmi3_functions(c3):
     try:
         with pytest.raises(SlaveError, match="fmi3SetFloat64"):
             slave.set_values({"x": 1.0})  # an output: the C FMU refuses it
+    finally:
+        slave.free()
+
+
+def test_the_independent_time_reads_with_the_model_float64s(fmu3):
+    """fmi3GetFloat64 of ``time`` alone, or among the model's variables (the adapter's slow
+    path: the fast one serves the model's variables only), after two steps of 1 ms."""
+    from orchestrator.slave3 import open_slave
+
+    slave = open_slave("uav", fmu3("Quadrotor"))
+    slave.instantiate()
+    try:
+        slave.setup(0.0, None)
+        slave.enter_initialization()
+        slave.exit_initialization()
+        slave.do_step(0.0, 0.001)
+        slave.do_step(0.001, 0.001)
+        both = slave.get_values(["z", "time", "x"])
+        assert both["time"] == 0.002 and both == {**slave.get_values(["z", "x"]), "time": 0.002}
+        assert slave.get_values(["time"]) == {"time": 0.002}
     finally:
         slave.free()
 
