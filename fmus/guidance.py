@@ -10,8 +10,8 @@ them, which other code imports):
   ``r_cca`` when that input is not positive, ``r_search`` when neither is) and follow it
   counter-clockwise.
 * 2 TRACK: vision-based tracking with the VisionEstimator's errors.
-* 3 LOST: the target was lost in TRACK: hold position and altitude; back to TRACK if it is
-  seen again, else after ``lost_hold_time`` back to SEARCH (climb and circle) centred at the
+* 3 LOST: the target was lost in TRACK: hold position and altitude (with ``track_nav`` 1 on
+  the navigation, without GPS); back to TRACK if it is seen again, else after ``lost_hold_time`` back to SEARCH (climb and circle) centred at the
   last estimated target position.
 
 In CROSS and SEARCH the reference (x_ref, y_ref, z_ref) moves at bounded speed and
@@ -258,7 +258,7 @@ class MissionGuidanceModel(Model):
                 self._advance_reference(dt)
             else:
                 self._vref = [0.0, 0.0, 0.0]
-                self._write_reference()
+                self._hold(dt)
         if forced:
             self._forced_done = True
         if self.phase != TRACK:
@@ -277,8 +277,19 @@ class MissionGuidanceModel(Model):
         a = [(v - v0) / dt for v, v0 in zip(self._vref, v_before)]
         self.ddx_d, self.ddy_d = nav.clip_norm(a[0], a[1], self.a_ff_max)
         self.ddz_d = min(max(a[2], -self.a_ff_max), self.a_ff_max)
+        if self.phase == LOST and self._nav is not None:  # no GPS until the search again
+            self._fix = self._nav.fix()
+            self.nav_vx, self.nav_vy, self.nav_vz = self._fix[1]
+            return
         self.nav_vx, self.nav_vy, self.nav_vz = self.vx, self.vy, self.vz
         self._fix = ((self.x, self.y, self.z), (self.vx, self.vy, self.vz))
+
+    def _hold(self, dt: float) -> None:
+        """LOST: hold the reference, on GPS, or with ``track_nav = 1`` on the navigation."""
+        if self._nav is None:
+            return self._write_reference()
+        self._set_errors(*self._nav.hold(self._ref, dt))
+        self.x_ref, self.y_ref, self.z_ref = self._ref
 
     def _advance_reference(self, dt: float) -> None:
         r, v = self._ref, self._vref
@@ -382,11 +393,12 @@ class MissionGuidanceModel(Model):
         if not seen or (
             self._invalid_since is not None and now - self._invalid_since >= self.lost_time - 1e-12
         ):
-            self.phase = LOST  # the LOST and SEARCH phases fly on GPS again
+            self.phase = LOST  # held on the navigation; the search after it flies on GPS
             self._lost_since = now
             self._ref = [n.position[0], n.position[1], z_hat]
             self._vref = [0.0, 0.0, 0.0]
-            self._write_reference()
+            self._set_errors(*n.hold(self._ref, 0.0))  # this step's position: advanced above
+            self.x_ref, self.y_ref, self.z_ref = self._ref
             return
         ex, dex, _ = n.relative(0)
         ey, dey, _ = n.relative(1)

@@ -18,9 +18,10 @@ gravity removed (z up, docs/conventions.md)::
   step (it runs in every phase, so that it has converged when tracking starts); in track
   ``dez = -z'`` (a ground target: the relative vertical rate is the UAV's own);
 * the UAV's horizontal position and velocity, integrated from ``a_uav`` from the last GPS fix
-  before tracking (strapdown dead reckoning, which drifts: only for ``x_ref`` and the drag
-  term of the controller, ``kft v / m``, about 1e-3 m/s^2 at walking pace; no control error
-  depends on it).
+  before tracking (strapdown dead reckoning, which drifts: only for ``x_ref``, the drag
+  term of the controller, ``kft v / m``, about 1e-3 m/s^2 at walking pace, and the hold of
+  the LOST phase that follows a loss of the target, which reads no GPS either; no tracking
+  error depends on it).
 
 The estimated target acceleration ``a_t`` is the feedforward ``x_d''`` of eq (22) (the
 controller's ``ddx_d``, ``ddy_d``), clipped in magnitude to ``a_ff_max``.
@@ -98,13 +99,31 @@ class TrackNavigator:
         self.started = False
         self._frame = None
 
+    def dead_reckon(self, h: float) -> None:
+        """One step of the strapdown dead reckoning of the UAV's horizontal position."""
+        for i in range(2):
+            self.velocity[i] += self.acc[i] * h
+            self.position[i] += self.velocity[i] * h
+
+    def hold(self, reference, h: float) -> tuple[float, float, float, float, float, float]:
+        """LOST without GPS: the errors (reference minus estimate, and minus the estimated
+        velocity: the reference is at rest) that hold the UAV at ``reference`` = (x, y, z),
+        from the dead reckoning and the altitude filter; returns (ex, ey, ez, dex, dey, dez)."""
+        self.dead_reckon(h)
+        z_hat, vz_hat = self.altitude.x
+        (x, y), (vx, vy) = self.position, self.velocity
+        return (reference[0] - x, reference[1] - y, reference[2] - z_hat, -vx, -vy, -vz_hat)
+
+    def fix(self) -> tuple[tuple, tuple]:
+        """The navigation's own (position, velocity), to dead-reckon on from (no GPS fix)."""
+        z_hat, vz_hat = self.altitude.x
+        return (*self.position, z_hat), (*self.velocity, vz_hat)
+
     def track(self, h: float, frame: int, valid: bool, e, de) -> bool:
         """One step in track: predict, and on a new valid estimate (``frame`` changed)
         update with the visual ``e`` and ``e'`` (per axis). Returns whether an estimate
         exists (a valid frame was seen since :meth:`start`)."""
-        for i in range(2):
-            self.velocity[i] += self.acc[i] * h
-            self.position[i] += self.velocity[i] * h
+        self.dead_reckon(h)
         new = valid and frame != self._frame
         if self.started:
             for i, axis in enumerate(self.axes):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fmus.controller import SlidingModeControllerModel
-from fmus.guidance import TRACK, MissionGuidanceModel
+from fmus.guidance import LOST, SEARCH, TRACK, MissionGuidanceModel
 from fmus.quadrotor import QuadrotorModel
 from orchestrator.single import simulate_single
 
@@ -58,28 +58,56 @@ def test_through_fmi_garbage_gps_from_the_start_of_track_changes_no_output(fmu):
     assert np.allclose(late["dez"], 0.0, atol=0.01) and np.allclose(late["x_ref"] - 8, late["ex"])
 
 
-def test_pure_model_reads_no_gps_in_track():
-    """The pure model with GPS attributes that raise when read in track."""
+GPS = ("x", "y", "z", "vx", "vy", "vz")
 
-    class NoGps(MissionGuidanceModel):
-        def __getattribute__(self, name):
-            if name in ("x", "y", "z", "vx", "vy", "vz"):
-                if object.__getattribute__(self, "phase") == TRACK:
-                    raise AssertionError(f"GPS input {name} read in track")
-            return object.__getattribute__(self, name)
 
-    model = NoGps(**START)
-    inputs = scripted(math.inf)
+class NoGps(MissionGuidanceModel):
+    """The pure model with GPS attributes that raise when read in track or lost."""
+
+    def __getattribute__(self, name):
+        if name in GPS and object.__getattribute__(self, "phase") in (TRACK, LOST):
+            raise AssertionError(f"GPS input {name} read in phase {self.phase}")
+        return object.__getattribute__(self, name)
+
+
+def _run_no_gps(inputs, seconds, **start):
+    model = NoGps(**START, **start)
     for name, value in inputs(0.0).items():
         setattr(model, name, value)
     model.initialize()
-    for k in range(3000):
+    phases = []
+    for k in range(int(seconds * 1000)):
         t = k * 1e-3
         for name, value in inputs(t).items():
-            if model.phase != TRACK or name not in ("x", "y", "z", "vx", "vy", "vz"):
+            if model.phase not in (TRACK, LOST) or name not in GPS:
                 object.__setattr__(model, name, value)
         model.step(t, 1e-3)
+        phases.append((model.phase, model.ex, model.ey, model.ez, model.dex))
+    return model, phases
+
+
+def test_pure_model_reads_no_gps_in_track():
+    model, _ = _run_no_gps(scripted(math.inf), 3.0)
     assert model.phase == TRACK
+
+
+def test_pure_model_holds_a_lost_target_without_gps():
+    """The target vanishes at 2 s: TRACK for lost_time (0.5 s), then LOST, held on the
+    navigation (no GPS read) for lost_hold_time (3 s); a hovering UAV (accelerometer g) is
+    held where it was: errors 0. The search that follows flies on GPS again."""
+    seen = scripted(math.inf)
+
+    def inputs(t):
+        values = seen(t)
+        if t >= 2.0:
+            values.update(visible=False, in_cca=False, vis_valid=False)
+        return values
+
+    model, phases = _run_no_gps(inputs, 6.0)
+    lost = [p for p in phases if p[0] == LOST]
+    assert len(lost) == pytest.approx(3000, abs=2)  # 2.5 s to 5.5 s
+    assert all(abs(e) < 1e-9 for p in lost for e in p[1:])
+    assert model.phase == SEARCH
 
 
 def _turning_target(feedforward: bool, seconds=15.0, dt=1e-3):
@@ -122,3 +150,20 @@ def test_the_feedforward_removes_the_lag_on_a_turning_target():
     fed = _turning_target(True)
     assert np.mean(lag) == pytest.approx(0.08, rel=0.15)
     assert np.max(fed) < 0.1 * np.mean(lag)
+
+
+def test_a_target_seen_again_is_tracked_again_without_gps():
+    """Lost from 2 s to 4 s: back to TRACK on the navigation's own fix (no GPS read), the
+    reference where the target is: the hover position (8, 7) plus the visual error."""
+    seen = scripted(math.inf)
+
+    def inputs(t):
+        values = seen(t)
+        if 2.0 <= t < 4.0:
+            values.update(visible=False, in_cca=False, vis_valid=False)
+        return values
+
+    model, phases = _run_no_gps(inputs, 5.0)
+    assert LOST in [p[0] for p in phases] and model.phase == TRACK
+    assert model.x_ref == pytest.approx(8.0 + model.ex, abs=1e-6)
+    assert model.y_ref == pytest.approx(7.0 + model.ey, abs=1e-6)
