@@ -138,12 +138,27 @@ class KinematicFilter:
         self.P = [[n00, n01, n02], [n01, n11, n12], [n02, n12, n22]]
 
     def update(self, i: int, z: float, r: float) -> None:
-        """The scalar measurement ``z = x_i + v``, ``v ~ N(0, r)``."""
-        P = self.P
-        n = self.order
+        """The scalar measurement ``z = x_i + v``, ``v ~ N(0, r)``.
+
+        Written out for the two orders, as the standard equations of the module docstring
+        with ``K_j = P_ji / S`` (the altitude filter updates every 1 ms step)."""
+        P, x = self.P, self.x
         s = P[i][i] + r
-        gain = [P[j][i] / s for j in range(n)]
-        innovation = z - self.x[i]
-        self.x = [self.x[j] + gain[j] * innovation for j in range(n)]
-        row = P[i][:]
-        self.P = [[P[j][k] - gain[j] * row[k] for k in range(n)] for j in range(n)]
+        innovation = z - x[i]
+        if self.order == 2:
+            k0, k1 = P[0][i] / s, P[1][i] / s
+            r0, r1 = P[i]
+            self.x = [x[0] + k0 * innovation, x[1] + k1 * innovation]
+            self.P = [
+                [P[0][0] - k0 * r0, P[0][1] - k0 * r1],
+                [P[1][0] - k1 * r0, P[1][1] - k1 * r1],
+            ]
+            return
+        k0, k1, k2 = P[0][i] / s, P[1][i] / s, P[2][i] / s
+        r0, r1, r2 = P[i]
+        self.x = [x[0] + k0 * innovation, x[1] + k1 * innovation, x[2] + k2 * innovation]
+        self.P = [
+            [P[0][0] - k0 * r0, P[0][1] - k0 * r1, P[0][2] - k0 * r2],
+            [P[1][0] - k1 * r0, P[1][1] - k1 * r1, P[1][2] - k1 * r2],
+            [P[2][0] - k2 * r0, P[2][1] - k2 * r1, P[2][2] - k2 * r2],
+        ]

@@ -33,7 +33,6 @@ import math
 
 from estimators.target_motion import KinematicFilter
 
-from .kinematics import apply, rotation_zyx
 from .model import PARAMETER, Var
 
 #: the MissionGuidance's parameters of the GPS-free tracking (track_nav = 1)
@@ -87,7 +86,15 @@ class TrackNavigator:
 
     def sense(self, phi, theta, psi, f_body, alt, h: float) -> None:
         """Every step: the UAV's acceleration, the altitude filter."""
-        ax, ay, az = apply(rotation_zyx(phi, theta, psi), f_body)
+        # R f with R = Rz(psi) Ry(theta) Rx(phi), as fmus.kinematics.rotation_zyx and apply
+        # compute it (the same products in the same order), without their tuples: 1 kHz
+        cf, sf = math.cos(phi), math.sin(phi)
+        ct, st = math.cos(theta), math.sin(theta)
+        cp, sp = math.cos(psi), math.sin(psi)
+        f0, f1, f2 = f_body
+        ax = cp * ct * f0 + (cp * st * sf - sp * cf) * f1 + (cp * st * cf + sp * sf) * f2
+        ay = sp * ct * f0 + (sp * st * sf + cp * cf) * f1 + (sp * st * cf - cp * sf) * f2
+        az = -st * f0 + ct * sf * f1 + ct * cf * f2
         self.acc = (ax, ay, az - self.p.g)
         self.altitude.predict(self.acc[2], h)
         self.altitude.update(0, alt, self.p.kf_alt_noise**2)
