@@ -11,8 +11,9 @@ them, which other code imports):
   counter-clockwise.
 * 2 TRACK: vision-based tracking with the VisionEstimator's errors.
 * 3 LOST: the target was lost in TRACK: hold position and altitude (with ``track_nav`` 1 on
-  the navigation, without GPS); back to TRACK if it is seen again, else after ``lost_hold_time`` back to SEARCH (climb and circle) centred at the
-  last estimated target position.
+  the navigation, without GPS); back to TRACK if it is seen again, else after
+  ``lost_hold_time`` back to SEARCH (climb and circle) centred at the last estimated target
+  position.
 
 In CROSS and SEARCH the reference (x_ref, y_ref, z_ref) moves at bounded speed and
 acceleration (``v_cross``, ``v_search``, ``v_climb``, ``a_max``); the errors are reference minus
