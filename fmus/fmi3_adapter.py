@@ -34,23 +34,17 @@ escapes (it would be fatal and leave the instance half-freed). A forbidden write
 from __future__ import annotations
 
 import uuid
-from xml.etree.ElementTree import Element, SubElement
+from xml.etree.ElementTree import Element
 
 from pythonfmu3 import Boolean, DefaultExperiment, Float64, Fmi3Slave, Fmi3StepResult, Int32
 from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variability
 
-from .model import INPUT, OUTPUT, PARAMETER, Var
+from .model import OUTPUT, Var
 from .model_binding import ModelBinding
-from .model_description import unit_definitions, unit_of
+from .model_description import model_structure, unit_definitions
 
 __all__ = ["Fmu3Adapter"]
 
-_CAUSALITY = {
-    INPUT: Fmi3Causality.input,
-    OUTPUT: Fmi3Causality.output,
-    PARAMETER: Fmi3Causality.parameter,
-}
-_FMI_CLASS = {float: Float64, int: Int32, bool: Boolean}
 #: The name of the independent variable (FMI 3.0 requires one).
 TIME = "time"
 _TIME_UNIT = Var(TIME, OUTPUT, 0.0, "simulated time", "s")  # its unit, for UnitDefinitions
@@ -60,34 +54,14 @@ _STEP_OK = Fmi3StepResult()
 _STEP_FAILED = Fmi3StepResult(status=Fmi3Status.error)
 
 
-def _variability(var: Var) -> Fmi3Variability:
-    if var.causality == PARAMETER:
-        return Fmi3Variability.tunable if var.tunable else Fmi3Variability.fixed
-    return Fmi3Variability.continuous if var.type is float else Fmi3Variability.discrete
-
-
-def model_structure3(variables, references: dict[str, int]) -> Element:
-    """FMI 3.0 ``<ModelStructure>``: outputs without direct feedthrough, and the initial
-    unknowns depending on the inputs and parameters (by value reference)."""
-    structure = Element("ModelStructure")
-    outputs = [v for v in variables if v.causality == OUTPUT]
-    known = " ".join(
-        str(references[v.name]) for v in variables if v.causality in (INPUT, PARAMETER)
-    )
-    for v in outputs:
-        SubElement(structure, "Output", valueReference=str(references[v.name]), dependencies="")
-    for v in outputs:
-        SubElement(
-            structure, "InitialUnknown", valueReference=str(references[v.name]),
-            dependencies=known,
-        )  # fmt: skip
-    return structure
-
-
 class Fmu3Adapter(ModelBinding, Fmi3Slave):
     """FMI 3.0 co-simulation slave around ``model_class`` (a :class:`fmus.model.Model`)."""
 
-    STATUS = Fmi3Status
+    STATUS = Fmi3Status  # the library's pieces that ModelBinding uses
+    CAUSALITY = Fmi3Causality
+    VARIABILITY = Fmi3Variability
+    INITIAL = Fmi3Initial
+    VARIABLE_CLASSES = {float: Float64, int: Int32, bool: Boolean}
     source_hash: str = ""
     author = "quadtrack"
     license = "MIT"
@@ -102,7 +76,6 @@ class Fmu3Adapter(ModelBinding, Fmi3Slave):
                 uuid.NAMESPACE_URL, f"quadtrack/fmi3/{self.modelName}/{self.source_hash}"
             )
         self.time = 0.0
-        self._references: dict[str, int] = {}
         self._bind_model()
         self._time_vr = len(self.vars)
         self.register_variable(
@@ -116,24 +89,6 @@ class Fmu3Adapter(ModelBinding, Fmi3Slave):
             )  # fmt: skip
         )
         self._guard_exit()
-
-    def _register(self, var: Var) -> int:
-        """Register ``var`` with pythonfmu3; returns the value reference it gave it."""
-        kind = var.type
-        extra = {"unit": unit_of(var)} if kind is float else {}
-        registered = _FMI_CLASS[kind](
-            var.name,
-            **extra,
-            causality=_CAUSALITY[var.causality],
-            variability=_variability(var),
-            initial=Fmi3Initial.calculated if var.causality == OUTPUT else None,
-            description=var.description,
-            getter=self._getter(var),
-            setter=self._setter(var),
-        )
-        self.register_variable(registered)
-        self._references[var.name] = registered.value_reference
-        return registered.value_reference
 
     def get_float64(self, vrs):
         try:  # the hot path: the model's variables only (no search for the time's reference)
@@ -171,7 +126,7 @@ class Fmu3Adapter(ModelBinding, Fmi3Slave):
             position = list(root).index(root.find("CoSimulation")) + 1
             root.insert(position, definitions)
         root.remove(root.find("ModelStructure"))
-        root.append(model_structure3(self.model_class.VARIABLES, self._references))
+        root.append(model_structure(self.model_class.VARIABLES, self._references))
         return root
 
     # -- callbacks -------------------------------------------------------------------------

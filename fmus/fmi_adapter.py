@@ -48,17 +48,10 @@ from pythonfmu import DefaultExperiment, Fmi2Slave
 from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
-from .model import INPUT, OUTPUT, PARAMETER, Var
 from .model_binding import MASTER_ENVIRONMENT, ForbiddenWrite, ModelBinding
-from .model_description import model_structure, unit_definitions, unit_of
+from .model_description import model_structure, unit_definitions
 
 __all__ = ["FmuAdapter", "ForbiddenWrite", "MASTER_ENVIRONMENT"]
-
-_CAUSALITY = {
-    INPUT: Fmi2Causality.input,
-    OUTPUT: Fmi2Causality.output,
-    PARAMETER: Fmi2Causality.parameter,
-}
 
 
 def _with_unit(fmi_class):
@@ -78,20 +71,15 @@ def _with_unit(fmi_class):
     return WithUnit
 
 
-# FMI 2.0 allows a unit on Real variables only.
-_FMI_CLASS = {float: _with_unit(Real), int: Integer, bool: Boolean}
-
-
-def _variability(var: Var) -> Fmi2Variability:
-    if var.causality == PARAMETER:
-        return Fmi2Variability.tunable if var.tunable else Fmi2Variability.fixed
-    return Fmi2Variability.continuous if var.type is float else Fmi2Variability.discrete
-
-
 class FmuAdapter(ModelBinding, Fmi2Slave):
     """FMI 2.0 co-simulation slave around ``model_class`` (a :class:`fmus.model.Model`)."""
 
-    STATUS = Fmi2Status
+    STATUS = Fmi2Status  # the library's pieces that ModelBinding uses
+    CAUSALITY = Fmi2Causality
+    VARIABILITY = Fmi2Variability
+    INITIAL = Fmi2Initial
+    # FMI 2.0 allows a unit on Real variables only.
+    VARIABLE_CLASSES = {float: _with_unit(Real), int: Integer, bool: Boolean}
     #: Content hash of the bundled sources, set by the build; the GUID derives from it so that
     #: the same sources always give the same modelDescription.
     source_hash: str = ""
@@ -120,24 +108,6 @@ class FmuAdapter(ModelBinding, Fmi2Slave):
         self.in_master = MASTER_ENVIRONMENT in os.environ
         self._bind_model()
         self._guard_exit()
-
-    def _register(self, var: Var) -> int:
-        """Register ``var`` with pythonfmu; returns the value reference pythonfmu gave it."""
-        kind = var.type
-        initial = Fmi2Initial.calculated if var.causality == OUTPUT else None
-        extra = {"unit": unit_of(var)} if kind is float else {}
-        registered = _FMI_CLASS[kind](
-            var.name,
-            **extra,
-            causality=_CAUSALITY[var.causality],
-            variability=_variability(var),
-            initial=initial,
-            description=var.description,
-            getter=self._getter(var),
-            setter=self._setter(var),
-        )
-        self.register_variable(registered)
-        return registered.value_reference
 
     def get_real(self, vrs):
         return self._get(float, vrs, float)

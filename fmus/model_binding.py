@@ -2,9 +2,15 @@
 
 :class:`ModelBinding` is a mixin of the two pythonfmu slave classes
 (``fmus.fmi_adapter.FmuAdapter`` on pythonfmu, ``fmus.fmi3_adapter.Fmu3Adapter`` on
-pythonfmu3). It imports neither: each adapter registers a variable its own way
-(``_register(var) -> value reference``) and names its status enumeration (``STATUS``, whose
-``ok``/``warning``/``error`` members both libraries' ``log`` takes). What it gives both:
+pythonfmu3). It imports neither: each adapter names its library's pieces as class attributes,
+``STATUS`` (whose ``ok``/``warning``/``error`` members both libraries' ``log`` takes),
+``CAUSALITY``, ``VARIABILITY``, ``INITIAL`` (the enumerations, whose members have the same
+names in both) and ``VARIABLE_CLASSES`` (model type -> the library's variable class). What it
+gives both:
+
+* the registration of every variable of the model's table (:meth:`_register`): causality,
+  variability (``fixed``/``tunable`` parameters, ``continuous`` reals, ``discrete`` integers
+  and Booleans), ``initial="calculated"`` on outputs, a unit on every real;
 
 * the model instance, and per type (``float``/``int``/``bool``) value reference -> attribute
   name, with what may be set before and after initialization (FMI: never an output, a fixed
@@ -20,7 +26,8 @@ from __future__ import annotations
 import traceback
 
 from .exit_guard import guard_library_exit
-from .model import INPUT, OUTPUT, Model, ModelError, Var
+from .model import INPUT, OUTPUT, PARAMETER, Model, ModelError, Var
+from .model_description import unit_of
 
 #: Set (to any value) by quadtrack's master while it instantiates an FMU (docs/fmus.md).
 MASTER_ENVIRONMENT = "QUADTRACK_MASTER"
@@ -35,13 +42,16 @@ class ModelBinding:
     """The model side of an adapter (see the module docstring)."""
 
     model_class: type[Model] = Model
-    STATUS = None  # the library's status enumeration (Fmi2Status, Fmi3Status)
+    # the library's enumerations (Fmi2Status or Fmi3Status, ...) and variable classes
+    STATUS = CAUSALITY = VARIABILITY = INITIAL = None
+    VARIABLE_CLASSES: dict = {}
 
     def _bind_model(self) -> None:
         """Create the model and register every variable of its table, in table order."""
         self.description = self.model_class.description
         self.model = self.model_class()
         self.failed = False
+        self._references: dict[str, int] = {}  # variable name -> value reference
         self._names: dict[type, dict[int, str]] = {kind: {} for kind in KINDS}
         self._settable_before: dict[type, dict[int, str]] = {kind: {} for kind in KINDS}
         self._settable_after: dict[type, dict[int, str]] = {kind: {} for kind in KINDS}
@@ -54,8 +64,28 @@ class ModelBinding:
                     self._settable_after[var.type][vr] = var.name
         self._settable = self._settable_before
 
-    def _register(self, var: Var) -> int:  # pragma: no cover - each adapter defines it
-        raise NotImplementedError
+    def _register(self, var: Var) -> int:
+        """Register ``var`` with the library; returns the value reference it gave it."""
+        kind = var.type
+        if var.causality == PARAMETER:
+            variability = self.VARIABILITY.tunable if var.tunable else self.VARIABILITY.fixed
+        else:
+            continuous = kind is float
+            variability = self.VARIABILITY.continuous if continuous else self.VARIABILITY.discrete
+        extra = {"unit": unit_of(var)} if kind is float else {}
+        registered = self.VARIABLE_CLASSES[kind](
+            var.name,
+            **extra,
+            causality=getattr(self.CAUSALITY, var.causality),  # "input" -> CAUSALITY.input
+            variability=variability,
+            initial=self.INITIAL.calculated if var.causality == OUTPUT else None,
+            description=var.description,
+            getter=self._getter(var),
+            setter=self._setter(var),
+        )
+        self.register_variable(registered)
+        self._references[var.name] = registered.value_reference
+        return registered.value_reference
 
     def _getter(self, var: Var):
         model, name = self.model, var.name

@@ -65,19 +65,31 @@ def unit_definitions(variables) -> Element | None:
     return definitions
 
 
-def model_structure(variables) -> Element:
-    """``<ModelStructure>``: outputs without direct feedthrough, and the initial unknowns.
+def model_structure(variables, references: dict[str, int] | None = None) -> Element:
+    """``<ModelStructure>``: outputs without direct feedthrough, and the initial unknowns
+    depending on the inputs and parameters.
 
-    ``variables`` in the order of the model description (indices are 1-based positions)."""
-    structure = Element("ModelStructure")
-    index = {v.name: i + 1 for i, v in enumerate(variables)}
+    FMI 2.0 (``references`` None): ``Outputs`` and ``InitialUnknowns`` of ``Unknown`` elements
+    by ``index``, the 1-based positions of ``variables`` in the model description. FMI 3.0:
+    ``Output`` and ``InitialUnknown`` elements by ``valueReference`` (``references``: name ->
+    value reference)."""
+    fmi3 = references is not None
+    key = references if fmi3 else {v.name: i + 1 for i, v in enumerate(variables)}
+    attribute = "valueReference" if fmi3 else "index"
     outputs = [v for v in variables if v.causality == OUTPUT]
-    known = " ".join(str(index[v.name]) for v in variables if v.causality in (INPUT, PARAMETER))
-    if outputs:
-        node = SubElement(structure, "Outputs")
+    known = " ".join(str(key[v.name]) for v in variables if v.causality in (INPUT, PARAMETER))
+    structure = Element("ModelStructure")
+    for group, element, dependencies in (
+        ("Outputs", "Output", ""),
+        ("InitialUnknowns", "InitialUnknown", known),
+    ):
+        if not outputs:
+            break
+        parent = structure if fmi3 else SubElement(structure, group)
         for v in outputs:
-            SubElement(node, "Unknown", index=str(index[v.name]), dependencies="")
-        initial = SubElement(structure, "InitialUnknowns")
-        for v in outputs:
-            SubElement(initial, "Unknown", index=str(index[v.name]), dependencies=known)
+            SubElement(
+                parent,
+                element if fmi3 else "Unknown",
+                {attribute: str(key[v.name]), "dependencies": dependencies},
+            )
     return structure
