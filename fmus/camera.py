@@ -181,9 +181,12 @@ class CameraModel(Model):
 
     # -- geometry ------------------------------------------------------------------------------
 
-    def pose(self):
-        """(R_c, O_c): camera axes (columns) and camera origin in the inertial frame."""
-        r = rotation_zyx(self.phi, self.theta, self.psi)
+    def pose(self, phi: float | None = None, theta: float | None = None):
+        """(R_c, O_c): camera axes (columns) and camera origin in the inertial frame; with
+        ``phi``, ``theta`` given, those of the UAV at that roll and pitch instead of its own."""
+        phi = self.phi if phi is None else phi
+        theta = self.theta if theta is None else theta
+        r = rotation_zyx(phi, theta, self.psi)
         rc = matmul(r, self._mount)
         off = apply(r, (self.cam_x, self.cam_y, self.cam_z))
         return rc, (self.x + off[0], self.y + off[1], self.z + off[2])
@@ -283,11 +286,7 @@ class CameraModel(Model):
         # The same footprint with the UAV level at its present position and heading: the
         # search circle's radius is latched from it, so that it does not depend on the tilt
         # of the moment (Fig. 1: the circle is sized by the camera's coverage in hover).
-        level = rotation_zyx(0.0, 0.0, self.psi)
-        offset = apply(level, (self.cam_x, self.cam_y, self.cam_z))
-        level_corners = self._footprint(
-            matmul(level, self._mount), (self.x + offset[0], self.y + offset[1], self.z + offset[2])
-        )
+        level_corners = self._footprint(*self.pose(0.0, 0.0))
         self.r_cca_level = 0.5 * min(self._extents(level_corners)) if level_corners else 0.0
         if not corners:
             self.x_cca, self.y_cca = oc[0], oc[1]

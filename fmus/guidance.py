@@ -61,7 +61,7 @@ from .model import (
     require_non_negative,
     require_positive,
 )
-from .reference import _toward, _toward_2d
+from .reference import toward, toward_2d
 
 #: The mission phases (the ``phase`` output) and their names: the one table of them, which
 #: the ``phase`` variable's description and the orchestrator's figures read.
@@ -285,6 +285,23 @@ class MissionGuidanceModel(Model):
         self.nav_vx, self.nav_vy, self.nav_vz = self.vx, self.vy, self.vz
         self._fix = ((self.x, self.y, self.z), (self.vx, self.vy, self.vz))
 
+    def _enter_lost(self, now: float, position: list) -> None:
+        """LOST from TRACK: hold ``position`` (x, y, z), from this step on."""
+        self.phase = LOST
+        self._lost_since = now
+        self._ref = position
+        self._vref = [0.0, 0.0, 0.0]
+        self._hold(0.0)
+
+    def _centred_descent(self, ex: float, ey: float, ez: float, height: float) -> float:
+        """``ez``, but no descent (``ez <= 0`` -> 0) while the target is off centre: further
+        than ``centre_fraction`` of the half-footprint (``r_cca``, else ``height`` times
+        ``tan_half_fov``) from the image centre (descending would shrink the footprint)."""
+        half_footprint = self.r_cca if self.r_cca > 0.0 else height * self.tan_half_fov
+        if math.hypot(ex, ey) > self.centre_fraction * half_footprint:
+            return max(ez, 0.0)
+        return ez
+
     def _hold(self, dt: float) -> None:
         """LOST: hold the reference, on GPS, or with ``track_nav = 1`` on the navigation."""
         if self._nav is None:
@@ -297,14 +314,14 @@ class MissionGuidanceModel(Model):
         a = self.a_max
         if self.phase == CROSS:
             if self._stage == _CLIMB:
-                r[2], v[2] = _toward(r[2], v[2], self.z_cross, self.v_climb, a, dt)
+                r[2], v[2] = toward(r[2], v[2], self.z_cross, self.v_climb, a, dt)
                 if r[2] == self.z_cross:
                     self._stage = _FLY
             else:
-                r[0], r[1], v[0], v[1] = _toward_2d(
+                r[0], r[1], v[0], v[1] = toward_2d(
                     r[0], r[1], v[0], v[1], self.x_search, self.y_search, self.v_cross, a, dt
                 )
-                r[2], v[2] = _toward(r[2], v[2], self.z_cross, self.v_climb, a, dt)
+                r[2], v[2] = toward(r[2], v[2], self.z_cross, self.v_climb, a, dt)
                 near = math.hypot(self.x - self.x_search, self.y - self.y_search)
                 if v[0] == v[1] == 0.0 and near < self.arrive_tol:
                     self._enter_search((self.x_search, self.y_search))
@@ -312,18 +329,16 @@ class MissionGuidanceModel(Model):
                     r[0], r[1] = self.x_search, self.y_search
                     r[2] = self.z_cross
         elif self._stage == _CLIMB:
-            r[0], r[1], v[0], v[1] = _toward_2d(
+            r[0], r[1], v[0], v[1] = toward_2d(
                 r[0], r[1], v[0], v[1], *self._centre, self.v_search, a, dt
             )
-            r[2], v[2] = _toward(r[2], v[2], self.z_search, self.v_climb, a, dt)
+            r[2], v[2] = toward(r[2], v[2], self.z_search, self.v_climb, a, dt)
             if r[2] == self.z_search and abs(self.z - self.z_search) < self.arrive_tol:
                 self._radius = self._search_radius()
                 self._stage = _OUT
         elif self._stage == _OUT:
             gx, gy = self._centre[0] + self._radius, self._centre[1]
-            r[0], r[1], v[0], v[1] = _toward_2d(
-                r[0], r[1], v[0], v[1], gx, gy, self.v_search, a, dt
-            )
+            r[0], r[1], v[0], v[1] = toward_2d(r[0], r[1], v[0], v[1], gx, gy, self.v_search, a, dt)
             if v[0] == v[1] == 0.0:
                 self._stage = _CIRCLE
                 self._angle = 0.0
@@ -341,10 +356,8 @@ class MissionGuidanceModel(Model):
     def _track(self, now: float) -> None:
         if self.vis_valid:
             self._invalid_since = None
-            ex, ey, ez = self.vis_ex, self.vis_ey, self.vis_ez
-            half_footprint = self.r_cca if self.r_cca > 0.0 else self.z * self.tan_half_fov
-            if math.hypot(ex, ey) > self.centre_fraction * half_footprint:
-                ez = max(ez, 0.0)  # no descent while the target is off centre
+            ex, ey = self.vis_ex, self.vis_ey
+            ez = self._centred_descent(ex, ey, self.vis_ez, self.z)
             self._target = (
                 self.x + ex,
                 self.y + ey,
@@ -359,12 +372,7 @@ class MissionGuidanceModel(Model):
             self._invalid_since = now
             self._hold_z = self.z
         if self._target is None or now - self._invalid_since >= self.lost_time - 1e-12:
-            self.phase = LOST
-            self._lost_since = now
-            self._ref = [self.x, self.y, self.z]
-            self._vref = [0.0, 0.0, 0.0]
-            self._write_reference()
-            return
+            return self._enter_lost(now, [self.x, self.y, self.z])
         # dead reckoning of the target during a short dropout, altitude held
         tx, ty, tvx, tvy = self._target
         tau = now - self._invalid_since
@@ -394,20 +402,13 @@ class MissionGuidanceModel(Model):
         if not seen or (
             self._invalid_since is not None and now - self._invalid_since >= self.lost_time - 1e-12
         ):
-            self.phase = LOST  # held on the navigation; the search after it flies on GPS
-            self._lost_since = now
-            self._ref = [n.position[0], n.position[1], z_hat]
-            self._vref = [0.0, 0.0, 0.0]
-            self._set_errors(*n.hold(self._ref, 0.0))  # this step's position: advanced above
-            self.x_ref, self.y_ref, self.z_ref = self._ref
-            return
+            # held on the navigation (this step's position: advanced above); the search
+            # after it flies on GPS
+            return self._enter_lost(now, [n.position[0], n.position[1], z_hat])
         ex, dex, _ = n.relative(0)
         ey, dey, _ = n.relative(1)
         if self.vis_valid:
-            ez = self.vis_ez
-            half_footprint = self.r_cca if self.r_cca > 0.0 else z_hat * self.tan_half_fov
-            if math.hypot(ex, ey) > self.centre_fraction * half_footprint:
-                ez = max(ez, 0.0)  # no descent while the target is off centre
+            ez = self._centred_descent(ex, ey, self.vis_ez, z_hat)
         else:  # a short loss: the target dead-reckoned by the filters, altitude held
             ez = self._hold_z - z_hat
         x, y = n.position

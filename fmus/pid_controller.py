@@ -16,11 +16,11 @@ acts on the measurement: no derivative kick when the set point jumps):
     a_x = kftx/m vx + x_d'' + kp_x e_x + ki_x I_x + kd_x D_x         (drag compensated as in eq 26)
     a_y = kfty/m vy + y_d'' + kp_y e_y + ki_y I_y + kd_y D_y
     a_z = g + kftz/m vz + z_d'' + kp_z e_z + ki_z I_z + kd_z D_z,   a_z >= 0
+    U1  = m a_z / (cos(phi) cos(theta))                               (eq 26), clipped
+    (phi_ref, theta_ref) from (m a_x, m a_y) with the tilt limit and eq (11)
 
 (``x_d''``: the inputs ``ddx_d ddy_d ddz_d``, the desired acceleration, as the SMC's; 0 when
 unconnected.)
-    U1  = m a_z / (cos(phi) cos(theta))                               (eq 26), clipped
-    (phi_ref, theta_ref) from (m a_x, m a_y) with the tilt limit and eq (11)
 
 Inner loop (attitude), a PID per angle with the derivative on the measured body rate
 (``e_phi' = -p``, eq 9 small-angle kinematics, as the SMC), plus the same rigid-body

@@ -194,6 +194,7 @@ class QuadrotorModel(Model):
         values = self.__dict__
         if self._sensors is None:  # the noise parameters are final once initialized
             self._sensors = [float(values[sigma]) for _, _, sigma in self.SENSORS]
+            self._acc_sigmas = [float(self.imu_acc_noise)] * 3
         denied = 0.0 <= self.gps_denied_from <= self._now + 1e-9
         if denied and self._gps_held is None:  # the last GPS outputs before the denial
             self._gps_held = tuple(values[name] for name in self.GPS)
@@ -208,7 +209,7 @@ class QuadrotorModel(Model):
         )
         acc = self._acc_rng
         (self.imu_ax, self.imu_ay, self.imu_az), acc.gauss_next = _plant.sensors(
-            list(force), [self.imu_acc_noise] * 3, acc.random, acc.gauss_next
+            list(force), self._acc_sigmas, acc.random, acc.gauss_next
         )
         if denied:
             self._deny_gps(values)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 
 
-def _toward(p, v, goal, v_max, a_max, dt):
+def toward(p, v, goal, v_max, a_max, dt):
     """Move a 1-D reference ``p`` (speed ``v``) toward ``goal``: |v| <= v_max, |v'| <= a_max,
     braking in time (v <= sqrt(2 a d)). Returns ``(p, v)``."""
     dist = goal - p
@@ -18,8 +18,8 @@ def _toward(p, v, goal, v_max, a_max, dt):
     return p + speed * dt, speed
 
 
-def _toward_2d(px, py, vx, vy, gx, gy, v_max, a_max, dt):
-    """2-D :func:`_toward` along the straight line to (gx, gy)."""
+def toward_2d(px, py, vx, vy, gx, gy, v_max, a_max, dt):
+    """2-D :func:`toward` along the straight line to (gx, gy)."""
     dx, dy = gx - px, gy - py
     d = math.hypot(dx, dy)
     if d == 0.0:
