@@ -28,9 +28,9 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from orchestrator.campaign.executors import Dask  # noqa: E402
-from orchestrator.campaign.runner import execute_run, make_tasks  # noqa: E402
-from orchestrator.campaign.spec import load_campaign  # noqa: E402
+from quadtrack.campaign.executors import Dask  # noqa: E402
+from quadtrack.campaign.runner import execute_run, make_tasks  # noqa: E402
+from quadtrack.campaign.spec import load_campaign  # noqa: E402
 
 
 def spec(folder: Path, runs: int, stop: float) -> Path:

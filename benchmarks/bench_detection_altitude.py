@@ -1,9 +1,9 @@
 """Detection error against altitude: the rendered camera's vertices against the exact ones.
 
-For each camera height (3 to 45 m) ``--views`` random views (estimators.scene.random_view:
+For each camera height (3 to 45 m) ``--views`` random views (estimators.imaging.scene.random_view:
 tilt up to 20 deg, any heading, the whole target in view), rendered with the Camera's default
 scene (noise 2 grey levels, the dark target, seed 0) with and without three decoys around the
-target, detected as the Camera does (fmus.image_sensor.ImageSensor: expected side from the
+target, detected as the Camera does (fmus.parts.image_sensor.ImageSensor: expected side from the
 height, ``R_vc`` from the pose, minimum confidence 0.3). Writes
 ``benchmarks/detection_vs_altitude.png`` and prints the table::
 
@@ -22,9 +22,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from estimators.scene import place_decoys, random_view  # noqa: E402
-from fmus.image_sensor import ImageSensor, RenderParameters, scene_of  # noqa: E402
-from fmus.parameters import CameraIntrinsics  # noqa: E402
+from estimators.imaging.scene import place_decoys, random_view  # noqa: E402
+from estimators.parameters import CameraIntrinsics  # noqa: E402
+from fmus.parts.image_sensor import ImageSensor, RenderParameters, scene_of  # noqa: E402
 
 HEIGHTS = (3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30, 35, 40, 45)
 

@@ -8,7 +8,7 @@ checks ("corrupted", "double free", "malloc():"). Hosts:
 
 * ``fmpy``: a user's script, ``fmpy.simulate_fmu`` on the VisionEstimator FMU alone with
   ``flow_method = 1`` and a moving target (the Kalman filter updates every frame);
-* ``cli``: the project's ``orchestrator.cli.main([...])`` running ``configs/paper.yaml``
+* ``cli``: the project's ``quadtrack.cli.main([...])`` running ``configs/paper.yaml``
   (six FMUs, ``flow_method: 1``) in-process, so ``main`` returns and the interpreter exits
   normally;
 * ``libcosim``: libcosimpy running the mission exported as SSP;
@@ -60,7 +60,7 @@ print("dex", result["dex"][-1])
 
 CLI_SCRIPT = """
 import os, sys
-from orchestrator.cli import main
+from quadtrack.cli import main
 sys.exit(main(["run", sys.argv[1], "--stop", sys.argv[2], "--quiet", "--out", sys.argv[3]]))
 """
 
@@ -93,7 +93,7 @@ def libpython() -> str:
 
 def host_commands(work: Path, stop: float) -> dict[str, tuple[list[str], dict]]:
     """``host -> (argv, extra environment)`` for every host available here."""
-    from fmus.build import fmu_path
+    from fmus.fmi.build import fmu_path
 
     env = {"PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
     scripts = {}
@@ -102,7 +102,7 @@ def host_commands(work: Path, stop: float) -> dict[str, tuple[list[str], dict]]:
         scripts[name].write_text(text)
     ssp = work / "paper.ssp"
     subprocess.run(
-        [sys.executable, "-m", "orchestrator.cli", "export-ssp", str(ROOT / "configs/paper.yaml"),
+        [sys.executable, "-m", "quadtrack.cli", "export-ssp", str(ROOT / "configs/paper.yaml"),
          "-o", str(ssp), "--stop", str(stop)],
         check=True, env=os.environ | env, stdout=subprocess.DEVNULL, cwd=ROOT,
     )  # fmt: skip

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_fmi3.py [--repeat 3] [--stop 20] [--config configs/paper.yaml]
 
-Each run is a fresh process (``quadtrack run``'s engine: ``orchestrator.project.load(config,
+Each run is a fresh process (``quadtrack run``'s engine: ``quadtrack.project.load(config,
 fmi=N)`` then ``simulate``); it prints, per FMI version, the median over ``--repeat`` runs of
 the process CPU time of a first ``simulate`` (cold: with the FMUs' loading, their imports and
 initialization, and the run's files: ``result.csv``, ``run.json``, the metrics), and of the
@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 _CHILD = textwrap.dedent(
     """
     import json, sys, time
-    from orchestrator.project import load, simulate
+    from quadtrack.project import load, simulate
     config, stop, fmi, out = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
     system = load(config, fmi=fmi, stop=stop)
     cpu = time.process_time()
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     rows = {}
     with tempfile.TemporaryDirectory(prefix="quadtrack_bench_fmi3_") as tmp:
         for fmi in (2, 3):  # build first (not measured)
-            subprocess.run([sys.executable, "-m", "orchestrator.cli", "build", "--fmi",
+            subprocess.run([sys.executable, "-m", "quadtrack.cli", "build", "--fmi",
                             str(fmi)], cwd=ROOT, check=True, capture_output=True)  # fmt: skip
         runs = {2: [], 3: []}
         for i in range(args.repeat):

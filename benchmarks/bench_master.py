@@ -27,9 +27,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from master_fmus import build_test_fmus  # noqa: E402
 
-from orchestrator import load  # noqa: E402
-from orchestrator.execution import Execution  # noqa: E402
-from orchestrator.slave import Slave  # noqa: E402
+from orchestrator.engine.execution import Execution  # noqa: E402
+from orchestrator.fmi.slave import Slave  # noqa: E402
+from quadtrack import load  # noqa: E402
 
 
 def config(fmu: Path, n: int, steps: int) -> dict:

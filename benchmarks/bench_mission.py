@@ -41,7 +41,8 @@ _CHILD = textwrap.dedent(
     import json, sys, time
     mode, config, stop = sys.argv[1], sys.argv[2], float(sys.argv[3])
     if mode in ("cosim", "inprocess"):
-        from orchestrator import load, simulate
+        from quadtrack import load
+        from quadtrack import simulate
         system = load(config, stop=stop)
         started, cpu = time.perf_counter(), time.process_time()
         result, info = simulate(system, in_process=mode == "inprocess")
@@ -99,7 +100,7 @@ def medians(repeat: int, mode: str, config: str, stop: float) -> tuple[float, fl
 
 def export(config: str, folder: Path, inline: bool) -> str:
     """The config as SSP; ``inline`` sets libcosim's worker threads to 0 (no thread pool)."""
-    from orchestrator.project import export_ssp
+    from quadtrack.project import export_ssp
 
     path = folder / f"{Path(config).stem}{'_inline' if inline else ''}.ssp"
     export_ssp(ROOT / config, path)
@@ -129,7 +130,7 @@ def compare_trajectories(folder: Path, stop: float) -> dict:
     diff = {
         axis: float(np.max(np.abs(ra[f"uav.{axis}"][:n] - rb[f"uav.{axis}"][:n]))) for axis in "xyz"
     }
-    from orchestrator.mission.metrics import mission_metrics
+    from quadtrack.mission.metrics import mission_metrics
 
     ma, mb = mission_metrics(ra[:n]), mission_metrics(rb[:n])
     diff["rms_all"] = ma["horizontal_error_rms_settled"]
@@ -141,7 +142,7 @@ def profile(stop: float = 20.0) -> str:
     code = textwrap.dedent(
         f"""
         import cProfile, pstats, io, os, sys
-        from orchestrator import run
+        from quadtrack import run
         profiler = cProfile.Profile()
         profiler.enable()
         run("{CONFIGS["multi-rate"]}", stop={stop})

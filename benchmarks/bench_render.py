@@ -1,4 +1,4 @@
-"""Render + detect cost per 640 x 480 frame (estimators.scene, estimators.detector).
+"""Render + detect cost per 640 x 480 frame (estimators.imaging.scene, estimators.imaging.detector).
 
     python benchmarks/bench_render.py [--frames 200] [--decoys 8] [--blur 0] [--accuracy 1000]
                                       [--out PATH]
@@ -10,7 +10,7 @@ so the target wanders in the image. Each frame is rendered (default Scene: textu
 (full-frame search on the first frame or after a loss). Reported: the median and 90th
 percentile wall time of render, detect and both, the detection rate and the vertex error
 RMS against the exact projection. A second pass times detection without the hint (full
-frame every time). Then ``--accuracy`` random views (estimators.scene.random_view: 4 to
+frame every time). Then ``--accuracy`` random views (estimators.imaging.scene.random_view: 4 to
 25 m, tilt up to 20 deg, whole target in view) per scene variant: detection rate, wrong
 object rate (> 3 px RMS from the exact projection) and vertex RMS, overall and by size.
 Writes ``benchmarks/RESULTS_render.md`` unless ``--out -``.
@@ -31,8 +31,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from estimators.detector import detect  # noqa: E402
-from estimators.scene import (  # noqa: E402
+from estimators.imaging.detector import detect  # noqa: E402
+from estimators.imaging.scene import (  # noqa: E402
     Scene,
     camera_pose,
     place_decoys,
@@ -41,7 +41,7 @@ from estimators.scene import (  # noqa: E402
     render,
     target_vertices,
 )
-from estimators.vision import CameraIntrinsics, virtual_rotation  # noqa: E402
+from estimators.vision.equations import CameraIntrinsics, virtual_rotation  # noqa: E402
 
 CAM = CameraIntrinsics()
 
@@ -209,7 +209,7 @@ def main(argv=None) -> int:
         for label, hint in modes:
             rows.append((f"{name}, {label}", run(scene, traj, hint)))
     lines = [
-        "# Render + detect benchmark (estimators.scene, estimators.detector)",
+        "# Render + detect benchmark (estimators.imaging.scene, estimators.imaging.detector)",
         "",
         f"Command: `python benchmarks/bench_render.py --frames {args.frames} --decoys "
         f"{args.decoys} --blur {args.blur}`",

@@ -2,7 +2,7 @@
 
 Runs (unless ``--no-run``) ``configs/paper.yaml`` (geometric camera), ``paper_rendered.yaml``
 and ``decoys.yaml`` into ``--out/<name>`` and reports for each: the process CPU time and wall
-time of ``python -m orchestrator.cli run`` and their real-time factors (simulated 120 s over
+time of ``python -m quadtrack.cli run`` and their real-time factors (simulated 120 s over
 each), the tracking acceptance from metrics.json (phases, ``in_view_share_settled``,
 ``horizontal_error_rms_settled`` against the geometric run's), and, for the rendering runs,
 the detection against the exact projection: every recorded frame's detected vertices
@@ -44,7 +44,7 @@ def run(name: str, out: Path) -> dict:
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    cmd = [sys.executable, "-m", "orchestrator.cli", "run", f"configs/{name}.yaml"]
+    cmd = [sys.executable, "-m", "quadtrack.cli", "run", f"configs/{name}.yaml"]
     subprocess.run([*cmd, "--out", str(out), "--quiet"], cwd=ROOT, env=env, check=True)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)

@@ -44,7 +44,7 @@ def main(argv=None) -> int:
 
     from fmpy.util import read_csv
 
-    from orchestrator import load, simulate
+    from quadtrack import load, simulate
 
     out = Path(args.out or tempfile.mkdtemp(prefix="quadtrack_soak_"))
     system = load(

@@ -15,7 +15,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from orchestrator import project, slave  # noqa: E402
+from orchestrator.fmi import slave  # noqa: E402
+from quadtrack import project  # noqa: E402
 
 
 def count(config: str, stop: float) -> tuple[dict, int]:

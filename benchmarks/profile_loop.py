@@ -18,7 +18,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from orchestrator import load, simulate  # noqa: E402
+from quadtrack import load, simulate  # noqa: E402
 
 
 def main(argv=None) -> int:

@@ -60,14 +60,9 @@ import random
 
 import numpy as np
 
-from .image_sensor import (
-    ImageSensor,
-    RenderParameters,
-    check_parameters,
-    scene_of,
-    without_decoys,
-)
-from .kinematics import apply, apply_transpose, matmul, rotation_zyx
+from estimators.geometry import apply, apply_transpose, matmul, rotation_zyx
+from estimators.parameters import CameraIntrinsics
+
 from .model import (
     OUTPUT,
     PARAMETER,
@@ -81,7 +76,13 @@ from .model import (
     require_positive,
     table_values,
 )
-from .parameters import CameraIntrinsics
+from .parts.image_sensor import (
+    ImageSensor,
+    RenderParameters,
+    check_parameters,
+    scene_of,
+    without_decoys,
+)
 
 #: Smallest depth of a point counted as in front of the camera [m].
 Z_MIN = 1e-6
@@ -90,7 +91,7 @@ VERTEX_SIGNS = ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0))
 
 #: The pinhole intrinsics (eq 33), shared with the VisionEstimator (same names, defaults).
 INTRINSICS = parameter_vars(CameraIntrinsics)
-#: The rendered image and the detector (fmus.image_sensor), used with render = 1.
+#: The rendered image and the detector (fmus.parts.image_sensor), used with render = 1.
 RENDERING = parameter_vars(RenderParameters)
 
 VARIABLES = (

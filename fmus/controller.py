@@ -57,7 +57,6 @@ from __future__ import annotations
 import math
 from operator import attrgetter, itemgetter
 
-from .airframe import airframe_parameters
 from .kernels import smc as _smc
 from .kernels.smc import attitude_references, mix, reaching_law, sat
 from .model import (
@@ -71,6 +70,7 @@ from .model import (
     require_non_negative,
     require_positive,
 )
+from .parts.airframe import airframe_parameters
 
 #: Loops and their default gains (lambda, K, q, D, Phi): the prototype's values
 #: (docs/conventions.md, "Default numbers and where they come from"; z: docs/control.md).

@@ -48,7 +48,6 @@ from __future__ import annotations
 
 import math
 
-from . import track_navigation as nav
 from .model import (
     INPUT,
     OUTPUT,
@@ -61,7 +60,8 @@ from .model import (
     require_non_negative,
     require_positive,
 )
-from .reference import toward, toward_2d
+from .parts import track_navigation as nav
+from .parts.reference import toward, toward_2d
 
 #: The mission phases (the ``phase`` output) and their names: the one table of them, which
 #: the ``phase`` variable's description and the orchestrator's figures read.
@@ -389,7 +389,7 @@ class MissionGuidanceModel(Model):
         return self.e_h_max
 
     def _track_gps_free(self, now: float, dt: float) -> None:
-        """TRACK with ``track_nav = 1``: reads no GPS input (fmus.track_navigation)."""
+        """TRACK with ``track_nav = 1``: reads no GPS input (fmus.parts.track_navigation)."""
         n = self._nav
         vision = (self.vis_ex, self.vis_ey), (self.vis_dex, self.vis_dey)
         seen = n.track(dt, self.vis_frame, self.vis_valid, *vision)

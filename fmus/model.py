@@ -3,10 +3,10 @@
 A model is a plain Python class whose FMI variables are plain attributes. Its interface is one
 table, ``VARIABLES``: a tuple of :class:`Var`, each naming an attribute with its causality,
 type, start value, unit and description. The table is the only place a variable is declared:
-the FMI adapter (``fmus.fmi_adapter``) registers it, the build writes it into
+the FMI adapter (``fmus.fmi.fmi2``) registers it, the build writes it into
 ``modelDescription.xml``, and the in-process runner reads it. Parameters that pure code
 (``estimators``) also takes come from a parameter table (a frozen dataclass, see
-``fmus.parameters``) through :func:`parameter_vars`, so that each is still declared once.
+``estimators.parameters``) through :func:`parameter_vars`, so that each is still declared once.
 
 A model implements two methods:
 
@@ -90,7 +90,7 @@ def outputs(description: str, names: str, unit: str = "", start=0.0, type=float)
 
 
 def parameter_vars(table: type, tunable: bool = False) -> tuple[Var, ...]:
-    """The FMI parameters of a parameter table (a dataclass of :func:`fmus.parameters.
+    """The FMI parameters of a parameter table (a dataclass of :func:`estimators.parameters.
     parameter` fields), in field order: name, default, description and unit from the field,
     the FMI type from the default's type."""
     return tuple(

@@ -58,6 +58,8 @@ from __future__ import annotations
 import math
 from operator import attrgetter
 
+from estimators.geometry import wrap_angle
+
 from .controller import (
     LOOP_UNITS,
     LOOPS,
@@ -68,7 +70,6 @@ from .controller import (
     write_commands,
 )
 from .controller import VARIABLES as SMC_VARIABLES
-from .kinematics import wrap_angle
 from .model import (
     PARAMETER,
     Model,

@@ -27,7 +27,6 @@ from __future__ import annotations
 import math
 import random
 
-from .airframe import airframe_parameters
 from .kernels import plant as _plant
 from .model import (
     OUTPUT,
@@ -41,6 +40,7 @@ from .model import (
     require_non_negative,
     require_positive,
 )
+from .parts.airframe import airframe_parameters
 
 VARIABLES = (
     *inputs("commanded rotor speed", "w1 w2 w3 w4", "rad/s"),

@@ -2,7 +2,7 @@
 
 Inputs are the Camera FMU's pixel coordinates of the target's four vertices (paper order),
 its ``visible`` flag and ``frame`` counter, and the measured attitude and yaw rate (the
-Quadrotor's IMU outputs). Once per new ``frame`` it runs :class:`estimators.pipeline.
+Quadrotor's IMU outputs). Once per new ``frame`` it runs :class:`estimators.vision.pipeline.
 VisionPipeline`:
 
     virtual reprojection with the measured roll and pitch        (eq 37)
@@ -24,8 +24,9 @@ after a loss only initializes the optic flow (``valid`` stays false for that fra
 
 from __future__ import annotations
 
-from estimators.pipeline import VisionPipeline
-from estimators.vision import VisionParameters
+from estimators.parameters import CameraIntrinsics
+from estimators.vision.equations import VisionParameters
+from estimators.vision.pipeline import VisionPipeline
 
 from .model import (
     INPUT,
@@ -40,7 +41,6 @@ from .model import (
     require_positive,
     table_values,
 )
-from .parameters import CameraIntrinsics
 
 VARIABLES = (
     *inputs("pixel column of target vertex, along x_cam", "u1 u2 u3 u4", "px"),

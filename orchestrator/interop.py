@@ -3,7 +3,7 @@ ecospy, fmpy).
 
 Each function here loads FMU libraries into the *current* process. A pythonfmu library must
 be loaded from one folder only and never unloaded and reloaded in a process (see
-:mod:`orchestrator.slave`), and every tool extracts FMUs to its own folder: so run each tool
+:mod:`orchestrator.fmi.slave`), and every tool extracts FMUs to its own folder: so run each tool
 in its own process, e.g. through the command line of this module::
 
     python -m orchestrator.interop libcosim-ssp SYSTEM.ssp --stop 3 --every 10 \\
@@ -124,7 +124,7 @@ def libcosim_ssp(ssp: str | Path, stop: float, names: list[str], every: int = 1)
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
 
-    from .ssp_import import read_ssp
+    from .ssp.reader import read_ssp
 
     step = read_ssp(ssp)["experiment"].get("step", 1e-3)  # only the XML: no FMU is loaded
     execution = CosimExecution.from_ssp_file(str(Path(ssp).resolve()))
@@ -148,13 +148,13 @@ def libcosim_ssp(ssp: str | Path, stop: float, names: list[str], every: int = 1)
 
 def ecos_ssp(ssp: str | Path, stop: float, names: list[str], every: int = 1) -> dict:
     """Run an SSP archive in ecos (ecospy) with the parameter set every quadtrack export
-    names (:data:`orchestrator.ssp.PARAMETER_SET`) to ``stop``; sample ``names`` every
+    names (:data:`orchestrator.ssp.names.PARAMETER_SET`) to ``stop``; sample ``names`` every
     ``every`` base steps. ecos adds its step to a floating-point time (it drifts): the times
     returned are ecos's own."""
     from ecospy import EcosSimulation
 
-    from .ssp import PARAMETER_SET
-    from .ssp_import import read_ssp
+    from .ssp.names import PARAMETER_SET
+    from .ssp.reader import read_ssp
 
     step = read_ssp(ssp)["experiment"].get("step", 1e-3)
     simulation = EcosSimulation(ssp_path=str(Path(ssp).resolve()), step_size=step)

@@ -31,10 +31,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import load
+from .config.checks import load
+from .engine.execution import Execution
+from .engine.observers import WriteError, check_budget, write_csv, write_run_json
 from .errors import QuadtrackError
-from .execution import Execution
-from .observers import WriteError, check_budget, write_csv, write_run_json
 
 
 class FolderBusy(QuadtrackError):
@@ -91,7 +91,7 @@ def simulate(
 ):  # fmt: skip
     """Run a loaded :class:`orchestrator.structure.System`; returns ``(result, info)``.
 
-    ``slaves``: see :class:`orchestrator.execution.Execution`; ``sections``: the
+    ``slaves``: see :class:`orchestrator.engine.execution.Execution`; ``sections``: the
     :class:`Section` objects the system was loaded with (their ``after_run`` hooks run after
     a completed run with ``out``); ``hard_exit(status, message)``: the CLI's end of a process
     stuck in native code (without it, a library caller gets the error and the stuck instance

@@ -2,7 +2,7 @@
 
 Like ``fmpy.simulate_fmu`` but with a fixed communication step always (no step picked for
 you), a failed step raised as an error instead of silently ending the run, and the library
-kept loaded (see ``orchestrator.slave``).
+kept loaded (see ``orchestrator.fmi.slave``).
 """
 
 from __future__ import annotations
@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import signals
+from .engine import signals
 from .errors import SlaveError
-from .fmi_types import TYPES
-from .slave3 import open_slave
+from .fmi.slave3 import open_slave
+from .fmi.types import TYPES
 
 
 def simulate_single(
@@ -35,7 +35,7 @@ def simulate_single(
     ``time`` and one column per name of ``outputs`` (default: every output), recorded at
     the start time and after every step. Raises :class:`orchestrator.errors.SlaveError`
     (also for an ``fmi2Terminate``/``fmi2FreeInstance`` that does not return within
-    ``orchestrator.signals.CLEANUP_TIMEOUT`` seconds: the instance is abandoned).
+    ``orchestrator.engine.signals.CLEANUP_TIMEOUT`` seconds: the instance is abandoned).
     """
     slave = open_slave(name, fmu)
     if outputs is None:

@@ -6,7 +6,7 @@ import os
 import pytest
 from hypothesis import settings
 
-from fmus.build import fmu_path
+from fmus.fmi.build import fmu_path
 from tests.helpers.master_fmus import build_test_fmus
 
 # CI replays the same examples every run (a found failure stays found, and nothing flakes);

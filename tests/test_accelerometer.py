@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from fmus.kinematics import apply_transpose, rotation_zyx
+from estimators.geometry import apply_transpose, rotation_zyx
 from fmus.quadrotor import QuadrotorModel
 from orchestrator.single import simulate_single
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from orchestrator.algorithm import GaussSeidel, Jacobi, Node, gauss_seidel_order
+from orchestrator.engine.algorithm import GaussSeidel, Jacobi, Node, gauss_seidel_order
 from orchestrator.errors import OutputError, SlaveError
 
 
@@ -182,7 +182,7 @@ def test_an_integer_or_boolean_set_is_made_only_when_a_value_changed():
 
 
 def test_cold_gets_are_read_once_per_row_and_only_after_a_step():
-    from orchestrator.algorithm import read_cold
+    from orchestrator.engine.algorithm import read_cold
 
     node, state = counter("a", multiple=2)
     reads = []

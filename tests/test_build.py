@@ -1,4 +1,4 @@
-"""Tests of fmus.build (what each FMU bundles, the content hash) and fmus.model_class."""
+"""Tests of fmus.fmi.build (what each FMU bundles, the content hash) and fmus.model_class."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import zipfile
 import pytest
 
 import fmus
-from fmus.build import PROJECT_ROOT, bundled_files, fmu_path, source_hash
+from fmus.fmi.build import PROJECT_ROOT, bundled_files, fmu_path, source_hash
 
 
 def _relative(model: str) -> set[str]:
@@ -28,17 +28,21 @@ def _bundled_in_fmu(model: str) -> set[str]:
 
 
 def test_quadrotor_fmu_bundles_no_estimators():
-    assert not any(p.startswith("estimators/") for p in _relative("Quadrotor"))
     inside = _bundled_in_fmu("Quadrotor")
     assert inside == _relative("Quadrotor")
     assert not any(p.startswith("estimators/") for p in inside)
-    assert "fmus/build.py" not in inside
+    assert "fmus/fmi/build.py" not in inside
 
 
 def test_vision_estimator_fmu_bundles_estimators():
     inside = _bundled_in_fmu("VisionEstimator")
     assert inside == _relative("VisionEstimator")
-    assert {"estimators/__init__.py", "estimators/vision.py", "estimators/optic_flow.py"} <= inside
+    assert {
+        "estimators/__init__.py",
+        "estimators/vision/__init__.py",
+        "estimators/vision/equations.py",
+        "estimators/vision/optic_flow.py",
+    } <= inside
     assert "fmus/quadrotor.py" not in inside
 
 
@@ -48,7 +52,8 @@ def test_every_fmu_bundles_its_model_the_adapter_and_package_inits(model):
     files = _relative(model)
     assert {
         f"fmus/{module}.py",
-        "fmus/fmi_adapter.py",
+        "fmus/fmi/fmi2.py",
+        "fmus/fmi/__init__.py",
         "fmus/model.py",
         "fmus/__init__.py",
     } <= files
@@ -58,13 +63,13 @@ def test_every_fmu_bundles_its_model_the_adapter_and_package_inits(model):
 
 def test_hash_covers_exactly_the_bundled_files(tmp_path, monkeypatch):
     """Editing estimators/ changes the VisionEstimator's hash and not the Quadrotor's."""
-    import fmus.build as build
+    import fmus.fmi.build as build
 
     for package in build.BUNDLED_PACKAGES:
         shutil.copytree(PROJECT_ROOT / package, tmp_path / package)
     monkeypatch.setattr(build, "PROJECT_ROOT", tmp_path)
     before = {m: source_hash(m) for m in ("Quadrotor", "VisionEstimator")}
-    with open(tmp_path / "estimators" / "vision.py", "a") as f:
+    with open(tmp_path / "estimators" / "vision" / "equations.py", "a") as f:
         f.write("# edited\n")
     assert source_hash("Quadrotor") == before["Quadrotor"]
     assert source_hash("VisionEstimator") != before["VisionEstimator"]

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from fmpy.validation import validate_fmu
 
-from fmus.build import bundled_files
 from fmus.camera import CameraModel
-from fmus.image_sensor import RenderParameters, decoy_layout, start_line
+from fmus.fmi.build import bundled_files
 from fmus.model import ModelError
+from fmus.parts.image_sensor import RenderParameters, decoy_layout, start_line
 from orchestrator.single import simulate_single
 
 PIXELS = [f"{c}{i}" for c in "un" for i in range(1, 5)]
@@ -142,10 +142,10 @@ def test_animate_shows_the_rerendered_image_of_a_rendering_run(tmp_path):
     written and its image panel is the Camera's image of the recorded pose."""
     import json
 
-    from orchestrator.mission.animation import _Rerender
-    from orchestrator.mission.figures import _Columns
-    from orchestrator.mission.outputs import animate_run
-    from orchestrator.observers import write_csv
+    from orchestrator.engine.observers import write_csv
+    from quadtrack.mission.animation import _Rerender
+    from quadtrack.mission.figures import _Columns
+    from quadtrack.mission.outputs import animate_run
 
     t = np.arange(0.0, 1.0, 0.01)
     values = {"render": 1, "scene_seed": 3, "decoys": 2}
@@ -175,7 +175,7 @@ def test_animate_shows_the_rerendered_image_of_a_rendering_run(tmp_path):
 
 
 def test_a_rendered_window_is_pixel_for_pixel_the_whole_image():
-    from estimators.scene import Scene, place_decoys, random_view, render
+    from estimators.imaging.scene import Scene, place_decoys, random_view, render
 
     rng = np.random.default_rng(5)
     for k in range(12):
@@ -193,7 +193,7 @@ def test_a_rendered_window_is_pixel_for_pixel_the_whole_image():
 def test_the_region_of_interest_shortcut_gives_the_whole_image_detection(monkeypatch):
     """The sensor renders only the region around the last detection first; the outputs are
     those of rendering and searching the whole image every frame."""
-    import fmus.image_sensor as image_sensor
+    import fmus.parts.image_sensor as image_sensor
 
     def track(shortcut: bool):
         if not shortcut:

@@ -9,14 +9,14 @@ from pathlib import Path
 import pytest
 import yaml
 
-from orchestrator import run
-from orchestrator.campaign.report import table_rows
-from orchestrator.campaign.spec import EXECUTION_COLUMNS, format_value, load_campaign
-from orchestrator.campaign.store import read_store
-from orchestrator.campaign.sweep import sweep
-from orchestrator.cli import main
 from orchestrator.errors import ValidationError
-from orchestrator.mission.metrics import mission_metrics
+from quadtrack import run
+from quadtrack.campaign.report import table_rows
+from quadtrack.campaign.spec import EXECUTION_COLUMNS, format_value, load_campaign
+from quadtrack.campaign.store import read_store
+from quadtrack.campaign.sweep import sweep
+from quadtrack.cli import main
+from quadtrack.mission.metrics import mission_metrics
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper.yaml"
@@ -73,7 +73,7 @@ def test_runs_derive_from_campaign_seed_and_index(tmp_path):
 
 @pytest.mark.parametrize("value", [6e-05, 0.7475, 1e-7, 3, True, 1.5e20, -2.5e-12])
 def test_set_text_reads_back_exactly(value):
-    from orchestrator.loader import parse_value
+    from orchestrator.config.loader import parse_value
 
     assert parse_value(format_value(value)) == value
 

@@ -1,5 +1,5 @@
 """Config validation: each problem gives one clear line and exit status 2, before any FMU is
-instantiated (orchestrator.config)."""
+instantiated (orchestrator.config.checks)."""
 
 from __future__ import annotations
 
@@ -8,10 +8,10 @@ import zipfile
 import pytest
 import yaml
 
-from orchestrator import load
-from orchestrator.cli import main
 from orchestrator.errors import ConfigError, ValidationError
-from orchestrator.slave import Slave
+from orchestrator.fmi.slave import Slave
+from quadtrack import load
+from quadtrack.cli import main
 from tests.helpers.master_fmus import HERE
 
 

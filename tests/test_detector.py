@@ -1,4 +1,4 @@
-"""Tests of estimators.detector on images of estimators.scene.
+"""Tests of estimators.imaging.detector on images of estimators.imaging.scene.
 
 Random poses: camera 4 to 25 m above the ground (target side 8 to 50 px), tilt up to 20 deg
 in a random direction, any heading; the target at a random pixel, wholly in view. Detections
@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from estimators.detector import Detection, detect, level_rotation
-from estimators.scene import (
+from estimators.imaging.detector import Detection, detect, level_rotation
+from estimators.imaging.scene import (
     Scene,
     camera_pose,
     place_decoys,
@@ -23,7 +23,7 @@ from estimators.scene import (
     render,
     target_vertices,
 )
-from estimators.vision import CameraIntrinsics, virtual_rotation
+from estimators.vision.equations import CameraIntrinsics, virtual_rotation
 
 CAM = CameraIntrinsics()
 DEG = math.pi / 180.0

@@ -4,7 +4,7 @@ pythonfmu 0.7.0's library resets its interpreter holder in a library destructor 
 after the holder's own static destructor at process exit: a write into freed heap memory,
 which later aborts the process ("corrupted double-linked list") or crashes a non-Python
 host's Py_Finalize. The FMI adapter registers the library's ``finalizePythonInterpreter``
-to run first (``fmus.exit_guard.guard_library_exit``, docs/fmus.md). These tests end every
+to run first (``fmus.fmi.exit_guard.guard_library_exit``, docs/fmus.md). These tests end every
 process normally: no ``os._exit``.
 """
 
@@ -62,7 +62,7 @@ def _bundled_adapters(model: str):
     return [
         module
         for name, module in sys.modules.items()
-        if name.startswith(prefix) and name.endswith(".fmus.exit_guard")
+        if name.startswith(prefix) and name.endswith(".fmus.fmi.exit_guard")
     ]
 
 
@@ -113,13 +113,13 @@ def test_no_use_after_free_at_exit_under_valgrind(fmu, tmp_path):
 
 @pytest.mark.slow
 def test_mission_in_process_cli_exits_cleanly(tmp_path):
-    """The six FMUs of configs/paper.yaml (Kalman option) through ``orchestrator.cli.main``
+    """The six FMUs of configs/paper.yaml (Kalman option) through ``quadtrack.cli.main``
     with argv (which returns, no ``os._exit``), with the tcache off. Without the guard these
     seeds aborted ("corrupted double-linked list") in some sessions, not in all: the heap
     layout at exit varies; the valgrind test above is the deterministic one."""
     script = tmp_path / "cli_host.py"
     script.write_text(
-        "import sys\nfrom orchestrator.cli import main\n"
+        "import sys\nfrom quadtrack.cli import main\n"
         "sys.exit(main(['run', sys.argv[1], '--stop', '2', '--quiet', '--out', sys.argv[2]]))\n"
     )
     for seed in (11, 17, 18, 11, 17, 18):

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 from fmus import MODELS
-from fmus.build import fmu_path, source_hash, stored_hash
-from orchestrator.cli import main
+from fmus.fmi.build import fmu_path, source_hash, stored_hash
 from orchestrator.errors import SlaveError, ValidationError
 from orchestrator.simulation import run as run_core
+from quadtrack.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper.yaml"
@@ -243,7 +243,7 @@ def test_fmi3_types_connect_only_into_types_that_hold_them(c3, test_fmus):
 
 def test_an_fmi3_system_travels_as_ssp_and_runs_back(c3, test_fmus, tmp_path):
     from orchestrator.config import load
-    from orchestrator.ssp_export import export_ssp
+    from orchestrator.ssp.writer import export_ssp
 
     system = _c3_system(c3, back={"fmu": str(test_fmus["CGain"])})
     system["connections"] = ["c.x -> back.u"]
@@ -282,8 +282,8 @@ def test_an_unsupported_fmi_version_is_refused_in_one_line(tmp_path, fmu3):
 
 def test_a_slave_of_an_fmi3_fmu_names_fmi3_functions(c3):
     from orchestrator.errors import FmuError
-    from orchestrator.slave import Slave
-    from orchestrator.slave3 import Slave3, open_slave
+    from orchestrator.fmi.slave import Slave
+    from orchestrator.fmi.slave3 import Slave3, open_slave
 
     with pytest.raises(FmuError, match="an FMI 3.0 FMU: open it with"):
         Slave("c", c3)
@@ -300,7 +300,7 @@ def test_a_slave_of_an_fmi3_fmu_names_fmi3_functions(c3):
 def test_the_independent_time_reads_with_the_model_float64s(fmu3):
     """fmi3GetFloat64 of ``time`` alone, or among the model's variables (the adapter's slow
     path: the fast one serves the model's variables only), after two steps of 1 ms."""
-    from orchestrator.slave3 import open_slave
+    from orchestrator.fmi.slave3 import open_slave
 
     slave = open_slave("uav", fmu3("Quadrotor"))
     slave.instantiate()
@@ -335,7 +335,7 @@ def test_every_fmi3_build_runs_alone_in_ecos(fmu3, tmp_path):
     from fmpy import read_model_description
 
     from orchestrator.config import load
-    from orchestrator.ssp_export import export_ssp
+    from orchestrator.ssp.writer import export_ssp
 
     components, names = {}, []
     for model in sorted(MODELS):

@@ -57,7 +57,7 @@ def test_the_description_says_what_the_fmu_does(fmu, model):
 
 def test_the_base_units_are_dimensionally_right():
     """N = kg m s-2 and the other derived units, against their definitions."""
-    from fmus.model_description import BASE_UNITS
+    from fmus.fmi.description import BASE_UNITS
 
     def times(*units):
         out: dict[str, int] = {}

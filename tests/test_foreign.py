@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from orchestrator import load, run
-from orchestrator.cli import main
+from quadtrack.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -12,12 +12,12 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from orchestrator import load
-from orchestrator.config import COMPONENT_KEYS, EXPERIMENT_KEYS
-from orchestrator.config_wiring import EVENT_KEYS
+from orchestrator.config.checks import COMPONENT_KEYS, EXPERIMENT_KEYS
+from orchestrator.config.loader import CORE_KEYS
+from orchestrator.config.wiring import EVENT_KEYS
 from orchestrator.errors import ConfigError
-from orchestrator.loader import CORE_KEYS
 from orchestrator.structure import System
+from quadtrack import load
 
 BAD = Path(__file__).resolve().parent / "data" / "bad"
 FAST = settings(
@@ -150,7 +150,7 @@ def test_mutated_configs_as_files(tmp_path_factory, data):
 
 # -- the SSP reader -------------------------------------------------------------------------
 
-ssp = pytest.importorskip("orchestrator.ssp_import")
+ssp = pytest.importorskip("orchestrator.ssp.reader")
 with zipfile.ZipFile(BAD / "ssp_dangling_element.ssp") as _archive:
     SSD = _archive.read("SystemStructure.ssd").decode()
     INNER = _archive.read("resources/a.fmu")

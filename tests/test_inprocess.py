@@ -8,7 +8,7 @@ multi-rate, Jacobi and events.
 import numpy as np
 import pytest
 
-from orchestrator import load, run, simulate
+from quadtrack import load, run, simulate
 
 
 @pytest.mark.parametrize(

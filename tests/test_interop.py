@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator import run
-from orchestrator.project import export_ssp
 from orchestrator.single import simulate_single
+from quadtrack import run
+from quadtrack.project import export_ssp
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper.yaml"
@@ -53,7 +53,7 @@ def tool(*args, timeout=300):
 
 def _libcosim_time_jacobi(monkeypatch):
     """Our Jacobi step handing the FMUs libcosim's t and h (integer ns, then doubles)."""
-    import orchestrator.algorithm as A
+    import orchestrator.engine.algorithm as A
 
     def step(self, k):
         ns = int(round(self.step_size * 1e9))
@@ -284,7 +284,7 @@ def test_libcosim_refuses_an_fmi3_fmu_or_ssp_in_one_line(tmp_path):
     """libcosim has no FMI 3.0 support (an FMI 3.0 local slave crashes its process): the
     runner refuses it before loading anything, one line on stderr, exit status 1; an FMI 2.0
     SSP of the same system is not refused."""
-    from fmus.build import fmu_path
+    from fmus.fmi.build import fmu_path
     from orchestrator.interop import refuse_fmi3
 
     table = tmp_path / "table.json"

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from fmus import kinematics
-from fmus.build import compile_kernel, compiler_stamp, fmu_path
+from estimators import geometry as kinematics
+from fmus.fmi.build import compile_kernel, compiler_stamp, fmu_path
 from fmus.kernels import plant, smc
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -53,7 +53,7 @@ def test_a_compiled_kernel_is_cached_and_bundled_beside_its_source():
 
 _RUN = """
 import hashlib, sys
-from orchestrator import project
+from quadtrack import project
 from fmus.kernels import plant, smc
 system = project.load(sys.argv[1], stop=5.0)
 result, info = project.simulate(system, out=sys.argv[2], in_process=sys.argv[3] == "1")

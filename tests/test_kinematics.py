@@ -1,4 +1,4 @@
-"""Tests of fmus.kinematics against independent numpy rotations."""
+"""Tests of estimators.geometry against independent numpy rotations."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from fmus.kinematics import (
+from estimators.geometry import (
     apply,
     apply_transpose,
     euler_rates,

@@ -1,5 +1,5 @@
 """The master through real FMUs: algorithms, multi-rate, initialization, events, failures,
-results on disk, the CLI, a C FMU and the project's Quadrotor (orchestrator.execution)."""
+results on disk, the CLI, a C FMU and the project's Quadrotor (orchestrator.engine.execution)."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import pytest
 import yaml
 from fmpy.util import read_csv
 
-from orchestrator import load, run, simulate
-from orchestrator.cli import main
 from orchestrator.errors import InitializationError, OutputError, SlaveError
+from quadtrack import load, run, simulate
+from quadtrack.cli import main
 
 
 def chain(test_fmus, algorithm="gauss-seidel", stop=0.005, **extra) -> dict:

@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator import run
-from orchestrator.mission.metrics import mission_metrics
-from orchestrator.mission.spec import MissionSpec
+from quadtrack import run
+from quadtrack.mission.metrics import mission_metrics
+from quadtrack.mission.spec import MissionSpec
 
 SHORT = {
     "guidance.track_start_time": 14.0,
@@ -60,9 +60,9 @@ def test_same_config_and_seed_give_the_same_result(short_run):
 
 
 def test_plot_compare_and_animate_from_a_run_folder(short_run, tmp_path, capsys):
-    from orchestrator.cli import main
-    from orchestrator.mission.figures import figure_names
-    from orchestrator.observers import write_csv
+    from orchestrator.engine.observers import write_csv
+    from quadtrack.cli import main
+    from quadtrack.mission.figures import figure_names
 
     folder = tmp_path / "short"
     folder.mkdir()
@@ -83,6 +83,6 @@ def test_plot_compare_and_animate_from_a_run_folder(short_run, tmp_path, capsys)
 
 
 def test_the_metric_names_are_the_metrics(short_run):
-    from orchestrator.mission.metrics import METRICS
+    from quadtrack.mission.metrics import METRICS
 
     assert list(mission_metrics(short_run)) == list(METRICS)

@@ -1,5 +1,5 @@
-"""The truths the visual estimates are compared with (orchestrator.mission.truths) and the
-paper's figure numbers of a run (orchestrator.mission.figures.figure_names)."""
+"""The truths the visual estimates are compared with (quadtrack.mission.truths) and the
+paper's figure numbers of a run (quadtrack.mission.figures.figure_names)."""
 
 from __future__ import annotations
 
@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from fmus.camera import CameraModel
-from orchestrator.mission.figures import figure_names
-from orchestrator.mission.spec import MissionSpec
-from orchestrator.mission.truths import optical_centre, vision_truths
-from orchestrator.project import load
+from quadtrack.mission.figures import figure_names
+from quadtrack.mission.spec import MissionSpec
+from quadtrack.mission.truths import optical_centre, vision_truths
+from quadtrack.project import load
 
 MOUNT = (0.03, -0.02, -0.05)
 COLUMNS = (

@@ -10,7 +10,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from fmus.build import build_fmu
+from fmus.fmi.build import build_fmu
 from fmus.quadrotor import QuadrotorModel
 from orchestrator.errors import SlaveError
 from orchestrator.single import simulate_single

@@ -25,21 +25,21 @@ import pytest
 import yaml
 from fmpy.util import read_csv
 
-from orchestrator import load, run, simulate
-from orchestrator.archive import safe_extract, unpacked
-from orchestrator.cli import main
+from orchestrator.engine.observers import write_csv
 from orchestrator.errors import FmuError
-from orchestrator.observers import write_csv
+from orchestrator.fmi.archive import safe_extract, unpacked
+from quadtrack import load, run, simulate
+from quadtrack.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 BAD = Path(__file__).resolve().parent / "data" / "bad"
 EXPECTED = yaml.safe_load((BAD / "expected.yaml").read_text())
-SSP_SUPPORTED = importlib.util.find_spec("orchestrator.ssp_import") is not None
+SSP_SUPPORTED = importlib.util.find_spec("orchestrator.ssp.reader") is not None
 
 
 def cli(*args, timeout=120, **kwargs) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "orchestrator.cli", *map(str, args)],
+        [sys.executable, "-m", "quadtrack.cli", *map(str, args)],
         capture_output=True,
         text=True,
         timeout=timeout,
@@ -219,7 +219,7 @@ def long_run(test_fmus, tmp_path, stop=1000.0):
     config.write_text(yaml.safe_dump(data))
     out = tmp_path / "out"
     process = subprocess.Popen(
-        [sys.executable, "-m", "orchestrator.cli", "run", str(config), "--quiet", "--out", out],
+        [sys.executable, "-m", "quadtrack.cli", "run", str(config), "--quiet", "--out", out],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -325,8 +325,8 @@ def test_the_extraction_folder_is_gone_after_the_process(test_fmus, tmp_path):
     config.write_text(yaml.safe_dump(faults_config(test_fmus, 0)))
     script = (
         "import atexit, sys\n"
-        "import orchestrator.archive as archive\n"
-        "from orchestrator.cli import main\n"
+        "import orchestrator.fmi.archive as archive\n"
+        "from quadtrack.cli import main\n"
         "atexit.register(lambda: print('ROOT', archive._root, flush=True))\n"
         f"sys.argv = ['quadtrack', 'run', {str(config)!r}, '--quiet', '--out', "
         f"{str(tmp_path / 'out')!r}]\n"
@@ -348,7 +348,7 @@ def test_same_config_and_seed_give_identical_files(tmp_path):
     outs = [tmp_path / "one", tmp_path / "two"]
     processes = [
         subprocess.Popen(
-            [sys.executable, "-m", "orchestrator.cli", "run", "configs/paper.yaml", "--out", out]
+            [sys.executable, "-m", "quadtrack.cli", "run", "configs/paper.yaml", "--out", out]
             + args,
             cwd=ROOT,
             stderr=subprocess.PIPE,
@@ -400,7 +400,7 @@ def hang_config(test_fmus, tmp_path, case, **experiment) -> Path:
 def start_hang(config, out, case) -> subprocess.Popen:
     env = {**os.environ, **({"QTT_HANG_INSTANTIATE": "1"} if case == "py-instantiate" else {})}
     return subprocess.Popen(
-        [sys.executable, "-m", "orchestrator.cli", "run", str(config), "--quiet", "--out", out],
+        [sys.executable, "-m", "quadtrack.cli", "run", str(config), "--quiet", "--out", out],
         stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env,
     )  # fmt: skip
 
@@ -460,13 +460,13 @@ def wait_for(path: Path, process, timeout: float = 60.0) -> None:
 
 def test_cleanup_is_bounded_without_step_timeout(test_fmus, tmp_path):
     """A native hang in fmi2Terminate, no watchdog: the cleanup timeout (here 1 s instead of
-    orchestrator.signals.CLEANUP_TIMEOUT) abandons the instance; every row is kept."""
+    orchestrator.engine.signals.CLEANUP_TIMEOUT) abandons the instance; every row is kept."""
     config = hang_config(test_fmus, tmp_path, "c-terminate")
     out = tmp_path / "out"
     script = (
         "import sys\n"
-        "import orchestrator.signals as signals\n"
-        "from orchestrator.cli import main\n"
+        "import orchestrator.engine.signals as signals\n"
+        "from quadtrack.cli import main\n"
         "signals.CLEANUP_TIMEOUT = 1.0\n"
         f"sys.argv = ['quadtrack', 'run', {str(config)!r}, '--quiet', '--out', {str(out)!r}]\n"
         "sys.exit(main())\n"
@@ -485,7 +485,7 @@ def test_cleanup_is_bounded_without_step_timeout(test_fmus, tmp_path):
 def test_in_library_use_a_hung_cleanup_is_abandoned(test_fmus, tmp_path, monkeypatch):
     """orchestrator.simulation.simulate returns (raises) with the status; the instance, hung
     in a 2 s sleep in its helper thread, is abandoned."""
-    import orchestrator.signals as signals
+    import orchestrator.engine.signals as signals
     from orchestrator.errors import SimulationError
 
     monkeypatch.setattr(signals, "CLEANUP_TIMEOUT", 0.3)
@@ -542,7 +542,7 @@ def test_a_result_over_the_memory_budget_is_refused_up_front(test_fmus, tmp_path
 def test_a_streamed_block_is_bounded_by_bytes(tmp_path):
     from types import SimpleNamespace
 
-    from orchestrator.observers import BLOCK_BYTES, Recorder
+    from orchestrator.engine.observers import BLOCK_BYTES, Recorder
 
     columns = [SimpleNamespace(full=f"c.v{i}", type="Real") for i in range(1000)]
     recorder = Recorder(columns, [], 10**9, 1, 0.0, 1e-9, stream=tmp_path / "r.csv")
@@ -556,7 +556,7 @@ def test_a_streamed_block_is_bounded_by_bytes(tmp_path):
 
 def test_a_full_disk_gives_one_line_and_whole_lines(test_fmus, tmp_path, monkeypatch):
     """os.write: the third block is half written, then ENOSPC: cut back to two blocks."""
-    import orchestrator.observers as observers
+    import orchestrator.engine.observers as observers
 
     real_write = os.write
     calls = {"n": 0}
@@ -604,7 +604,7 @@ def test_an_unwritable_folder_says_nothing_was_written(test_fmus, tmp_path):
 
 
 def test_the_header_quoting_stays_readable(test_fmus, tmp_path):
-    from orchestrator.observers import header
+    from orchestrator.engine.observers import header
 
     path = tmp_path / "h.csv"
     path.write_text(header(["time", "a.x[1]", "b.der(y)"]) + "0,1,2\n")

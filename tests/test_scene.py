@@ -1,4 +1,4 @@
-"""Tests of estimators.scene: geometry against the Camera model, anti-aliasing as area
+"""Tests of estimators.imaging.scene: geometry against the Camera model, anti-aliasing as area
 coverage, the pixel-centre convention, reproducibility, sky and degenerate poses, decoys."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from estimators.scene import (
+from estimators.imaging.scene import (
     Decoy,
     Scene,
     camera_pose,
@@ -19,7 +19,7 @@ from estimators.scene import (
     render,
     target_vertices,
 )
-from estimators.vision import CameraIntrinsics
+from estimators.vision.equations import CameraIntrinsics
 from fmus.camera import CameraModel
 
 CAM = CameraIntrinsics()

@@ -9,12 +9,12 @@ import fmpy
 import pytest
 from lxml import etree
 
-from orchestrator import load
-from orchestrator.cli import main
 from orchestrator.errors import ConfigError
-from orchestrator.project import export_ssp
-from orchestrator.ssp import NS, step_size_hint
-from orchestrator.ssp_import import read_ssp
+from orchestrator.ssp.names import NS, step_size_hint
+from orchestrator.ssp.reader import read_ssp
+from quadtrack import load
+from quadtrack.cli import main
+from quadtrack.project import export_ssp
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper.yaml"
@@ -255,7 +255,7 @@ def test_cli_export_ssp_then_run_the_ssp(tmp_path, capsys):
 def test_entry_names_are_plain_whatever_the_model_is_called(tmp_path, test_fmus):
     """A model named "Van der Pol oscillator" is stored as resources/Van_der_Pol_oscillator.fmu
     (strict URI readers reject spaces), and every parameter set has the one name."""
-    from orchestrator.ssp import PARAMETER_SET, entry_name
+    from orchestrator.ssp.names import PARAMETER_SET, entry_name
 
     assert entry_name("Van der Pol oscillator") == "Van_der_Pol_oscillator"
     assert entry_name("a/b:c\\d é") == "a_b_c_d__"

@@ -10,7 +10,7 @@ import pytest
 from filterpy.kalman import KalmanFilter
 from scipy.linalg import solve_discrete_are
 
-from estimators.target_motion import KinematicFilter, input_gain, process_noise
+from estimators.tracking.target_motion import KinematicFilter, input_gain, process_noise
 
 
 def _filterpy(order, h, q, sigma_u, x0, std, r):

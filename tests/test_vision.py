@@ -1,4 +1,4 @@
-"""Tests of estimators.vision, .pipeline, .optic_flow and the VisionEstimator FMU.
+"""Tests of estimators.vision.equations, .pipeline, .optic_flow and the VisionEstimator FMU.
 
 The pixel inputs are made by an independent projection written here with numpy: the target's
 vertices in the inertial frame, the camera 5 cm below the centre of mass, ``p_cam = C R^T
@@ -15,9 +15,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from estimators.optic_flow import FeatureFlowKalman, finite_difference_flow
-from estimators.pipeline import VisionPipeline, estimate_position
-from estimators.vision import (
+from estimators.vision.equations import (
     CameraIntrinsics,
     VisionError,
     VisionParameters,
@@ -28,6 +26,8 @@ from estimators.vision import (
     velocity_errors,
     virtual_rotation,
 )
+from estimators.vision.optic_flow import FeatureFlowKalman, finite_difference_flow
+from estimators.vision.pipeline import VisionPipeline, estimate_position
 from orchestrator.errors import SlaveError
 from orchestrator.single import simulate_single
 from tests.helpers.geometry import Rx, Ry, Rz

@@ -194,7 +194,7 @@ def test_fmu_matches_the_pure_class(fmu):
 def test_paper_wind_config_adds_the_wind_to_the_paper_system():
     from pathlib import Path
 
-    from orchestrator.project import load
+    from quadtrack.project import load
 
     config = Path(__file__).resolve().parents[1] / "configs" / "paper_wind.yaml"
     system = load(str(config))

@@ -3,7 +3,7 @@ one source for two builds: run as Python, or compiled with mypyc into a C extens
 
 ``plant`` (the quadrotor's wrenches, derivatives, RK4 step and sensors) and ``smc`` (the
 sliding mode law) are ordinary modules. Each has ``COMPILED`` (True when the extension runs)
-and a model lists the kernels it uses in ``KERNELS``. :mod:`fmus.build` compiles a kernel when
+and a model lists the kernels it uses in ``KERNELS``. :mod:`fmus.fmi.build` compiles a kernel when
 mypyc and a C compiler are there (``pip install -e ".[fast]"``), with ``-O2
 -ffp-contract=off`` (no FMA contraction: the compiled kernel gives the bits of the Python
 one), caches the extension under ``<build dir>/kernels/<name>-<key>/`` (``key``: the content

@@ -4,7 +4,7 @@ Free functions on plain floats and tuples, :mod:`math` only, typed for mypyc: th
 runs as Python or compiled (``fmus.kernels``; docs/fmus.md, "Compiled kernels"). Every
 expression is the one of the model class it serves (:class:`fmus.quadrotor.QuadrotorModel`),
 operand for operand, so that both give the same bits: :func:`thrust_direction` and
-:func:`euler_rates` repeat those of :mod:`fmus.kinematics` (a compiled module calls only its
+:func:`euler_rates` repeat those of :mod:`estimators.geometry` (a compiled module calls only its
 own functions natively; ``tests/test_kernels.py`` checks that the copies agree to the last
 bit).
 """
@@ -38,7 +38,7 @@ COMPILED: bool = not hasattr(_probe, "__code__")
 
 
 def thrust_direction(phi: float, theta: float, psi: float) -> tuple[float, float, float]:
-    """Third column of R (eq 8): :func:`fmus.kinematics.thrust_direction`."""
+    """Third column of R (eq 8): :func:`estimators.geometry.thrust_direction`."""
     cphi, sphi = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
     cpsi, spsi = math.cos(psi), math.sin(psi)
@@ -52,7 +52,7 @@ def thrust_direction(phi: float, theta: float, psi: float) -> tuple[float, float
 def euler_rates(
     phi: float, theta: float, p: float, q: float, r: float
 ) -> tuple[float, float, float]:
-    """ZYX Euler angle rates (eq 5, 7): :func:`fmus.kinematics.euler_rates`."""
+    """ZYX Euler angle rates (eq 5, 7): :func:`estimators.geometry.euler_rates`."""
     cphi, sphi = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
     tth = sth / cth
@@ -280,7 +280,7 @@ def specific_force(
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
-    # R^T f with R = Rz(psi) Ry(theta) Rx(phi) (fmus.kinematics.rotation_zyx): its columns
+    # R^T f with R = Rz(psi) Ry(theta) Rx(phi) (estimators.geometry.rotation_zyx): its columns
     bx = cp * ct * fx + sp * ct * fy - st * fz
     by = (cp * st * sf - sp * cf) * fx + (sp * st * sf + cp * cf) * fy + ct * sf * fz
     bz = (cp * st * cf + sp * sf) * fx + (sp * st * cf - cp * sf) * fy + ct * cf * fz

@@ -29,7 +29,7 @@ COMPILED: bool = not hasattr(_probe, "__code__")
 
 
 def wrap_angle(a: float) -> float:
-    """``a`` wrapped to [-pi, pi) (:func:`fmus.kinematics.wrap_angle`)."""
+    """``a`` wrapped to [-pi, pi) (:func:`estimators.geometry.wrap_angle`)."""
     return (a + _PI) % _TWO_PI - _PI
 
 

@@ -1,0 +1,1 @@
+"""The rendered camera image and the detector that finds the target in it."""

@@ -1,0 +1,1 @@
+"""The paper's vision estimator (section 5, eq 37-49)."""

@@ -1,0 +1,1 @@
+"""The FMI machinery: the adapters, the model description, the build."""

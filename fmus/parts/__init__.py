@@ -1,0 +1,1 @@
+"""The models' parts: airframe constants, guidance helpers, the image sensor."""

@@ -1,0 +1,159 @@
+"""GPS-free navigation of the tracking phase (section 2.2: vision, the IMU and the altimeter).
+
+The MissionGuidance's ``track_nav = 1`` (docs/guidance.md, "Tracking without GPS"). Three
+filters of :mod:`estimators.tracking.target_motion`, each driven by the UAV's own acceleration from
+the IMU: the accelerometer's specific force ``f`` (body frame) rotated by the IMU attitude,
+gravity removed (z up, docs/conventions.md)::
+
+    a_uav = R(phi, theta, psi) f - (0, 0, g)
+
+* per horizontal axis, the target relative to the UAV, ``(e, e', a_t)``:
+  ``e'' = a_t - a_uav``; measured by the VisionEstimator's ``e`` (and ``e'`` when
+  ``kf_vel_noise > 0``; by default not: the optic flow's ``e'`` lags, and while the UAV
+  accelerates the filter took the lag for a target acceleration, up to 1.9 m/s^2 in
+  paper_wind.yaml's first second of tracking) on each new estimate; between frames, and
+  during a short loss of the target, the filter predicts (the dead reckoning from the last
+  visual estimate);
+* the altitude and its rate ``(z, z')``: ``z'' = a_uav_z``, measured by the altimeter every
+  step (it runs in every phase, so that it has converged when tracking starts); in track
+  ``dez = -z'`` (a ground target: the relative vertical rate is the UAV's own);
+* the UAV's horizontal position and velocity, integrated from ``a_uav`` from the last GPS fix
+  before tracking (strapdown dead reckoning, which drifts: only for ``x_ref``, the drag
+  term of the controller, ``kft v / m``, about 1e-3 m/s^2 at walking pace, and the hold of
+  the LOST phase that follows a loss of the target, which reads no GPS either; no tracking
+  error depends on it).
+
+The estimated target acceleration ``a_t`` is the feedforward ``x_d''`` of eq (22) (the
+controller's ``ddx_d``, ``ddy_d``), clipped in magnitude to ``a_ff_max``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from estimators.tracking.target_motion import KinematicFilter
+
+from ..model import PARAMETER, Var
+
+#: the MissionGuidance's parameters of the GPS-free tracking (track_nav = 1)
+PARAMETERS = (
+    Var("track_nav", PARAMETER, 0,
+        "tracking navigation: 0 the vision errors and GPS (as printed), 1 GPS-free: "
+        "Kalman filters on vision, IMU and altimeter, target acceleration fed forward",
+        type=int),
+    Var("g", PARAMETER, 9.81, "gravitational acceleration (accelerometer to acceleration)",
+        "m/s2"),
+    Var("kf_jerk_psd", PARAMETER, 0.05,
+        "PSD of the target acceleration's random walk (white jerk)", "m2/s5"),
+    Var("kf_acc_noise", PARAMETER, 0.05,
+        "standard deviation of the UAV acceleration from the IMU, per step", "m/s2"),
+    Var("kf_pos_noise", PARAMETER, 0.01, "standard deviation of the visual e", "m"),
+    Var("kf_vel_noise", PARAMETER, 0.0,
+        "standard deviation of the visual e' (0: e' not used as a measurement)", "m/s"),
+    Var("kf_init_acc_std", PARAMETER, 0.3, "initial standard deviation of a_t", "m/s2"),
+    Var("kf_alt_noise", PARAMETER, 0.02, "standard deviation of the altimeter", "m"),
+    Var("kf_alt_psd", PARAMETER, 0.01,
+        "PSD of the unmodelled vertical acceleration (altitude filter)", "m2/s3"),
+    Var("a_ff_max", PARAMETER, 2.0,
+        "clip of the acceleration feedforward ddx_d, ddy_d (each of ddz_d)", "m/s2"),
+)  # fmt: skip
+#: the parameters that must be >= 0 / > 0
+NON_NEGATIVE = ("kf_jerk_psd", "kf_acc_noise", "kf_vel_noise", "kf_alt_psd", "a_ff_max")
+POSITIVE = ("g", "kf_pos_noise", "kf_init_acc_std", "kf_alt_noise")
+
+
+def clip_norm(x: float, y: float, limit: float) -> tuple[float, float]:
+    """``(x, y)`` scaled down, direction kept, to a magnitude of at most ``limit``."""
+    h = math.hypot(x, y)
+    if h > limit:
+        return x * limit / h, y * limit / h
+    return x, y
+
+
+class TrackNavigator:
+    """The filters of the module docstring; ``model`` gives the parameters above."""
+
+    def __init__(self, model) -> None:
+        self.p = model
+        self.axes = [KinematicFilter(3, model.kf_jerk_psd, model.kf_acc_noise) for _ in "xy"]
+        self.altitude = KinematicFilter(2, model.kf_alt_psd, model.kf_acc_noise)
+        self.altitude.reset((model.alt, 0.0), (model.kf_alt_noise, 1.0))
+        self.acc = (0.0, 0.0, 0.0)
+        self.position = [0.0, 0.0]
+        self.velocity = [0.0, 0.0]
+        self.started = False  # the horizontal filters have a first estimate
+        self._frame = None
+
+    def sense(self, phi, theta, psi, f_body, alt, h: float) -> None:
+        """Every step: the UAV's acceleration, the altitude filter."""
+        # R f with R = Rz(psi) Ry(theta) Rx(phi), as estimators.geometry.rotation_zyx and apply
+        # compute it (the same products in the same order), without their tuples: 1 kHz
+        cf, sf = math.cos(phi), math.sin(phi)
+        ct, st = math.cos(theta), math.sin(theta)
+        cp, sp = math.cos(psi), math.sin(psi)
+        f0, f1, f2 = f_body
+        ax = cp * ct * f0 + (cp * st * sf - sp * cf) * f1 + (cp * st * cf + sp * sf) * f2
+        ay = sp * ct * f0 + (sp * st * sf + cp * cf) * f1 + (sp * st * cf - cp * sf) * f2
+        az = -st * f0 + ct * sf * f1 + ct * cf * f2
+        self.acc = (ax, ay, az - self.p.g)
+        self.altitude.predict(self.acc[2], h)
+        self.altitude.update(0, alt, self.p.kf_alt_noise**2)
+
+    def start(self, gps_position, gps_velocity) -> None:
+        """Entering track: dead reckoning from the last GPS fix; the target not yet seen."""
+        self.position = list(gps_position[:2])
+        self.velocity = list(gps_velocity[:2])
+        self.started = False
+        self._frame = None
+
+    def dead_reckon(self, h: float) -> None:
+        """One step of the strapdown dead reckoning of the UAV's horizontal position."""
+        for i in range(2):
+            self.velocity[i] += self.acc[i] * h
+            self.position[i] += self.velocity[i] * h
+
+    def hold(self, reference, h: float) -> tuple[float, float, float, float, float, float]:
+        """LOST without GPS: the errors (reference minus estimate, and minus the estimated
+        velocity: the reference is at rest) that hold the UAV at ``reference`` = (x, y, z),
+        from the dead reckoning and the altitude filter; returns (ex, ey, ez, dex, dey, dez)."""
+        self.dead_reckon(h)
+        z_hat, vz_hat = self.altitude.x
+        (x, y), (vx, vy) = self.position, self.velocity
+        return (reference[0] - x, reference[1] - y, reference[2] - z_hat, -vx, -vy, -vz_hat)
+
+    def fix(self) -> tuple[tuple, tuple]:
+        """The navigation's own (position, velocity), to dead-reckon on from (no GPS fix)."""
+        z_hat, vz_hat = self.altitude.x
+        return (*self.position, z_hat), (*self.velocity, vz_hat)
+
+    def track(self, h: float, frame: int, valid: bool, e, de) -> bool:
+        """One step in track: predict, and on a new valid estimate (``frame`` changed)
+        update with the visual ``e`` and ``e'`` (per axis). Returns whether an estimate
+        exists (a valid frame was seen since :meth:`start`)."""
+        self.dead_reckon(h)
+        new = valid and frame != self._frame
+        if self.started:
+            for i, axis in enumerate(self.axes):
+                axis.predict(-self.acc[i], h)
+        if not new:
+            return self.started
+        self._frame = frame
+        p = self.p
+        for i, axis in enumerate(self.axes):
+            if not self.started:
+                axis.reset((e[i], de[i], 0.0), (p.kf_pos_noise, 1.0, p.kf_init_acc_std))
+                continue
+            axis.update(0, e[i], p.kf_pos_noise**2)
+            if p.kf_vel_noise > 0.0:
+                axis.update(1, de[i], p.kf_vel_noise**2)
+        self.started = True
+        return True
+
+    def relative(self, i: int) -> tuple[float, float, float]:
+        """The estimate ``(e, e', a_t)`` along axis ``i`` (0 x, 1 y)."""
+        x = self.axes[i].x
+        return x[0], x[1], x[2]
+
+    def feedforward(self) -> tuple[float, float]:
+        """The target acceleration estimate, clipped to ``a_ff_max``: ``(ddx_d, ddy_d)``."""
+        return clip_norm(self.axes[0].x[2], self.axes[1].x[2], self.p.a_ff_max)

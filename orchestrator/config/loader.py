@@ -1,0 +1,330 @@
+"""Reading config files: YAML, ``extends``/``include`` merging, ``--set`` overrides, and the
+file each key came from (for the one-line messages of :mod:`orchestrator.config.checks`)."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import yaml
+
+from ..errors import ConfigError, ValidationError
+from ..problems import close
+
+#: The top-level keys the core understands; a caller adds its own sections (config.load).
+CORE_KEYS = ("extends", "include", "experiment", "components", "connections", "record", "events")
+
+
+class Origins:
+    """Which file set each key path (for messages)."""
+
+    def __init__(self):
+        self.files: dict[tuple, str] = {}
+
+    def mark(self, data, where: str, prefix: tuple = ()) -> None:
+        self.files[prefix] = where
+        if isinstance(data, dict):
+            for key, value in data.items():
+                self.mark(value, where, (*prefix, str(key)))
+        elif isinstance(data, list):
+            for i, value in enumerate(data):
+                self.mark(value, where, (*prefix, str(i)))
+
+    def of(self, path: tuple) -> str:
+        while path and path not in self.files:
+            path = path[:-1]
+        return self.files.get(path, "<config>")
+
+
+def merge(base: dict, over: dict, where: str = "") -> dict:
+    """Deep merge: mappings merge key by key, anything else in ``over`` replaces; a
+    ``connections`` mapping (``{add: [...], remove: [...]}``) edits the base's list
+    (:func:`edit_connections`)."""
+    out = dict(base)
+    for key, value in over.items():
+        edit = isinstance(value, dict) and set(value) <= set(EDIT_KEYS)
+        if key == "connections" and edit and out.get(key) is None:
+            # a fragment's edit with no base yet (``extends: [base.yaml, wind.yaml]`` loads
+            # wind.yaml alone first): kept, to edit the base's list it is merged onto;
+            # resolve_connections applies what is left at the end
+            out[key] = copy.deepcopy(value)
+        elif (
+            key == "connections"
+            and isinstance(value, dict)
+            and (isinstance(out.get(key), list) or set(value) <= set(EDIT_KEYS))
+        ):
+            if isinstance(out.get(key), dict):
+                raise ConfigError(
+                    f"{where}: connections: two edits ({{add, remove}}) with no list of "
+                    "connections under them: extend a config that has one"
+                )
+            out[key] = edit_connections(out.get(key), value, where)
+        elif isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge(out[key], value, where)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+EDIT_KEYS = ("add", "remove")
+
+
+def _ends(entry) -> tuple[str, str] | None:
+    """``(source, target)`` text of a connection entry (``'a.x -> b.y'`` or a mapping)."""
+    if isinstance(entry, str) and "->" in entry:
+        src, _, dst = entry.partition("->")
+        return src.strip(), dst.strip()
+    if isinstance(entry, dict) and isinstance(entry.get("from"), str):
+        return entry["from"].strip(), str(entry.get("to", "")).strip()
+    return None
+
+
+def resolve_connections(data: dict, where: str = "") -> dict:
+    """``data`` with a connection edit that found no base applied to an empty list."""
+    edit = data.get("connections")
+    if isinstance(edit, dict) and set(edit) <= set(EDIT_KEYS):
+        data["connections"] = edit_connections(None, edit, where)
+    return data
+
+
+def edit_connections(base, edit: dict, where: str = "") -> list:
+    """The base's connections with ``edit["remove"]`` taken out and ``edit["add"]`` appended.
+
+    A ``remove`` entry is ``'a.out -> b.in'`` (that connection) or ``'b.in'`` (whatever feeds
+    that input); both sides may be glob patterns (``'wind.* -> uav.*'``, ``'uav.fd?'``). An
+    entry that matches no connection is an error, so that a typo is never silent."""
+    import fnmatch
+
+    at = f"{where}: " if where else ""
+    for key in edit:
+        if key not in EDIT_KEYS:
+            raise ConfigError(
+                f"{at}connections.{key}: unknown key{close(key, EDIT_KEYS)} (expected add and/or "
+                "remove, or a list that replaces the connections)"
+            )
+    kept = list(base) if isinstance(base, list) else []
+    removals = edit.get("remove") or []
+    additions = edit.get("add") or []
+    if not isinstance(removals, list) or not isinstance(additions, list):
+        raise ConfigError(f"{at}connections: add and remove expect lists of connections")
+    for pattern in removals:
+        if not isinstance(pattern, str) or not pattern.strip():
+            raise ConfigError(f"{at}connections.remove: expected 'a.out -> b.in' or 'b.in', got "
+                              f"{pattern!r}")  # fmt: skip
+        src, arrow, dst = pattern.partition("->")
+        src, dst = (src.strip(), dst.strip()) if arrow else ("*", src.strip())
+
+        def matches(entry, src=src, dst=dst):
+            ends = _ends(entry)
+            return (
+                ends is not None
+                and fnmatch.fnmatchcase(ends[0], src)
+                and (fnmatch.fnmatchcase(ends[1], dst))
+            )
+
+        if not any(matches(e) for e in kept):
+            raise ConfigError(f"{at}connections.remove: {pattern!r} matches no connection of the "
+                              "base config")  # fmt: skip
+        kept = [e for e in kept if not matches(e)]
+    return kept + copy.deepcopy(additions)
+
+
+MAX_NODES = 1_000_000  # values in a config after expanding YAML aliases
+
+
+def check_tree(data, where: str) -> None:
+    """Refuse a YAML document that contains itself (``&a [*a]``) or that expands to more
+    than :data:`MAX_NODES` values through aliases (the "billion laughs"): the merge, the
+    origins and the checks walk the expanded tree."""
+    count = 0
+    stack = [(data, ())]
+    while stack:
+        node, parents = stack.pop()
+        count += 1
+        if count > MAX_NODES:
+            raise ConfigError(
+                f"{where}: too large: more than {MAX_NODES} values once YAML aliases are expanded"
+            )
+        if isinstance(node, dict | list):
+            if id(node) in parents:
+                raise ConfigError(f"{where}: recursive YAML alias (a node that contains itself)")
+            inner = (*parents, id(node))
+            children = node.values() if isinstance(node, dict) else node
+            stack.extend((child, inner) for child in children)
+
+
+#: The largest config file read [bytes]: a config is text of a few kilobytes; a device, a
+#: FIFO or a huge file is refused before it is read.
+MAX_CONFIG_BYTES = 8 << 20
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing a mapping that repeats a key (the last one would win
+    without a word)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _value_node in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                first = seen.setdefault(key, key_node)
+            except TypeError:  # an unhashable key: PyYAML reports it below
+                continue
+            if first is not key_node:
+                line = first.start_mark.line + 1
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r} (first at line {line})", key_node.start_mark
+                )
+        return super().construct_mapping(node, deep)
+
+
+_UniqueKeyLoader.add_constructor(
+    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _UniqueKeyLoader.construct_mapping
+)
+
+
+def read_text(path: Path, what: str = "a YAML config") -> str:
+    """The UTF-8 text of a regular file of at most :data:`MAX_CONFIG_BYTES`."""
+    import stat
+
+    try:
+        info = path.stat()
+    except OSError as error:
+        raise ConfigError(f"{path}: cannot read: {error.strerror or error}") from None
+    if stat.S_ISDIR(info.st_mode):
+        raise ConfigError(f"{path}: a folder, expected {what} (a file)")
+    if not stat.S_ISREG(info.st_mode):
+        raise ConfigError(f"{path}: not a regular file (a device or a pipe), expected {what}")
+    if info.st_size > MAX_CONFIG_BYTES:
+        raise ConfigError(
+            f"{path}: {info.st_size} bytes, expected {what} of at most {MAX_CONFIG_BYTES} bytes"
+        )
+    try:
+        with open(path, "rb") as handle:
+            raw = handle.read(MAX_CONFIG_BYTES + 1)
+        return raw.decode("utf-8")
+    except OSError as error:
+        raise ConfigError(f"{path}: cannot read: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {error.start}): expected {what}") from None
+
+
+def yaml_value(text: str):
+    """Parse YAML ``text`` with the safe loader that refuses repeated keys."""
+    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+
+
+def read_yaml(path: Path) -> dict:
+    """A YAML file whose top level is a mapping (one-line ConfigError otherwise)."""
+    text = read_text(Path(path))
+    try:
+        data = yaml_value(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = getattr(error, "problem", None) or (str(error).splitlines() or ["?"])[0]
+        kind = (
+            "YAML error"
+            if isinstance(error, yaml.constructor.ConstructorError)
+            else ("YAML syntax error")
+        )
+        raise ConfigError(f"{path}: {where}{kind}: {problem}") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: YAML nested too deeply") from None
+    if data is None:
+        raise ConfigError(f"{path}: empty: expected a YAML config (experiment, components, ...)")
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping at the top level")
+    check_tree(data, str(path))
+    return data
+
+
+def absolute_fmus(data: dict, folder: Path) -> None:
+    """Make FMU paths (not project model names) relative to the file that names them."""
+    components = data.get("components")
+    if not isinstance(components, dict):
+        return  # reported by the checks
+    for spec in components.values():
+        if isinstance(spec, dict) and isinstance(spec.get("fmu"), str):
+            fmu = spec["fmu"]
+            if ("/" in fmu or fmu.endswith(".fmu")) and not Path(fmu).is_absolute():
+                spec["fmu"] = str((folder / fmu).resolve())
+
+
+def parent_files(parents, where, key: str) -> list[str]:
+    """The file names under ``extends``/``include``: one string or a list of strings."""
+    names = [parents] if isinstance(parents, str) else parents
+    if not isinstance(names, list) or not all(isinstance(n, str) and n for n in names):
+        raise ConfigError(f"{where}: {key}: expected a file name or a list of file names")
+    return names
+
+
+def load_file(path: Path, origins: Origins, seen: tuple = ()) -> dict:
+    path = path.resolve() if path.exists() else path
+    if path in seen:
+        raise ConfigError(f"{path}: extends itself (through {' -> '.join(map(str, seen))})")
+    data = read_yaml(path)
+    absolute_fmus(data, path.parent)
+    merged: dict = {}
+    for key in ("extends", "include"):
+        parents = data.pop(key, None)
+        if parents is None:
+            continue
+        for parent in parent_files(parents, path, key):
+            merged = merge(merged, load_file(path.parent / str(parent), origins, (*seen, path)))
+    origins.mark(data, str(path))
+    return merge(merged, data, str(path))
+
+
+def parse_value(text: str):
+    """A ``--set`` value: YAML scalar syntax (``0.7``, ``true``, ``3``, ``[1, 2]``)."""
+    try:
+        value = yaml_value(text)
+    except yaml.YAMLError:
+        return text
+    check_tree(value, f"--set value {text[:40]!r}")
+    return value
+
+
+def apply_overrides(data: dict, overrides, origins: Origins, top_keys=CORE_KEYS) -> dict:
+    """``comp.var=value`` sets a component's parameter or start value; ``experiment.stop=5``
+    (or any other top-level dotted path) sets that key. ``overrides`` is a list of strings or
+    a mapping of dotted keys to values."""
+    items = overrides.items() if isinstance(overrides, dict) else None
+    if items is None:
+        items = []
+        for text in overrides or ():
+            key, sep, value = str(text).partition("=")
+            if not sep or "." not in key:
+                raise ConfigError(f"--set {text}: expected comp.var=value")
+            items.append((key.strip(), parse_value(value.strip())))
+    data = copy.deepcopy(data)
+    for key, value in items:
+        head, _, rest = key.partition(".")
+        if head in top_keys:
+            path = [head, *rest.split(".")]
+        else:
+            known = data.get("components") or {}
+            if head not in known:
+                raise ValidationError(
+                    [f"--set: {key}: unknown component {head!r}{close(head, known)}"]
+                )
+            path = ["components", head, "set", rest]  # classified later by causality
+        if any(not part for part in path):
+            raise ConfigError(f"--set {key}: expected a dotted path without empty parts")
+        node = data
+        for i, part in enumerate(path[:-1]):
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                where = ".".join(path[: i + 1])
+                kind = "a list" if isinstance(child, list) else f"a {type(child).__name__}"
+                hint = (
+                    " (use connections: {add, remove} in a config)" if head == "connections" else ""
+                )
+                raise ConfigError(
+                    f"--set {key}: {where} is {kind}, not a mapping: nothing to set there{hint}"
+                )
+            node = child
+        node[path[-1]] = value
+        origins.files[tuple(path)] = "--set"
+    return data

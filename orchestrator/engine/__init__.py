@@ -1,0 +1,1 @@
+"""The execution: algorithms, the tick loop, signals, manipulators, observers."""

@@ -1,0 +1,1 @@
+"""SSP 1.0: the names, the reader and the writer."""

@@ -1,0 +1,140 @@
+"""Mission metrics from a recorded result (a structured array with ``component.variable``).
+
+The components of the roles and the settings come from the run's
+:class:`~quadtrack.mission.spec.MissionSpec` (the config's ``mission:`` section). Definitions:
+
+- ``t_first_detection``: first time the target centre is in the camera coverage area
+  (``camera.in_cca``); ``t_track``: first time the guidance is in its track phase.
+- ``t_lock``: first time after ``t_track`` with the true horizontal error (UAV centre of mass
+  over target centre) below ``lock_radius``; ``time_to_lock = t_lock - t_track``.
+- Tracking errors after lock and after ``settle`` seconds of tracking: RMS and maximum of
+  ``sqrt((x - xt)^2 + (y - yt)^2)`` (truth).
+- Visual estimate minus truth while the estimator is valid in track, the truth taken at the
+  time the image was taken (``camera.frame / frame_rate``, interpolated in the recording), so
+  that the one-frame hold of a 30 frames/s camera is not counted as estimation error, and at
+  the camera's optical centre, to which the estimates refer (:mod:`.truths`: ``ex`` against
+  ``xt - O_cx``, ``dex`` against ``vxt - O_cx'``, ``ez`` against ``z_d - z_rel_true`` with
+  ``z_rel_true`` the optical centre's height above the target, ``dez`` against
+  ``-z_rel_true'``, and so on).
+- ``altitude_error_rms``: ``z_rel_true - z_d`` (the camera's height) after ``settle`` s of tracking.
+- ``in_view_share``: share of the recorded tracking samples with all four vertices in the
+  image; ``losses``: number of in-view -> out-of-view transitions in tracking.
+- ``control_effort``: integral of ``sum w_i^2`` over the run [rad^2/s].
+- ``chattering_index``: total variation of U2..U4 per second of tracking [N m/s].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fmus.guidance import TRACK as TRACK_PHASE  # noqa: E402
+
+from .spec import MissionSpec  # noqa: E402
+from .truths import vision_truths  # noqa: E402
+
+#: The visual estimates compared with the truth (``vision_<name>_error_rms``).
+VISION_ESTIMATES = ("ex", "ey", "ez", "dex", "dey", "dez", "z_rel")
+#: Every metric :func:`mission_metrics` returns, by name (a campaign's ``success:`` names
+#: some of them; tests/test_mission.py checks the two agree).
+METRICS = (
+    "t_first_detection", "t_track", "t_lock", "time_to_lock",
+    "horizontal_error_rms_after_lock", "horizontal_error_max_after_lock",
+    "horizontal_error_rms_settled", "horizontal_error_max_settled",
+    *(f"vision_{name}_error_rms" for name in VISION_ESTIMATES),
+    "altitude_error_rms", "altitude_error_relative", "in_view_share", "in_view_share_settled",
+    "losses", "control_effort", "chattering_index", "phases",
+)  # fmt: skip
+
+
+def _col(result, spec: MissionSpec, role: str, name: str):
+    return np.asarray(result[spec.column(role, name)], dtype=float)
+
+
+def _rms(values) -> float:
+    values = np.asarray(values, dtype=float)
+    return float(np.sqrt(np.mean(values**2))) if values.size else math.nan
+
+
+def _first(times, mask) -> float:
+    index = np.flatnonzero(mask)
+    return float(times[index[0]]) if index.size else math.nan
+
+
+def mission_metrics(result: np.ndarray, spec: MissionSpec | None = None) -> dict:
+    """Compute the metrics above; NaN where a quantity does not apply (e.g. never tracked)."""
+    spec = spec or MissionSpec()
+    lock_radius, settle = spec.lock_radius, spec.settle
+    t = np.asarray(result["time"], dtype=float)
+    col = lambda role, name: _col(result, spec, role, name)  # noqa: E731
+    x, y = col("uav", "x"), col("uav", "y")
+    xt, yt = col("target", "xt"), col("target", "yt")
+    horizontal = np.hypot(x - xt, y - yt)
+    phase = col("guidance", "phase")
+    tracking = phase == TRACK_PHASE
+    metrics: dict[str, float | int] = {}
+    metrics["t_first_detection"] = _first(t, col("camera", "in_cca") > 0.5)
+    t_track = _first(t, tracking)
+    metrics["t_track"] = t_track
+    after_track = tracking & (t >= t_track) if not math.isnan(t_track) else tracking
+    t_lock = _first(t, after_track & (horizontal < lock_radius))
+    metrics["t_lock"] = t_lock
+    metrics["time_to_lock"] = t_lock - t_track
+    locked = after_track & (t >= t_lock) if not math.isnan(t_lock) else np.zeros_like(tracking)
+    settled = after_track & (t >= t_track + settle)
+    metrics["horizontal_error_rms_after_lock"] = _rms(horizontal[locked])
+    metrics["horizontal_error_max_after_lock"] = (
+        float(horizontal[locked].max()) if locked.any() else math.nan
+    )
+    metrics["horizontal_error_rms_settled"] = _rms(horizontal[settled])
+    metrics["horizontal_error_max_settled"] = (
+        float(horizontal[settled].max()) if settled.any() else math.nan
+    )
+
+    valid = after_track & (col("vision", "valid") > 0.5)
+    z_d = col("vision", "z_d")
+    truths = vision_truths(result, spec)  # at the optical centre, as the estimates
+    z_rel_true = truths["z_rel"]
+    image_time = col("camera", "frame") / spec.frame_rate
+    for name, truth in truths.items():
+        at_image = np.interp(image_time, t, truth)
+        metrics[f"vision_{name}_error_rms"] = _rms((col("vision", name) - at_image)[valid])
+    metrics["altitude_error_rms"] = _rms((z_rel_true - z_d)[settled & valid])
+    metrics["altitude_error_relative"] = (
+        metrics["altitude_error_rms"] / float(np.mean(z_d[settled & valid]))
+        if (settled & valid).any()
+        else math.nan
+    )
+
+    visible = col("camera", "visible") > 0.5
+    in_track = visible[after_track]
+    metrics["in_view_share"] = float(in_track.mean()) if in_track.size else math.nan
+    metrics["in_view_share_settled"] = (
+        float(visible[after_track & (t >= t_track + 10)].mean())
+        if (after_track & (t >= t_track + 10)).any()
+        else math.nan
+    )
+    metrics["losses"] = int(np.sum(in_track[:-1] & ~in_track[1:])) if in_track.size else 0
+
+    squares = sum(col("uav", f"w{i}_actual") ** 2 for i in range(1, 5))
+    metrics["control_effort"] = float(np.trapezoid(squares, t)) if t.size > 1 else 0.0
+    duration = float(t[after_track][-1] - t[after_track][0]) if after_track.sum() > 1 else 0.0
+    if duration > 0:
+        variation = sum(
+            np.abs(np.diff(col("controller", f"U{i}")[after_track])).sum() for i in (2, 3, 4)
+        )
+        metrics["chattering_index"] = float(variation / duration)
+    else:
+        metrics["chattering_index"] = math.nan
+    metrics["phases"] = _phase_order(phase)
+    return metrics
+
+
+def _phase_order(phase) -> list[int]:
+    """The sequence of distinct phases in order of appearance (e.g. [0, 1, 2])."""
+    order: list[int] = []
+    for value in phase.astype(int):
+        if not order or order[-1] != value:
+            order.append(int(value))
+    return order
