@@ -1,4 +1,4 @@
-"""Campaign throughput: runs per minute with 1 and 2 Dask worker processes (issue 9).
+"""Campaign throughput: runs per minute with 1 and 2 Dask worker processes.
 
     python benchmarks/bench_campaign.py [--runs 12] [--stop 8] [--workers 1 2]
         [--campaign configs/campaign_uncertainty.yaml] [--in-process]

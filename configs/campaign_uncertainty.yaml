@@ -1,5 +1,5 @@
 # Robustness of search and track under +/-15 % plant uncertainty and random target motions
-# (issue 9). `quadtrack sweep configs/campaign_uncertainty.yaml --workers 2`; docs/campaigns.md.
+# `quadtrack sweep configs/campaign_uncertainty.yaml --workers 2`; docs/campaigns.md.
 #
 # Base: the search-and-track mission (detection-triggered tracking, noise on), 100 s (the
 # target is found after ~23 s in the base run; 100 s leaves > 35 s of settled tracking).

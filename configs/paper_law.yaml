@@ -1,4 +1,4 @@
-# paper.yaml with the law and the wiring as printed (the reference of issue 18): the SMC
+# paper.yaml with the law and the wiring as printed (the reference of the GPS-free tracking): the SMC
 # without the target's acceleration (x_d'' = 0, eq 22-25: it is left to the disturbance bound
 # D), the guidance on the vision errors as they come (guidance.track_nav 0) and the GPS
 # velocity in the vertical rate of track (track_dez_source 1) and in the drag terms, in every

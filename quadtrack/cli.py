@@ -191,7 +191,7 @@ def cmd_info(args) -> int:
     return 0
 
 
-# -- interoperability (issue 8): SSP export -------------------------------------------------
+# -- interoperability: SSP export -------------------------------------------------
 
 
 def cmd_export_ssp(args) -> int:

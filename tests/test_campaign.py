@@ -1,4 +1,4 @@
-"""Campaigns (issue 9): deterministic runs, Dask == sequential, failures recorded, resume."""
+"""Campaigns: deterministic runs, Dask == sequential, failures recorded, resume."""
 
 from __future__ import annotations
 

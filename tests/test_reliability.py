@@ -1,4 +1,4 @@
-"""Reliability and security (issue 11): the bad-input corpus, faults, signals, streaming,
+"""Reliability and security: the bad-input corpus, faults, signals, streaming,
 untrusted archives, two instances of one FMU, determinism; hangs in every phase, one run per
 output folder, the memory budget, write errors (the promises of docs/security.md).
 
