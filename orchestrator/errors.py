@@ -1,7 +1,7 @@
 """One error hierarchy (libcosim's single error type with its causes, fmpy's messages).
 
 Every message is one line naming the file, key, component, variable and time where known.
-The CLI prints ``error: <message>`` and exits with :data:`QuadtrackError.exit_status`.
+A command line prints ``error: <message>`` and exits with :data:`CosimError.exit_status`.
 """
 
 from __future__ import annotations
@@ -9,13 +9,13 @@ from __future__ import annotations
 import sys
 
 
-class QuadtrackError(Exception):
+class CosimError(Exception):
     """Base class: a problem the user can act on, reported as one line."""
 
     exit_status = 1
 
 
-class ConfigError(QuadtrackError):
+class ConfigError(CosimError):
     """The config, SSP or FMU given does not describe a valid system (found before any FMU
     is instantiated)."""
 
@@ -37,7 +37,7 @@ class FmuError(ConfigError):
     """A file that is not a usable FMI 2.0 co-simulation FMU, or an unsafe archive."""
 
 
-class SimulationError(QuadtrackError):
+class SimulationError(CosimError):
     """The co-simulation failed while running; ``time`` is the simulated time [s]."""
 
     def __init__(self, message: str, time: float | None = None):
@@ -72,6 +72,16 @@ class SlaveError(SimulationError):
         self.detail = detail
 
 
+class WriteError(CosimError):
+    """An output file could not be written: ``<file>: cannot write: <OS reason>``."""
+
+    def __init__(self, path, error: OSError, what: str = "cannot write"):
+        reason = error.strerror or str(error)
+        super().__init__(f"{path}: {what}: {reason}")
+        self.path = path
+        self.errno = error.errno
+
+
 class OutputError(SimulationError):
     """An FMU produced a NaN or infinite output."""
 
@@ -102,7 +112,7 @@ def one_line(text) -> str:
 
 def describe_error(error: BaseException) -> str:
     """One line for an unexpected error: a file and the OS's reason, or the error's type and
-    text (``--debug`` prints the traceback)."""
+    text (a command line may add how to see the traceback)."""
     if isinstance(error, OSError) and error.strerror:
         where = error.filename if error.filename is not None else type(error).__name__
         target = f" -> {error.filename2}" if getattr(error, "filename2", None) else ""
@@ -110,7 +120,7 @@ def describe_error(error: BaseException) -> str:
     if isinstance(error, MemoryError):
         return "out of memory (a smaller experiment, record interval or fewer runs)"
     text = one_line(error) or "(no message)"
-    return f"{type(error).__name__}: {text} (quadtrack --debug ... prints the traceback)"
+    return f"{type(error).__name__}: {text}"
 
 
 def silence_stdout() -> None:

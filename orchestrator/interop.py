@@ -64,7 +64,7 @@ def refuse_fmi3(tool: str, path: str | Path) -> str | None:
     if not newer:
         return None
     return (f"{path}: {', '.join(newer)} {'is' if len(newer) == 1 else 'are'} FMI 3.0: "
-            "libcosim runs FMI 1.0 and 2.0 FMUs only (fmpy-fmu, ecos-ssp and quadtrack run "
+            "libcosim runs FMI 1.0 and 2.0 FMUs only (fmpy-fmu, ecos-ssp and this master run "
             "take FMI 3.0)")  # fmt: skip
 
 

@@ -19,8 +19,14 @@ folder is refused at once (:class:`FolderBusy`, exit status 2) and writes nothin
 cleanup changed the status); what was written is in ``info["outputs"]`` (and on a raised
 error's ``.outputs``): ``{"result.csv": rows or None, "run.json": bool}``.
 
-These functions know FMU files only; ``orchestrator.run`` and ``orchestrator.load`` (the
-package's public API) are the same with quadtrack's models and its ``mission:`` section.
+Observers and manipulators (:mod:`orchestrator.engine.observers`): ``simulate`` runs the
+recorder (:class:`orchestrator.engine.recorder.Recorder`) and the scheduler of the config's
+events (:class:`orchestrator.engine.manipulators.EventScheduler`), then the ones given in
+``observers`` and ``manipulators``, in order (``docs/extending.md``).
+
+These functions know FMU files only; an application passes what it adds: model names
+(``load(models=...)``), config sections, in-process slaves, the environment its FMUs read
+while they are instantiated and the provenance it records in ``run.json``.
 """
 
 from __future__ import annotations
@@ -33,11 +39,18 @@ import numpy as np
 
 from .config.checks import load
 from .engine.execution import Execution
-from .engine.observers import WriteError, check_budget, write_csv, write_run_json
-from .errors import QuadtrackError
+from .engine.manipulators import EventScheduler
+from .engine.observers import Progress
+from .engine.recorder import Recorder, check_budget
+from .engine.results import write_csv
+from .engine.run_record import write_run_json
+from .errors import CosimError, WriteError
+
+#: Ticks between calls of ``simulate``'s ``progress(tick)``.
+PROGRESS_TICKS = 2000
 
 
-class FolderBusy(QuadtrackError):
+class FolderBusy(CosimError):
     """Another run holds the output folder's lock."""
 
     exit_status = 2
@@ -75,59 +88,80 @@ def folder_lock(out: Path):
         os.close(fd)  # releases the lock (so does the end of the process)
 
 
-def write_outputs(out: str | Path, system, result, info: dict, csv: bool = True) -> None:
+def write_outputs(out: str | Path, system, result, info: dict, csv: bool = True,
+                  provenance=None) -> None:  # fmt: skip
     """``result.csv`` (unless ``csv`` is false: it was streamed during the run) and
     ``run.json``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if result is not None and csv:
         write_csv(out / "result.csv", result)
-    write_run_json(out / "run.json", system, info)
+    write_run_json(out / "run.json", system, info, provenance)
 
 
 def simulate(
     system, out=None, progress=None, logging: bool = True, slaves=None, sections=None,
-    hard_exit=None,
+    hard_exit=None, observers=(), manipulators=(), environment=None, provenance=None,
 ):  # fmt: skip
     """Run a loaded :class:`orchestrator.structure.System`; returns ``(result, info)``.
 
+    ``progress(tick)``: called every :data:`PROGRESS_TICKS` ticks and at the end;
     ``slaves``: see :class:`orchestrator.engine.execution.Execution`; ``sections``: the
     :class:`Section` objects the system was loaded with (their ``after_run`` hooks run after
-    a completed run with ``out``); ``hard_exit(status, message)``: the CLI's end of a process
-    stuck in native code (without it, a library caller gets the error and the stuck instance
-    is abandoned)."""
+    a completed run with ``out``); ``hard_exit(status, message, outputs)``: a command line's
+    end of a process stuck in native code (without it, a library caller gets the error and
+    the stuck instance is abandoned); ``observers``, ``manipulators``: run after the
+    recorder and the event scheduler; ``environment``: variables set while each FMU is
+    instantiated; ``provenance()``: entries added to ``versions`` in ``run.json``.
+
+    A failure is raised with ``.result`` (the rows kept), ``.info`` and ``.outputs``."""
     check_budget(system, streamed=out is not None)
+    extension = dict(observers=observers, manipulators=manipulators, environment=environment,
+                     provenance=provenance)  # fmt: skip
     if out is None:
-        return _simulate(system, None, progress, logging, slaves, sections, hard_exit)
+        return _simulate(system, None, progress, logging, slaves, sections, hard_exit,
+                         **extension)  # fmt: skip
     out = Path(out)
     with folder_lock(out):
-        return _simulate(system, out, progress, logging, slaves, sections, hard_exit)
+        return _simulate(system, out, progress, logging, slaves, sections, hard_exit,
+                         **extension)  # fmt: skip
 
 
-def _simulate(system, out, progress, logging, slaves, sections, hard_exit):
-    # with out, result.csv is streamed during the run (observers.Recorder): a crash loses at
+def _simulate(system, out, progress, logging, slaves, sections, hard_exit, observers,
+              manipulators, environment, provenance):  # fmt: skip
+    # with out, result.csv is streamed during the run (engine.recorder): a crash loses at
     # most the last block (one simulated second)
     outputs = {"result.csv": None, "run.json": False}
+    recorder = Recorder(stream=None if out is None else out / "result.csv")
 
     def report(info):
-        outputs["result.csv"] = info.get("rows")
-        write_run_json(out / "run.json", system, info)
-        outputs["run.json"] = True
+        info["rows"] = recorder.count()
+        if out is not None:
+            outputs["result.csv"] = info["rows"]
+            write_run_json(out / "run.json", system, info, provenance)
+            outputs["run.json"] = True
 
+    watching = [recorder, *observers]
+    if progress is not None:
+        watching.append(Progress(progress, PROGRESS_TICKS))
     execution = Execution(
         system,
-        logging=logging,
-        stream=None if out is None else out / "result.csv",
+        observers=watching,
+        manipulators=[EventScheduler(), *manipulators],
         slaves=slaves,
-        report=None if out is None else report,
+        logging=logging,
+        environment=environment,
+        report=report,
         hard_exit=None if hard_exit is None else lambda *a: hard_exit(*a, outputs),
     )
     try:
-        result = execution.run(progress=progress)
+        info = execution.run()
     except BaseException as error:
+        error.result = recorder.result()
         error.outputs = outputs
         raise
-    execution.info["outputs"] = outputs
+    result = recorder.result()
+    info["outputs"] = outputs
     if out is not None:
         for name, section in (sections or {}).items():
             if section.after_run is not None and name in system.sections:
@@ -135,7 +169,7 @@ def _simulate(system, out, progress, logging, slaves, sections, hard_exit):
                     section.after_run(system.sections[name], system, result, out)
                 except OSError as error:  # a full disk while writing the section's outputs
                     raise WriteError(error.filename or out, error) from None
-    return result, execution.info
+    return result, info
 
 
 def run(

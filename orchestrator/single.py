@@ -14,7 +14,7 @@ import numpy as np
 
 from .engine import signals
 from .errors import SlaveError
-from .fmi.slave3 import open_slave
+from .fmi.slave import open_slave
 from .fmi.types import TYPES
 
 
@@ -27,17 +27,19 @@ def simulate_single(
     outputs: list[str] | None = None,
     start_time: float = 0.0,
     name: str = "fmu",
+    environment: Mapping[str, str] | None = None,
 ) -> np.ndarray:
     """Simulate ``fmu`` from ``start_time`` to ``stop_time`` with a fixed ``step``.
 
     ``inputs`` is either a constant mapping (name -> value) or a function of time returning
     one, evaluated at the start of every step. The result is a structured array with
     ``time`` and one column per name of ``outputs`` (default: every output), recorded at
-    the start time and after every step. Raises :class:`orchestrator.errors.SlaveError`
-    (also for an ``fmi2Terminate``/``fmi2FreeInstance`` that does not return within
+    the start time and after every step. ``environment``: variables set while the FMU is
+    instantiated. Raises :class:`orchestrator.errors.SlaveError` (also for a terminate or a
+    free, ``fmi2Terminate``/``fmi3Terminate`` ..., that does not return within
     ``orchestrator.engine.signals.CLEANUP_TIMEOUT`` seconds: the instance is abandoned).
     """
-    slave = open_slave(name, fmu)
+    slave = open_slave(name, fmu, environment=environment)
     if outputs is None:
         outputs = [v.name for v in slave.description.modelVariables if v.causality == "output"]
     n = int(round((stop_time - start_time) / step))
@@ -62,7 +64,8 @@ def simulate_single(
             row = slave.get_values(outputs)
             result[k + 1] = (start_time + (k + 1) * step, *[row[o] for o in outputs])
     finally:  # each call for at most CLEANUP_TIMEOUT s; a hung instance is abandoned
-        calls = [(name, "fmi2Terminate", slave.terminate), (name, "fmi2FreeInstance", slave.free)]
+        fmi = slave.fmi
+        calls = [(name, fmi.terminate, slave.terminate), (name, fmi.free, slave.free)]
         try:
             signals.bounded_cleanup(calls, signals.CLEANUP_TIMEOUT)
         except signals.Abandoned as stuck:

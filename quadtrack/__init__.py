@@ -11,7 +11,8 @@ on the generic co-simulation master :mod:`orchestrator`.
 
 These are the core's functions with what quadtrack adds (:mod:`quadtrack.project`): its
 models by name (``fmu: Quadrotor`` resolves to the built FMU), its ``mission:`` section
-(metrics and figures after a run) and its in-process slaves. The mission is
+(metrics and figures after a run), its in-process slaves, the environment its FMUs read at
+instantiation and its commit in ``run.json``. The mission is
 :mod:`quadtrack.mission`, Monte Carlo campaigns :mod:`quadtrack.campaign`, the command line
 :mod:`quadtrack.cli`. The names here are imported on first use.
 """
@@ -21,7 +22,7 @@ _PUBLIC = {
     "run": "quadtrack.project",
     "simulate": "quadtrack.project",
     "export_ssp": "quadtrack.project",
-    "simulate_single": "orchestrator.single",
+    "simulate_single": "quadtrack.project",
 }
 __all__ = list(_PUBLIC)
 

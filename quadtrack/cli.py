@@ -7,11 +7,10 @@ their class (2 for bad input, 1 for a failed run); never a traceback.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 
-from orchestrator.errors import QuadtrackError, describe_error, silence_stdout
+from orchestrator.errors import CosimError, describe_error, silence_stdout
 
 
 def cmd_build(args) -> int:
@@ -74,19 +73,13 @@ def cmd_run(args) -> int:
             bar.refresh()
 
     def hard_exit(status: int, message: str, outputs=None) -> None:  # from a daemon thread
+        # the main thread is stuck in an FMU's native code: say what happened and what was
+        # written, then end the process from here (orchestrator.engine.signals.end_process)
+        from orchestrator.engine.signals import end_process
+
         print(f"error: {message}", file=sys.stderr)
         print(written_note(out, outputs), file=sys.stderr)
-        import atexit
-
-        try:  # e.g. remove the archives' extraction folder; the FMU stays hung in its thread
-            atexit._run_exitfuncs()
-        finally:
-            for stream in (sys.stdout, sys.stderr):
-                try:
-                    stream.flush()
-                except Exception:  # noqa: BLE001 - ending the process: nothing more to do
-                    pass
-            os._exit(status)
+        end_process(status)
 
     try:
         _result, info = simulate(system, out=out, progress=progress, hard_exit=hard_exit)
@@ -96,7 +89,7 @@ def cmd_run(args) -> int:
         note = written_note(out, getattr(error, "outputs", None))
         print(f"{error or 'interrupted'}" + (f"; {note}" if note else ""), file=sys.stderr)
         return getattr(error, "exit_status", 130)
-    except QuadtrackError as error:
+    except CosimError as error:
         if bar is not None:
             bar.close()
         note = written_note(out, getattr(error, "outputs", None))
@@ -191,15 +184,13 @@ def cmd_info(args) -> int:
     return 0
 
 
-# -- interoperability: SSP export -------------------------------------------------
+# -- interoperability: SSP export -----------------------------------------------------------
 
 
 def cmd_export_ssp(args) -> int:
-    from orchestrator.ssp.writer import export_ssp
+    from .project import load, write_ssp
 
-    from .project import load
-
-    path = export_ssp(load(args.config, args.set, args.fmi, stop=args.stop), args.output)
+    path = write_ssp(load(args.config, args.set, args.fmi, stop=args.stop), args.output)
     print(f"SSP written to {path}")
     return 0
 
@@ -367,7 +358,7 @@ def _main(argv: list[str] | None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except QuadtrackError as error:
+    except CosimError as error:
         for line in str(error).splitlines() or [type(error).__name__]:
             print(f"error: {line}", file=sys.stderr)
         return error.exit_status
@@ -382,8 +373,15 @@ def _main(argv: list[str] | None) -> int:
             import traceback
 
             traceback.print_exc()
-        print(f"error: {describe_error(error)}", file=sys.stderr)
+        print(f"error: {describe_error(error)}{_debug_hint(error)}", file=sys.stderr)
         return 1
+
+
+def _debug_hint(error: BaseException) -> str:
+    """How to see the traceback of an unexpected error (not of a file's or memory's)."""
+    if isinstance(error, MemoryError) or (isinstance(error, OSError) and error.strerror):
+        return ""
+    return " (quadtrack --debug ... prints the traceback)"
 
 
 if __name__ == "__main__":

@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import pytest
 
-from orchestrator.engine.algorithm import GaussSeidel, Jacobi, Node, gauss_seidel_order
+from orchestrator.engine.algorithm import GaussSeidel, Jacobi, gauss_seidel_order
+from orchestrator.engine.node import Node
 from orchestrator.errors import OutputError, SlaveError
+from orchestrator.fmi.protocol import ERROR, Instance
+from orchestrator.fmi.versions import FMI2, FMI3
 
 
 class FakeBatch:
@@ -20,16 +23,15 @@ class FakeBatch:
         return 0
 
 
-class FakeSlave:
-    def __init__(self, name):
-        self.name = name
-        self.dead = False
+class FakeSlave(Instance):
+    """The failure protocol of a real slave, with one logged error."""
 
-    def _errors(self):
-        return "fake failure"
+    def __init__(self, name, fmi=FMI2):
+        super().__init__(name, fmi)
+        self.messages.append((ERROR, "fake failure"))
 
 
-def counter(name, multiple=1, step=1.0, fail_at=None):
+def counter(name, multiple=1, step=1.0, fail_at=None, fmi=FMI2):
     """y = number of base steps covered so far (steps of ``multiple``); records step times."""
     state = {"y": 0.0, "times": []}
 
@@ -40,11 +42,9 @@ def counter(name, multiple=1, step=1.0, fail_at=None):
         state["y"] += h / step
         return 0
 
-    node = Node(name, FakeSlave(name), multiple, step, do_step)
-    get = FakeBatch("fmi2GetReal", 1, lambda v: v.__setitem__(0, state["y"]))
-    node.gets = [get]
-    node.real_get = get
-    node.real_names = ["y"]
+    node = Node(name, FakeSlave(name, fmi), multiple, step, do_step)
+    get = FakeBatch(fmi.accessor(False, "Real"), 1, lambda v: v.__setitem__(0, state["y"]))
+    node.add_get(get, ["y"], hot=True, checked=True)
     return node, state
 
 
@@ -53,12 +53,10 @@ def follower(name, source: Node):
     state = {"u": 0.0}
     node = Node(name, FakeSlave(name), 1, 1.0, lambda t, h: 0)
     inputs = FakeBatch("fmi2SetReal", 1, lambda v: state.__setitem__("u", v[0]))
-    node.sets = [inputs]
+    node.add_set(inputs)
     get = FakeBatch("fmi2GetReal", 1, lambda v: v.__setitem__(0, state["u"]))
-    node.gets = [get]
-    node.real_get = get
-    node.real_names = ["y"]
-    node.pulls = [(inputs.values, 0, source.gets[0].values, 0)]
+    node.add_get(get, ["y"], hot=True, checked=True)
+    node.connect(inputs.values, 0, source.gets[0].values, 0)
     return node
 
 
@@ -122,16 +120,18 @@ def test_million_integer_ticks_land_exactly_on_the_stop_time():
     assert drifting != 1000.1  # what accumulating floats (time += step) would give
 
 
-def test_failure_status_names_component_and_time():
-    node, _ = counter("a", fail_at=3.0)
+@pytest.mark.parametrize("fmi", [FMI2, FMI3], ids=["fmi2", "fmi3"])
+def test_failure_status_names_component_its_version_s_function_and_time(fmi):
+    node, _ = counter("a", fail_at=3.0, fmi=fmi)
     master = GaussSeidel([node], 0.0, 1.0, 10)
     with pytest.raises(
         SlaveError,
-        match=r"component a: fmi2DoStep returned error: fake "
+        match=rf"component a: {fmi.prefix}DoStep returned error: fake "
         r"failure \(at t = 3 s\)",
     ):
         for k in range(10):
             master.step(k)
+    assert master.current is node  # the node being stepped: named when a step hangs
 
 
 def test_nan_output_is_caught():
@@ -168,8 +168,9 @@ def test_an_integer_or_boolean_set_is_made_only_when_a_value_changed():
     node = Node("b", FakeSlave("b"), 1, 1.0, lambda t, h: 0)
     flags = FakeBatch("fmi2SetBoolean", 1, lambda v: made.append(list(v)))
     reals = FakeBatch("fmi2SetReal", 1, lambda v: made.append("real"))
-    node.sets = [reals, flags]
-    node.pulls = [(flags.values, 0, source.gets[0].values, 0)]
+    node.add_set(reals)
+    node.add_set(flags)
+    node.connect(flags.values, 0, source.gets[0].values, 0)
     master = GaussSeidel([source, node], 0.0, 1.0, 10)
     for k in range(4):  # the source counts 1, 2, 3, 4: the flag's value changes every step
         master.step(k)
@@ -182,12 +183,12 @@ def test_an_integer_or_boolean_set_is_made_only_when_a_value_changed():
 
 
 def test_cold_gets_are_read_once_per_row_and_only_after_a_step():
-    from orchestrator.engine.algorithm import read_cold
+    from orchestrator.engine.node import read_cold
 
     node, state = counter("a", multiple=2)
     reads = []
     cold = FakeBatch("fmi2GetReal", 1, lambda v: reads.append(state["y"]) or v.__setitem__(0, 1.0))
-    node.cold, node.cold_real, node.cold_real_names = [cold], cold, ["z"]
+    node.add_get(cold, ["z"], hot=False, checked=True)
     master = GaussSeidel([node], 0.0, 1.0, 10)
     read_cold([node], 0.0)  # the first row: read
     for k in range(4):

@@ -142,7 +142,7 @@ def test_animate_shows_the_rerendered_image_of_a_rendering_run(tmp_path):
     written and its image panel is the Camera's image of the recorded pose."""
     import json
 
-    from orchestrator.engine.observers import write_csv
+    from orchestrator.engine.results import write_csv
     from quadtrack.mission.animation import _Rerender
     from quadtrack.mission.figures import _Columns
     from quadtrack.mission.outputs import animate_run

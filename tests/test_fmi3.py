@@ -281,14 +281,11 @@ def test_an_unsupported_fmi_version_is_refused_in_one_line(tmp_path, fmu3):
 
 
 def test_a_slave_of_an_fmi3_fmu_names_fmi3_functions(c3):
-    from orchestrator.errors import FmuError
     from orchestrator.fmi.slave import Slave
-    from orchestrator.fmi.slave3 import Slave3, open_slave
+    from orchestrator.fmi.versions import FMI3
 
-    with pytest.raises(FmuError, match="an FMI 3.0 FMU: open it with"):
-        Slave("c", c3)
-    slave = open_slave("c", c3)
-    assert isinstance(slave, Slave3)
+    slave = Slave("c", c3)
+    assert slave.fmi is FMI3
     slave.instantiate()
     try:
         with pytest.raises(SlaveError, match="fmi3SetFloat64"):
@@ -300,7 +297,7 @@ def test_a_slave_of_an_fmi3_fmu_names_fmi3_functions(c3):
 def test_the_independent_time_reads_with_the_model_float64s(fmu3):
     """fmi3GetFloat64 of ``time`` alone, or among the model's variables (the adapter's slow
     path: the fast one serves the model's variables only), after two steps of 1 ms."""
-    from orchestrator.fmi.slave3 import open_slave
+    from orchestrator.fmi.slave import open_slave
 
     slave = open_slave("uav", fmu3("Quadrotor"))
     slave.instantiate()

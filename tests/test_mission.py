@@ -60,7 +60,7 @@ def test_same_config_and_seed_give_the_same_result(short_run):
 
 
 def test_plot_compare_and_animate_from_a_run_folder(short_run, tmp_path, capsys):
-    from orchestrator.engine.observers import write_csv
+    from orchestrator.engine.results import write_csv
     from quadtrack.cli import main
     from quadtrack.mission.figures import figure_names
 

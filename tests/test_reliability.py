@@ -25,7 +25,7 @@ import pytest
 import yaml
 from fmpy.util import read_csv
 
-from orchestrator.engine.observers import write_csv
+from orchestrator.engine.results import write_csv
 from orchestrator.errors import FmuError
 from orchestrator.fmi.archive import safe_extract, unpacked
 from quadtrack import load, run, simulate
@@ -604,7 +604,7 @@ def test_an_unwritable_folder_says_nothing_was_written(test_fmus, tmp_path):
 
 
 def test_the_header_quoting_stays_readable(test_fmus, tmp_path):
-    from orchestrator.engine.observers import header
+    from orchestrator.engine.results import header
 
     path = tmp_path / "h.csv"
     path.write_text(header(["time", "a.x[1]", "b.der(y)"]) + "0,1,2\n")

@@ -8,7 +8,7 @@ was expected> (did you mean ...?)``. The result is a tree of frozen dataclasses
 (:class:`orchestrator.structure.System`).
 
 The core knows FMU files only. A caller that has its own models passes ``models``: model name
--> a function returning the FMU file (quadtrack's are its project FMUs, built on demand), and
+-> a function returning the FMU file (an application's own FMUs, built on demand say), and
 a caller with its own top-level sections passes ``sections``: name ->
 :class:`orchestrator.structure.Section`. The schema is documented in ``docs/config.md``.
 """
@@ -22,6 +22,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+from ..engine.algorithm import ALGORITHMS
 from ..errors import ConfigError, FmuError
 from ..fmi.archive import unpacked
 from ..fmi.types import INT_MAX, INT_MIN, TYPES, convert
@@ -40,7 +41,6 @@ from .loader import (
 )
 from .wiring import check_connections, check_events, check_record, ticks_of
 
-ALGORITHMS = ("gauss-seidel", "jacobi")
 EXPERIMENT_KEYS = (
     "start", "stop", "step", "seed", "algorithm", "init_iterations", "init_tolerance",
     "step_timeout",
@@ -78,11 +78,11 @@ def _experiment(data: dict, check: Problems):
     if exp.get("step_timeout") is not None:
         step_timeout = check.number(exp, "step_timeout", p, positive=True)
     algorithm = exp.get("algorithm", DEFAULTS["algorithm"])
-    if algorithm not in ALGORITHMS:
+    names = tuple(ALGORITHMS)  # the engine's registry: an algorithm is added there only
+    if algorithm not in names:
         check.add(
             (*p, "algorithm"),
-            f"expected one of {', '.join(ALGORITHMS)}, got "
-            f"{algorithm!r}{close(algorithm, ALGORITHMS)}",
+            f"expected one of {', '.join(names)}, got {algorithm!r}{close(algorithm, names)}",
         )
     ticks = None
     if start is not None and stop is not None:
@@ -367,7 +367,7 @@ def load(
         source = str(config)
         if source.lower().endswith(".fmu"):
             raise ConfigError(f"{source}: an FMU, expected a config (YAML) or an SSP; a config "
-                              "names FMUs under components (quadtrack info shows one)")  # fmt: skip
+                              "names FMUs under components")  # fmt: skip
         data = load_file(Path(config), origins)
     data = resolve_connections(data, source)
     data = apply_overrides(data, overrides or [], origins, top_keys)

@@ -6,15 +6,8 @@ decimation), and holds its outputs in between: after its step at tick ``k`` its 
 those at ``k + N`` and the others see them from tick ``k + 1`` on. A component whose last
 step would end after the stop time is not stepped.
 
-Each component (a :class:`Node`) has, per FMI type, one preallocated batched set of its
-connected inputs, one batched get of the outputs that feed others (read after each of its
-steps) and one of the outputs that are only recorded or only checked for NaN (``cold``: read
-on recorded ticks only, :func:`read_cold`; between its steps a component's outputs do not
-change, so these are the values an every-step read would have recorded). A connection is a
-"pull": before the target is set, its input slot is written from the source's output slot
-(times factor plus offset). An Integer or Boolean set is made only when a value in it changed
-since the last one (these are mode flags and counters that seldom change); Reals are always
-set.
+Each component is a :class:`orchestrator.engine.node.Node` (its batches, pulls and NaN
+checks); an algorithm reads them and owns nothing of theirs.
 
 * **Gauss-Seidel** (default): components are stepped one after the other in the order of the
   connection graph (sources first, :func:`gauss_seidel_order`), each taking the outputs its
@@ -28,6 +21,10 @@ set.
 
 Both cost the same per step: at most one set, one step and one get per component and FMI
 type (``benchmarks/count_calls.py`` counts them).
+
+An algorithm is a :class:`FixedStep` subclass with a ``name``, an :meth:`FixedStep.order`
+of the components and a ``step(k)``; it is added in one place, :data:`ALGORITHMS` (the
+config's ``experiment.algorithm`` is checked against it): ``ALGORITHMS[Mine.name] = Mine``.
 """
 
 from __future__ import annotations
@@ -35,37 +32,7 @@ from __future__ import annotations
 import math
 from graphlib import CycleError, TopologicalSorter
 
-from ..errors import OutputError
-from ..fmi.slave import check
-from ..fmi.types import TYPES
-
-
-class Node:
-    """The master's view of one component: its slave, schedule and preallocated batches.
-
-    ``sets``/``gets`` are lists of :class:`orchestrator.fmi.slave.Batch` (one per FMI type used),
-    ``pulls`` the connections into this node as ``(target_values, target_index,
-    source_values, source_index)`` and ``scaled`` those with a factor or offset as
-    ``(..., factor, offset)``. A fake slave for tests only needs ``name`` and these.
-    """
-
-    def __init__(self, name, slave, multiple, step_size, do_step):
-        self.name = name
-        self.slave = slave
-        self.multiple = multiple
-        self.h = multiple * step_size
-        self.do_step = do_step  # (t, h) -> status
-        self.sets: list = []
-        self.gets: list = []
-        self.real_get = None  # the Real get batch, checked for NaN/inf
-        self.real_names: list[str] = []
-        self.cold: list = []  # gets read on recorded ticks only (see read_cold)
-        self.cold_real = None  # the cold Real get batch, checked for NaN/inf there
-        self.cold_real_names: list[str] = []
-        self.fresh = True  # stepped since its cold gets were last read
-        self.real_sum = None  # the Real get's values, quick to sum (set by FixedStep)
-        self.pulls: list[tuple] = []
-        self.scaled: list[tuple] = []
+from .node import Node
 
 
 def gauss_seidel_order(names: list[str], edges: list[tuple[str, str]]):
@@ -98,82 +65,32 @@ def gauss_seidel_order(names: list[str], edges: list[tuple[str, str]]):
     return order, delayed
 
 
-def summable(values):
-    """``values`` (a ctypes array of doubles) as a memoryview, whose ``sum`` is ten times
-    faster than the array's; anything else (a list) as it is."""
-    try:
-        return memoryview(values).cast("B").cast("d")
-    except TypeError:
-        return values
-
-
-def check_finite(node: Node, time: float, batch=None, names=None, when: str = "") -> None:
-    """Raise :class:`OutputError` naming the first NaN/infinite Real output of ``node`` (in
-    its Real get, or in ``batch`` whose variables are ``names``); ``when``, e.g. "after
-    initialization", is added to the message."""
-    batch = node.real_get if batch is None else batch
-    for name, value in zip(node.real_names if names is None else names, batch.values):
-        if not math.isfinite(value):
-            raise OutputError(node.name, name, value, time, when)
-
-
-def read_cold(nodes, time: float) -> None:
-    """The cold gets of every node that stepped since they were last read (the outputs only
-    recorded or only checked for NaN), just before a row is recorded at ``time``."""
-    for node in nodes:
-        if not node.fresh:  # its outputs are those read last time
-            continue
-        node.fresh = False
-        for batch in node.cold:
-            status = batch.call()
-            if status > 1:
-                check(node.slave, batch.function, status, time)
-        values = node.cold_real
-        if values is not None:
-            total = sum(values.values)
-            if total - total != 0.0:  # NaN or infinity somewhere
-                check_finite(node, time, values, node.cold_real_names)
-
-
-def pull(node: Node) -> None:
-    """Write every connected input slot of ``node`` from its source's output slot."""
-    for target, i, source, j in node.pulls:
-        target[i] = source[j]
-    for target, i, source, j, factor, offset in node.scaled:
-        target[i] = source[j] * factor + offset
-
-
 def schedule(nodes: list[Node], period: int) -> list[list[Node]]:
     """The nodes active at each tick modulo ``period`` (the lcm of the multiples)."""
     return [[n for n in nodes if k % n.multiple == 0] for k in range(period)]
 
 
-def _discrete(batch) -> bool:
-    """An Integer, Enumeration or Boolean batch (of any width): set only what changed."""
-    kind = getattr(batch, "kind", None)
-    if kind is None:  # a batch of another kind of slave: its function names the type
-        return batch.function.endswith(("Integer", "Boolean"))
-    return TYPES[kind].family in ("Integer", "Enumeration", "Boolean")
-
-
 class FixedStep:
-    """Base class: ``step(k)`` advances every due node over tick ``k``."""
+    """Base class: ``step(k)`` advances every due node over tick ``k``; ``current`` is the
+    node being stepped (named when a step does not finish)."""
 
     name = ""
+
+    @staticmethod
+    def order(names: list[str], edges: list[tuple[str, str]]) -> list[str]:
+        """The order in which the components are given to the algorithm (declaration)."""
+        return list(names)
 
     def __init__(self, nodes: list[Node], start: float, step_size: float, ticks: int):
         self.nodes = nodes
         self.start = start
         self.step_size = step_size
         self.ticks = ticks
+        self.current: Node | None = None
         period = math.lcm(*[n.multiple for n in nodes]) if nodes else 1
         self.table = schedule(nodes, period) if period <= 100_000 else None
         self.period = period
         self.tail = ticks - max((n.multiple for n in nodes), default=1)
-        for node in nodes:
-            node.real_sum = None if node.real_get is None else summable(node.real_get.values)
-        for node in nodes:  # (batch, the values it last set or None: always set)
-            node.set_plan = [(b, [] if _discrete(b) else None) for b in node.sets]
 
     def active(self, k: int) -> list[Node]:
         table = self.table
@@ -190,15 +107,16 @@ class FixedStep:
         for batch in node.gets:
             status = batch.call()
             if status > 1:
-                check(node.slave, batch.function, status, self.start + k * self.step_size)
+                node.slave.check(batch.function, status, self.start + k * self.step_size)
         values = node.real_sum
         if values is not None:
             total = sum(values)
             if total - total != 0.0:  # NaN or infinity somewhere
-                check_finite(node, self.start + (k + node.multiple) * self.step_size)
+                node.check_finite(self.start + (k + node.multiple) * self.step_size)
 
     def _set_and_step(self, node: Node, t: float) -> None:
-        for target, i, source, j in node.pulls:  # pull(node), inline
+        self.current = node
+        for target, i, source, j in node.pulls:  # node.pull(), inline
             target[i] = source[j]
         for target, i, source, j, factor, offset in node.scaled:
             target[i] = source[j] * factor + offset
@@ -210,15 +128,20 @@ class FixedStep:
                 last[:] = now
             status = batch.call()
             if status > 1:
-                check(node.slave, batch.function, status, t)
+                node.slave.check(batch.function, status, t)
         status = node.do_step(t, node.h)
         node.fresh = True
         if status > 1:
-            check(node.slave, f"{getattr(node.slave, 'prefix', 'fmi2')}DoStep", status, t)
+            node.slave.check(node.step_function, status, t)
 
 
 class GaussSeidel(FixedStep):
     name = "gauss-seidel"
+
+    @staticmethod
+    def order(names: list[str], edges: list[tuple[str, str]]) -> list[str]:
+        """Sources first (:func:`gauss_seidel_order`)."""
+        return gauss_seidel_order(names, edges)[0]
 
     def step(self, k: int) -> None:
         t = self.start + k * self.step_size
@@ -236,7 +159,9 @@ class Jacobi(FixedStep):
         for node in nodes:  # every pull reads the previous step's outputs
             self._set_and_step(node, t)
         for node in nodes:
+            self.current = node
             self._get(node, k)
 
 
+#: The algorithms by name: the one registry (``experiment.algorithm`` is one of its keys).
 ALGORITHMS = {GaussSeidel.name: GaussSeidel, Jacobi.name: Jacobi}

@@ -1,372 +1,257 @@
-"""The execution (libcosim's): slaves, initialization, the tick loop, failure handling.
+"""The execution (libcosim's): it steps time and calls its observers and manipulators.
 
-``Execution(system).run()``:
+``Execution(system, observers, manipulators).run()``, each part a small function:
 
-1. instantiate every FMU, ``fmi2SetupExperiment``, set parameters and start values;
-2. enter initialization mode and propagate connected values (get every source, set every
-   target) until no target changes (Reals within ``init_tolerance`` relative), at most
-   ``init_iterations`` rounds, else :class:`InitializationError` naming the inputs that still
-   change; exit initialization mode; record the first row;
-3. for each tick ``k`` of the base step: manipulators (``step_commencing``), the algorithm's
-   step, the recorder every ``record_every`` ticks. Time is ``start + k * step``.
-4. the outputs first: the streamed ``result.csv`` is flushed and closed and ``report(info)``
-   (``simulate``: ``run.json``) is called with the status, *before* the cleanup;
+1. :func:`open_slaves`: a slave per component (an FMU's, or what the ``slaves`` factory
+   returns for it), each instantiated; :func:`orchestrator.engine.plan.plan_batches`: the
+   batched gets and sets and the pulls; ``setup(run)`` of every observer and manipulator
+   (:mod:`orchestrator.engine.observers`);
+2. :func:`orchestrator.engine.initialization.initialize`: set up the experiment, set
+   parameters and start values, propagate connected values in initialization mode to a fixed
+   point; ``simulation_initialized(0)`` of every observer;
+3. :func:`step_ticks`: for each tick ``k`` of the base step, the manipulators due at ``k``,
+   the algorithm's step, the observers due at ``k + 1``; time is ``start + k * step``;
+4. the outputs first: ``simulation_ended`` of every observer (the recorder closes
+   ``result.csv``) and ``report(info)`` (``simulate``: ``run.json``) with the status,
+   *before* the cleanup;
 5. terminate and free every instance (never one that returned fatal), each call bounded
-   (:func:`orchestrator.engine.signals.bounded_cleanup`); an instance whose call does not return in
-   time is abandoned, and ``report`` is called again when the cleanup changed the status.
+   (:func:`orchestrator.engine.ending.cleanup`); an instance whose call does not return in
+   time is abandoned, and ``report`` is called again with the cleanup's outcome.
 
 ``info["phase"]`` says where the run ended: ``instantiate``, ``initialization``, ``loop``,
 ``terminate``, ``free`` or ``completed``; ``info["cleanup"]`` is ``done``, ``pending`` (in the
 ``run.json`` written before the cleanup) or what was abandoned.
 
-A failure (FMU error/discard/fatal status, an exception, a NaN or infinite output) stops the
-loop; the rows recorded so far are kept (``.result`` on the raised error) and the error names
-the component, the variable where known, and the simulated time. An error in
-``fmi2Terminate`` after a complete run also fails the run (every row is kept).
+A failure (an FMU error/discard/fatal status, an exception, a NaN or infinite output) stops
+the loop and is raised, with ``.info``, after the cleanup; the error names the component, the
+FMI function of its version, the variable where known, and the simulated time. An error of a
+terminate after a complete run also fails the run.
 
-Signals and the watchdog (``experiment.step_timeout``, over every FMI call from
-``fmi2Instantiate`` to ``fmi2FreeInstance``): :mod:`orchestrator.engine.signals`. With ``hard_exit``
-(the CLI), a run stuck in native code after a stop signal or a watchdog alarm is ended by
-:class:`orchestrator.engine.signals.Reaper`: ``report`` is called with what is known and then
-``hard_exit(status, message)``, which must end the process.
+Signals and the watchdog (``experiment.step_timeout``, over every FMI call from the
+instantiation to the freeing of the instances): :mod:`orchestrator.engine.signals`. With
+``hard_exit`` (a command line), a run stuck in native code after a stop signal or a watchdog
+alarm is ended by :class:`orchestrator.engine.signals.Reaper`
+(:func:`orchestrator.engine.ending.reap`): the observers end, ``report`` is called with what
+is known and then ``hard_exit(status, message)``, which must end the process
+(:func:`orchestrator.engine.signals.end_process`).
 
-Slaves: each component is an :class:`orchestrator.fmi.slave.Slave` (its FMU) unless the
-``slaves`` factory given to :class:`Execution` returns another kind for it (an
-:class:`orchestrator.fmi.model_slave.ModelSlave`: the model run in process); both have the same
-interface, so the loop, the batches and the recording are the same.
+Slaves: each component is an :class:`orchestrator.fmi.slave.Slave` (its FMU, instantiated with
+``environment`` set) unless the ``slaves`` factory returns another kind for it (an
+:class:`orchestrator.fmi.model_slave.ModelSlave`: the model run in process); both have the
+same interface, so the loop, the batches and the recording are the same.
 """
 
 from __future__ import annotations
 
-import math
 import signal
 import time as clock
 from datetime import UTC, datetime
 
-import numpy as np
-
-from ..errors import InitializationError, Interrupted, QuadtrackError, SimulationError, SlaveError
-from ..fmi.slave import Slave, check
-from ..fmi.slave3 import open_slave
-from ..fmi.types import TYPES
+from ..errors import CosimError, Interrupted, SimulationError, SlaveError
+from ..fmi.slave import open_slave
 from ..structure import System
-from .algorithm import ALGORITHMS, Node, check_finite, gauss_seidel_order, pull, read_cold
-from .ending import Ending
-from .manipulators import Scheduler
-from .observers import Recorder, WriteError, check_budget
+from . import ending
+from .algorithm import ALGORITHMS, gauss_seidel_order
+from .initialization import initialize
+from .node import Node
+from .plan import plan_batches
 from .signals import Reaper, Signals, StepTimeout
-
-#: The types whose outputs are checked for NaN/inf after every read (FMI 2.0's Real, FMI 3.0's
-#: Float64: the same 64-bit type; one such get per node, summed as doubles).
-CHECKED_FINITE = ("Real", "Float64")
+from .view import RunView
 
 
-class Execution(Ending):
+def open_slaves(system: System, slaves: list, lifecycle, make_slave, logging: bool,
+                environment) -> None:  # fmt: skip
+    """Append a slave per component to ``slaves`` and instantiate it under the watchdog (a
+    slave is in the list, to be cleaned up, before its instantiation: even a failed one)."""
+    for comp in system.components:
+        slave = make_slave(comp) or open_slave(comp.name, comp.fmu, logging, environment)
+        slave.now = system.experiment.start
+        slaves.append(slave)
+        lifecycle.call(slave, slave.fmi.instantiate, slave.instantiate)
+
+
+def make_nodes(system: System, slaves) -> dict[str, Node]:
+    step = system.experiment.step
+    return {
+        comp.name: Node(comp.name, slave, comp.multiple, step, slave.stepper())
+        for comp, slave in zip(system.components, slaves)
+    }
+
+
+def _after(tick: int, when: int | None) -> int | None:
+    """A manipulator's answer as a tick the loop can reach: never before ``tick``."""
+    return None if when is None else max(tick, when)
+
+
+def step_ticks(step, ticks: int, observers, manipulators, watchdog, start: int = 0) -> int:
+    """Step ticks ``start`` to ``ticks`` with ``step(k)``, calling each manipulator before the
+    ticks its ``next_tick`` asks for and each observer every ``interval`` ticks; between two
+    due ticks the loop does nothing else. Returns the tick reached (``.tick`` of an error
+    raised on the way holds it too)."""
+    observed = [(o, (start // o.interval + 1) * o.interval) for o in observers if o.interval]
+    acting = [(m, _after(start, m.next_tick(start))) for m in manipulators]
+    tick = start
+    try:
+        while tick < ticks:
+            for i, (manipulator, when) in enumerate(acting):
+                if when == tick:
+                    manipulator.step_commencing(tick)
+                    acting[i] = (manipulator, _after(tick + 1, manipulator.next_tick(tick + 1)))
+            end = ticks
+            for _observer, when in observed:
+                end = when if when < end else end
+            for _manipulator, when in acting:
+                if when is not None and when < end:
+                    end = when
+            while tick < end:  # the tick loop: step, advance time
+                if watchdog is not None:
+                    watchdog.start()
+                step(tick)
+                if watchdog is not None:
+                    watchdog.stop()
+                tick += 1
+            for i, (observer, when) in enumerate(observed):
+                if when == tick:
+                    observer.step_complete(tick)
+                    observed[i] = (observer, when + observer.interval)
+    except BaseException as error:
+        error.tick = tick
+        raise
+    return tick
+
+
+class Execution:
     def __init__(
         self,
         system: System,
-        logging: bool = True,
-        stream=None,
+        observers=(),
+        manipulators=(),
         slaves=None,
+        logging: bool = True,
+        environment=None,
         report=None,
         hard_exit=None,
     ):
-        """``stream``: path of the result CSV to stream the rows to (see observers);
-        ``slaves``: a function of a :class:`Component` that returns its slave, or None for
-        its FMU (the default for every component); ``report(info)``: writes the run's record
-        (called before the cleanup, again after it if it changed the status); ``hard_exit(
-        status, message)``: ends the process (the CLI; see the module docstring)."""
+        """``observers``, ``manipulators``: see :mod:`orchestrator.engine.observers` (the
+        recorder and the event scheduler are among them only if given: ``simulate`` gives
+        them); ``slaves``: a function of a :class:`Component` that returns its slave, or
+        None for its FMU; ``environment``: variables set while each FMU is instantiated;
+        ``report(info)``: writes the run's record (called before the cleanup, again after
+        it); ``hard_exit(status, message)``: ends the process (see the module docstring)."""
         self.system = system
-        self.report = report
-        self.hard_exit = hard_exit
-        self.phase = "instantiate"
-        self.current: tuple | None = None  # (component, FMI function) of a lifecycle call
-        self.watchdog = None
+        self.observers = list(observers)
+        self.manipulators = list(manipulators)
         self.make_slave = slaves or (lambda component: None)
         self.logging = logging
-        self.stream = stream
-        self.slaves: list[Slave] = []
-        self.nodes: dict[str, Node] = {}
-        self.recorder: Recorder | None = None
+        self.environment = environment
+        self.report = report
+        self.hard_exit = hard_exit
+        self.slaves: list = []
         self.info: dict = {}
 
-    # -- setup ------------------------------------------------------------------------------
+    def _start(self, lifecycle) -> object:
+        """Slaves, nodes, plan and the observers' setup, initialization; the algorithm."""
+        system, exp = self.system, self.system.experiment
+        open_slaves(system, self.slaves, lifecycle, self.make_slave, self.logging,
+                    self.environment)  # fmt: skip
+        nodes = make_nodes(system, self.slaves)
+        run = RunView(system, nodes, plan_batches(system, nodes))
+        for part in (*self.observers, *self.manipulators):
+            part.setup(run)
+        lifecycle.phase = "initialization"
+        initialize(system, self.slaves, nodes, run.plan, lifecycle.call, self.info)
+        lifecycle.phase = "loop"
+        names = list(nodes)
+        edges = [(c.source.component, c.target.component) for c in system.connections]
+        kind = ALGORITHMS[exp.algorithm]
+        self.info["order"] = kind.order(names, edges)
+        self.info["delayed"] = sorted(f"{s} -> {d}" for s, d in gauss_seidel_order(names, edges)[1])
+        algorithm = kind([nodes[n] for n in self.info["order"]], exp.start, exp.step, exp.ticks)
+        lifecycle.algorithm = algorithm
+        for observer in self.observers:
+            observer.simulation_initialized(0)
+        return algorithm
 
-    def _build(self) -> None:
-        system = self.system
-        exp = system.experiment
-        for comp in system.components:
-            slave = self.make_slave(comp) or open_slave(comp.name, comp.fmu, self.logging)
-            slave.now = exp.start
-            self.slaves.append(slave)  # cleaned up if instantiate returns (even failed)
-            self._guarded(slave, "fmi2Instantiate", slave.instantiate)
-            node = Node(comp.name, slave, comp.multiple, exp.step, slave.stepper())
-            self.nodes[comp.name] = node
-        recorded = {v.full for v in system.record}
-        fed = {conn.source.full for conn in system.connections}
-        sources: dict[str, list] = {name: [] for name in self.nodes}
-        targets: dict[str, list] = {name: [] for name in self.nodes}
-        for conn in system.connections:
-            if conn.source.full not in recorded:
-                sources[conn.source.component].append(conn.source)
-            targets[conn.target.component].append(conn.target)
-        unfed: dict[str, list] = {name: [] for name in self.nodes}
-        for comp in system.components:  # every Real output is read: NaN/inf stop the run
-            unfed[comp.name].extend(
-                v
-                for v in comp.variables.values()
-                if v.causality == "output"
-                and v.type in CHECKED_FINITE
-                and v.full not in recorded
-                and v.full not in fed
-            )
-        # batched gets, hot (the outputs that feed others: after every step) and cold (only
-        # recorded or only checked: on recorded ticks, algorithm.read_cold; only for a
-        # component that steps more often than rows are recorded, else all are hot); in
-        # each the recorded variables first (the recorder views a prefix)
-        out_slot: dict[str, tuple] = {}
-        self.slots: dict[str, tuple] = {}
-        slices = []
-        columns = []
-        for name, node in self.nodes.items():
-            mine = [v for v in system.record if v.component == name]
-            for kind in TYPES:
-                rec = [v for v in mine if v.type == kind]
-                extra = list({v.full: v for v in sources[name] if v.type == kind}.values())
-                cold_extra = [v for v in unfed[name] if v.type == kind]
-                if node.multiple < system.record_every:
-                    hot_rec = [v for v in rec if v.full in fed]
-                    cold_rec = [v for v in rec if v.full not in fed]
-                else:
-                    hot_rec, cold_rec, extra, cold_extra = rec, [], extra + cold_extra, []
-                for chosen, n_rec, hot in (
-                    (hot_rec + extra, len(hot_rec), True),
-                    (cold_rec + cold_extra, len(cold_rec), False),
-                ):
-                    if not chosen:
-                        continue
-                    batch = node.slave.batch(kind, [v.reference for v in chosen], setter=False)
-                    (node.gets if hot else node.cold).append(batch)
-                    for i, v in enumerate(chosen):
-                        out_slot[v.full] = (batch.values, i)
-                    if kind in CHECKED_FINITE and hot:
-                        node.real_get = batch
-                        node.real_names = [v.name for v in chosen]
-                    elif kind in CHECKED_FINITE:
-                        node.cold_real = batch
-                        node.cold_real_names = [v.name for v in chosen]
-                    if n_rec:
-                        view = np.ctypeslib.as_array(batch.values)[:n_rec]
-                        slices.append((view, 1 + len(columns), 1 + len(columns) + n_rec))
-                        columns.extend(chosen[:n_rec])
-                ins = [v for v in targets[name] if v.type == kind]
-                if ins:
-                    batch = node.slave.batch(kind, [v.reference for v in ins], setter=True)
-                    node.sets.append(batch)
-                    for i, v in enumerate(ins):
-                        self.slots[v.full] = (batch.values, i)
-        for conn in system.connections:
-            node = self.nodes[conn.target.component]
-            values, i = self.slots[conn.target.full]
-            src_values, j = out_slot[conn.source.full]
-            if (conn.factor, conn.offset) == (1.0, 0.0):
-                node.pulls.append((values, i, src_values, j))
-            else:
-                node.scaled.append((values, i, src_values, j, conn.factor, conn.offset))
-        rows = exp.ticks // system.record_every + 1
-        recorder = self.recorder = Recorder(
-            columns,
-            slices,
-            rows,
-            system.record_every,
-            exp.start,
-            exp.step,
-            stream=self.stream,
-            order=system.record,
-        )
-        record, nodes = recorder.record, list(self.nodes.values())
-
-        def read_cold_and_record(tick: int) -> None:
-            read_cold(nodes, exp.time(tick))
-            record(tick)
-
-        recorder.record = read_cold_and_record
-
-    def _initialize(self) -> None:
-        system = self.system
-        exp = system.experiment
-        guarded = self._guarded
-        for comp, slave in zip(system.components, self.slaves):
-            guarded(slave, "fmi2SetupExperiment", slave.setup, exp.start, exp.stop)
-            guarded(slave, "fmi2Set*", slave.set_values, dict(comp.values))
-        for slave in self.slaves:
-            guarded(slave, "fmi2EnterInitializationMode", slave.enter_initialization)
-        nodes = list(self.nodes.values())
-        previous = None
-        for _round in range(exp.init_iterations + 1):
-            for node in nodes:
-                for batch in node.gets:
-                    check(node.slave, batch.function, guarded(node.slave, batch), exp.start)
-            for node in nodes:
-                pull(node)
-            current = {f: values[i] for f, (values, i) in self.slots.items()}
-            if previous is not None:
-                moving = [f for f, v in current.items() if not _same(previous[f], v, exp)]
-                if not moving:
-                    break
-            for node in nodes:
-                for batch in node.sets:
-                    check(node.slave, batch.function, guarded(node.slave, batch), exp.start)
-            previous = current
-        else:
-            detail = ", ".join(_change(f, previous[f], current[f]) for f in moving[:3])
-            raise InitializationError(
-                f"initialization did not converge in {exp.init_iterations} iterations "
-                f"(experiment.init_iterations): still changing: {detail}",
-                exp.start,
-            )
-        self.info["init_iterations"] = _round
-        for slave in self.slaves:
-            guarded(slave, "fmi2ExitInitializationMode", slave.exit_initialization)
-        # what the FMUs said at initialization (e.g. how a model's numerics run): run.json
-        self.info["initialization_log"] = {
-            s.name: [m for status, m in s.messages if status == 0] for s in self.slaves
-        }
-        for node in nodes:
-            for batch in node.gets:
-                check(node.slave, batch.function, guarded(node.slave, batch), exp.start)
-            if node.real_get is not None:  # a NaN from initialization is named as such
-                check_finite(node, exp.start, when="after initialization")
-
-    def _guarded(self, slave, function, call=None, *args):
-        """``call(*args)`` (``function`` may be a Batch: its call) under the watchdog."""
-        if call is None:
-            function, call = function.function, function.call
-        self.current = (slave.name, function)
-        watchdog = self.watchdog
-        if watchdog is None:
-            return call(*args)
-        watchdog.start()
-        try:
-            return call(*args)
-        finally:
-            watchdog.stop()
-
-    # -- the loop ---------------------------------------------------------------------------
-
-    def run(self, progress=None, chunk: int = 2000) -> np.ndarray:
-        """Run to the stop time; ``progress(tick)`` is called every ``chunk`` ticks.
-
-        Returns the structured result; raises :class:`SimulationError` (with ``.result``
-        and ``.info``) on failure, ``KeyboardInterrupt`` (after cleaning up) on Ctrl-C."""
-        system = self.system
-        exp = system.experiment
-        check_budget(system, streamed=self.stream is not None)
+    def run(self) -> dict:
+        """Run to the stop time; returns ``info``. Raises the failure (a
+        :class:`SimulationError`, ``KeyboardInterrupt`` on Ctrl-C, ...) with ``.info``,
+        after cleaning up."""
+        exp = self.system.experiment
         started = clock.perf_counter()
         self.info["started"] = datetime.now(UTC).isoformat(timespec="seconds")
         failure: BaseException | None = None
         tick = 0
         signals = Signals(exp.step_timeout)
-        self.watchdog = signals.watchdog
-        reaper = None if self.hard_exit is None else Reaper(self._reap)
+        lifecycle = ending.Lifecycle(signals.watchdog)
+
+        def reap(status: int, cause: int) -> None:  # from the Reaper's daemon thread
+            ending.reap(self.info, lifecycle, exp, self.observers, self.report,
+                        self.hard_exit, status, cause)  # fmt: skip
+
+        reaper = None if self.hard_exit is None else Reaper(reap)
         try:
             signals.armed = True
-            self._build()
-            self.phase = "initialization"
-            self._initialize()
-            self.phase = "loop"
-            order, delayed = gauss_seidel_order(
-                list(self.nodes),
-                [(c.source.component, c.target.component) for c in system.connections],
-            )
-            self.info["order"] = order if exp.algorithm == "gauss-seidel" else list(self.nodes)
-            self.info["delayed"] = sorted(f"{s} -> {d}" for s, d in delayed)
-            nodes = [self.nodes[n] for n in self.info["order"]]
-            algorithm = ALGORITHMS[exp.algorithm](nodes, exp.start, exp.step, exp.ticks)
-            scheduler = Scheduler(system.events, self.nodes, self.slots)
-            recorder = self.recorder
-            recorder.record(0)
+            algorithm = self._start(lifecycle)
             self.info["setup_wall_time"] = clock.perf_counter() - started
-            every = system.record_every
-            step = algorithm.step
-            watchdog = signals.watchdog
-            n = exp.ticks
-            while tick < n:
-                if scheduler.next_tick == tick:
-                    scheduler.step_commencing(tick)
-                end = min(n, tick + chunk)
-                if scheduler.next_tick is not None:
-                    end = min(end, max(scheduler.next_tick, tick + 1))
-                while tick < end:  # the tick loop: step, advance time, record
-                    if watchdog is not None:
-                        watchdog.start()
-                    step(tick)
-                    if watchdog is not None:
-                        watchdog.stop()
-                    tick += 1
-                    if tick % every == 0:
-                        recorder.record(tick)
-                if progress is not None:
-                    progress(tick)
-        except KeyboardInterrupt as error:
-            failure = error if isinstance(error, Interrupted) else Interrupted(signal.SIGINT)
-        except StepTimeout:
-            signals.timed_out = True
-            failure = self._timeout(None, tick)
-        except QuadtrackError as error:
-            failure = error
-            if signals.received is not None:  # the signal landed inside an FMU's code
-                failure = Interrupted(signals.received)
-            elif signals.timed_out and isinstance(error, SlaveError):
-                failure = self._timeout(error.component, tick)
-        except Exception as error:  # a bug or an FMU that raised through ctypes
-            failure = SimulationError(f"{type(error).__name__}: {error}", exp.time(tick))
+            tick = step_ticks(algorithm.step, exp.ticks, self.observers, self.manipulators,
+                              signals.watchdog)  # fmt: skip
+        except BaseException as error:  # noqa: BLE001 - every failure ends the run one way
+            tick = getattr(error, "tick", tick)
+            failure = self._failure(error, signals, lifecycle, tick)
         signals.armed = False  # the outputs: a signal now only marks
         if signals.alarm:
             signal.setitimer(signal.ITIMER_REAL, 0.0)
-        ended = exp.time(tick)
-        # the outputs first (result.csv closed, run.json), then the bounded cleanup
-        try:
-            if self.recorder is not None:
-                try:
-                    self.recorder.close()
-                except WriteError as error:
-                    failure = failure or error
-            self._finish(failure, tick, started)
-            failure = self._report(failure)
+        try:  # the outputs first (the observers' end, run.json), then the bounded cleanup
+            failure = self._end_observers(tick, failure)
+            ending.finish(self.info, failure, lifecycle, exp, tick, started)
+            failure = ending.report(self.report, self.info, failure)
         finally:
             if reaper is not None:
                 reaper.reached()
         try:
-            ending = self._cleanup(ended, signals, stopping=signals.received is not None)
+            late = ending.cleanup(self.slaves, lifecycle, exp, exp.time(tick), signals,
+                                  stopping=signals.received is not None)  # fmt: skip
         finally:
             signals.restore()
-        if ending is not None:
-            if failure is None:
-                failure = ending
-                self._finish(failure, tick, started)
-            self.info["cleanup"] = str(ending) or "interrupted"
-        else:
-            self.info["cleanup"] = "done"
-        failure = self._report(failure)  # run.json again: the cleanup's outcome
-        result = self.recorder.result(system.record) if self.recorder is not None else None
+        if late is not None and failure is None:
+            failure = late
+            ending.finish(self.info, failure, lifecycle, exp, tick, started)
+        self.info["cleanup"] = "done" if late is None else str(late) or "interrupted"
+        failure = ending.report(self.report, self.info, failure)  # the cleanup's outcome
         if failure is not None:
-            failure.result = result
             failure.info = self.info
             raise failure
-        return result
+        return self.info
 
+    def _failure(self, error: BaseException, signals, lifecycle, tick: int) -> BaseException:
+        """What the run failed with, said as the user needs it."""
+        exp = self.system.experiment
+        if isinstance(error, KeyboardInterrupt):
+            return error if isinstance(error, Interrupted) else Interrupted(signal.SIGINT)
+        if isinstance(error, StepTimeout):
+            signals.timed_out = True
+            return ending.timeout_error(lifecycle, exp, tick)
+        if isinstance(error, CosimError):
+            if signals.received is not None:  # the signal landed inside an FMU's code
+                return Interrupted(signals.received)
+            if signals.timed_out and isinstance(error, SlaveError):
+                return ending.timeout_error(lifecycle, exp, tick)
+            return error
+        if isinstance(error, Exception):  # a bug, an FMU that raised through ctypes
+            return SimulationError(f"{type(error).__name__}: {error}", exp.time(tick))
+        raise error  # SystemExit and the like: not a failure of the run
 
-def _change(name: str, old, new) -> str:
-    """``name (old -> new, by delta)``: what still changes after the last round."""
-    if isinstance(old, float) and isinstance(new, float):
-        if not (math.isfinite(old) and math.isfinite(new)):
-            return f"{name} ({old!r} -> {new!r}: diverging)"
-        return f"{name} ({old!r} -> {new!r}, by {new - old:.3g})"
-    return f"{name} ({old!r} -> {new!r})"
-
-
-def _same(old, new, exp) -> bool:
-    if isinstance(old, float):
-        return abs(new - old) <= exp.init_tolerance * (1.0 + abs(old)) or old == new
-    return old == new
+    def _end_observers(self, tick: int, failure):
+        """``simulation_ended`` of every observer; the first error fails a run that had not
+        failed (a full disk while the recorder writes its last block)."""
+        for observer in self.observers:
+            try:
+                observer.simulation_ended(tick, failure)
+            except CosimError as error:
+                failure = failure or error
+            except Exception as error:  # noqa: BLE001 - a user's observer: one line
+                failure = failure or SimulationError(
+                    f"observer {type(observer).__name__}: {type(error).__name__}: {error}",
+                    self.system.experiment.time(tick),
+                )
+        return failure

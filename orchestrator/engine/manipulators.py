@@ -1,28 +1,37 @@
-"""Time-scheduled events (libcosim's manipulators): set an input or a tunable parameter at a
-tick, for good or for a window.
+"""Time-scheduled events (libcosim's scenario manipulator): the config's ``events:``, set an
+input or a tunable parameter at a tick, for good or for a window; the default manipulator of
+:func:`orchestrator.simulation.simulate`.
 
 An event acts in ``step_commencing(k)``, before the algorithm steps tick ``k`` (so an event at
 ``t`` is seen by the step that starts at ``t``):
 
-* an unconnected input or a tunable parameter is set once with ``fmi2Set<Type>``; at the end of
+* an unconnected input or a tunable parameter is set once (:meth:`RunView.set`); at the end of
   a window it is set back to the value it had when the window opened;
-* a connected input is overridden: its connection is detached and the slot in the target's
-  batched set holds the event's value; at the end of the window the connection is restored.
+* a connected input is overridden (:meth:`RunView.override`): its connection is detached and
+  the slot in the target's batched set holds the event's value; at the end of the window the
+  connection is restored (:meth:`RunView.release`).
 
-Nothing runs on ticks without an event: the execution asks for :attr:`next_tick`.
+Nothing runs on ticks without an event: the execution asks :meth:`EventScheduler.next_tick`.
 """
 
 from __future__ import annotations
 
 from ..structure import Event
+from .observers import Manipulator
 
 
-class Scheduler:
-    def __init__(self, events, nodes: dict, slots: dict):
-        """``nodes``: component name -> Node; ``slots``: 'comp.var' -> (values, index) of a
-        connected input's slot in its node's batched set."""
-        self.nodes = nodes
-        self.slots = slots
+class EventScheduler(Manipulator):
+    """The events of ``events`` (default: the system's, read in :meth:`setup`)."""
+
+    def __init__(self, events: tuple[Event, ...] | None = None):
+        self.events = events
+        self.actions: list[tuple[int, int, Event]] = []
+        self.position = 0
+        self.saved: dict[int, object] = {}
+
+    def setup(self, run) -> None:
+        self.run = run
+        events = run.system.events if self.events is None else self.events
         actions = []
         for event in events:
             actions.append((event.tick, 0, event))
@@ -31,17 +40,14 @@ class Scheduler:
         # at one tick: ends of windows first, then starts (a new window wins)
         self.actions = sorted(actions, key=lambda a: (a[0], a[1] == 0))
         self.position = 0
-        self.saved: dict[int, object] = {}
-        self.detached: dict[str, tuple[list, tuple]] = {}
 
-    @property
-    def next_tick(self) -> int | None:
+    def next_tick(self, tick: int) -> int | None:
         if self.position < len(self.actions):
-            return self.actions[self.position][0]
+            return max(tick, self.actions[self.position][0])
         return None
 
-    def step_commencing(self, k: int) -> None:
-        while self.position < len(self.actions) and self.actions[self.position][0] <= k:
+    def step_commencing(self, tick: int) -> None:
+        while self.position < len(self.actions) and self.actions[self.position][0] <= tick:
             _tick, ending, event = self.actions[self.position]
             self.position += 1
             if ending:
@@ -50,36 +56,17 @@ class Scheduler:
                 self._start(event)
 
     def _start(self, event: Event) -> None:
-        var = event.variable
-        node = self.nodes[var.component]
+        name = event.variable.full
         if event.connected:
-            values, index = self.slots[var.full]
-            if var.full not in self.detached:
-                self.detached[var.full] = self._detach(node, values, index)
-            values[index] = event.value
-        else:
-            if event.end_tick is not None:
-                self.saved[id(event)] = node.slave.get_values([var.name])[var.name]
-            node.slave.set_values({var.name: event.value})
+            self.run.override(name, event.value)
+            return
+        if event.end_tick is not None:
+            self.saved[id(event)] = self.run.get(name)
+        self.run.set(name, event.value)
 
     def _end(self, event: Event) -> None:
-        var = event.variable
-        node = self.nodes[var.component]
+        name = event.variable.full
         if event.connected:
-            detached = self.detached.pop(var.full, None)
-            if detached is not None:
-                node.pulls.extend(detached[0])
-                node.scaled.extend(detached[1])
+            self.run.release(name)
         else:
-            node.slave.set_values({var.name: self.saved.pop(id(event))})
-
-    @staticmethod
-    def _detach(node, values, index):
-        def feeds(pull):
-            return pull[0] is values and pull[1] == index
-
-        plain = [p for p in node.pulls if feeds(p)]
-        scaled = [p for p in node.scaled if feeds(p)]
-        node.pulls[:] = [p for p in node.pulls if not feeds(p)]
-        node.scaled[:] = [p for p in node.scaled if not feeds(p)]
-        return plain, scaled
+            self.run.set(name, self.saved.pop(id(event)))

@@ -20,7 +20,8 @@
   and watchdog alarm through ``signal.set_wakeup_fd`` (written by the C-level handler, even
   when the main thread is stuck in native code). If the main thread has not reached the
   outputs :data:`STOP_GRACE` seconds after the first one, or on a second stop signal, it calls
-  ``hard_exit(status)``, which writes what it can and ends the process with ``os._exit``.
+  ``hard_exit(status)``, which writes what it can and ends the process with
+  :func:`end_process`.
 
 Handlers are installed only in the main thread and restored at the end of the run.
 """
@@ -30,6 +31,7 @@ from __future__ import annotations
 import os
 import select
 import signal
+import sys
 import threading
 import time as clock
 
@@ -142,12 +144,12 @@ class Abandoned(Exception):
 
 def bounded_cleanup(calls, limit: float, signals: Signals | None = None):
     """Run ``calls`` (``(component, function, call)``) in order in a daemon thread, each for
-    at most ``limit`` wall seconds. Returns the first :class:`QuadtrackError` a call raised
+    at most ``limit`` wall seconds. Returns the first :class:`CosimError` a call raised
     (others are ignored); raises :class:`Abandoned` for a call that did not return in time and
     ``Interrupted`` for a stop signal meanwhile (``signals`` given: armed); either way the
     calls left are not made and the hung instance is abandoned (the ``Interrupted`` gets
     ``during``: the ``(component, function)`` that was running, or None)."""
-    from ..errors import QuadtrackError
+    from ..errors import CosimError
 
     state = {"current": None, "since": clock.monotonic(), "first": None}
     done = threading.Event()
@@ -159,7 +161,7 @@ def bounded_cleanup(calls, limit: float, signals: Signals | None = None):
                 state["since"] = clock.monotonic()
                 try:
                     call()
-                except QuadtrackError as error:
+                except CosimError as error:
                     state["first"] = state["first"] or error
                 except Exception:
                     pass
@@ -167,7 +169,7 @@ def bounded_cleanup(calls, limit: float, signals: Signals | None = None):
         finally:
             done.set()
 
-    worker = threading.Thread(target=work, name="quadtrack-cleanup", daemon=True)
+    worker = threading.Thread(target=work, name="cosim-cleanup", daemon=True)
     worker.start()
     if signals is not None:
         signals.armed = signals.main
@@ -207,7 +209,7 @@ class Reaper:
             os.close(self._write)
             return
         self.active = True
-        self._thread = threading.Thread(target=self._watch, name="quadtrack-reaper", daemon=True)
+        self._thread = threading.Thread(target=self._watch, name="cosim-reaper", daemon=True)
         self._thread.start()
 
     def _watch(self) -> None:
@@ -254,3 +256,26 @@ class Reaper:
         self._thread.join(1.0)
         os.close(self._read)
         os.close(self._write)
+
+
+def end_process(status: int) -> None:
+    """End the process now with exit ``status``, from any thread: the last step of a
+    ``hard_exit`` when the main thread is stuck in an FMU's native code (which no exception
+    and no ``sys.exit`` can leave, and whose instance no exit handler may touch).
+
+    What the process owes before it goes is done first: the archives' extraction folder is
+    removed (:func:`orchestrator.fmi.archive.remove_all`) and ``sys.stdout`` and
+    ``sys.stderr`` are flushed; then ``os._exit`` ends it without running the interpreter's
+    or the C library's exit handlers (those of a pythonfmu library would touch the instance
+    the main thread is stuck in)."""
+    from ..fmi.archive import remove_all
+
+    try:
+        remove_all()
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except Exception:  # noqa: BLE001 - ending the process: nothing more to do
+                pass
+        os._exit(status)

@@ -5,7 +5,7 @@ letter or a symbolic link is rejected before anything is written, so that an arc
 write outside its folder.
 
 Every archive (an FMU, an SSP, the FMUs inside an SSP) is extracted once per process and
-content into one temporary folder (``quadtrack_archives_*``, removed at exit), keyed by the
+content into one temporary folder (``cosim_archives_*``, removed at exit), keyed by the
 SHA-256 of its bytes. A pythonfmu shared library must stay loaded for the life of the process
 and must not be loaded from two folders (it crashes or fails to instantiate): the same FMU
 always comes back in the same folder.
@@ -100,7 +100,10 @@ def safe_extract(archive: str | Path, folder: str | Path) -> Path:
     return folder
 
 
-def _remove_root() -> None:
+def remove_all() -> None:
+    """Delete the extraction folder of every archive (run at exit; also by
+    :func:`orchestrator.engine.signals.end_process`, which ends a process without exit
+    handlers)."""
     if _root is not None:
         shutil.rmtree(_root, ignore_errors=True)
 
@@ -121,8 +124,8 @@ def extracted(archive: str | Path) -> Path:
         if key in _folders:
             return _folders[key]
         if _root is None:
-            _root = Path(tempfile.mkdtemp(prefix="quadtrack_archives_"))
-            atexit.register(_remove_root)
+            _root = Path(tempfile.mkdtemp(prefix="cosim_archives_"))
+            atexit.register(remove_all)
         folder = safe_extract(path, _root / key[:16])
         _folders[key] = folder
         _sources[folder] = path

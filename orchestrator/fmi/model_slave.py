@@ -10,9 +10,15 @@ the component's model description, so a model slave is a drop-in for the FMU it 
 What crosses the boundary is what would cross FMI: batches hold ctypes arrays of the FMI types
 (C doubles, 32-bit ints), and a set converts with ``float``/``int``/``bool`` as the project's
 FMI adapter does. An exception in the model becomes the FMI outcome the adapter gives it: a
-failed step is ``fmi2Discard`` with the message logged at error, a failed initialization an
-error of ``fmi2ExitInitializationMode``, and every later step is refused. With the same model
-code, an in-process run therefore equals the FMI run to the last bit.
+failed step is a discard with the message logged at error, a failed initialization an error
+of the exit of initialization mode, and every later step is refused; the errors follow the
+slaves' one failure protocol (:mod:`orchestrator.fmi.protocol`) and name the functions of the
+description's FMI version. With the same model code, an in-process run therefore equals the
+FMI run to the last bit.
+
+``model_errors``: the exception types by which the model reports a failure it describes
+itself (a bad parameter, a NaN input): their message is logged alone; any other exception is
+logged with its type, as an unexpected one.
 """
 
 from __future__ import annotations
@@ -21,10 +27,10 @@ import traceback
 from ctypes import c_double
 from operator import itemgetter
 
-from ..errors import SlaveError, one_line
+from ..errors import one_line
+from .protocol import DISCARD, ERROR, OK, Instance
 from .types import TYPES, call
-
-OK, DISCARD, ERROR = 0, 2, 3
+from .versions import fmi_version
 
 
 class ModelBatch:
@@ -39,7 +45,7 @@ class ModelBatch:
     def __init__(self, slave: ModelSlave, kind: str, refs: list[int], setter: bool):
         ctype, suffix = call(slave.description.fmiVersion, kind)
         self.kind = kind
-        self.function = f"{slave.prefix}{'Set' if setter else 'Get'}{suffix}"
+        self.function = slave.fmi.accessor(setter, suffix)
         self.n = len(refs)
         self.refs = list(refs)
         self.values = (ctype * self.n)()
@@ -72,24 +78,21 @@ class ModelBatch:
         return OK
 
 
-class ModelSlave:
+class ModelSlave(Instance):
     """Component ``name`` run as the Python object ``model`` (see the module docstring)."""
 
-    def __init__(self, name: str, model, description):
-        self.name = name
+    def __init__(self, name: str, model, description,
+                 model_errors: tuple[type[BaseException], ...] = ()):  # fmt: skip
+        super().__init__(name, fmi_version(description.fmiVersion))
         self.model = model
         self.description = description
-        self.prefix = "fmi3" if description.fmiVersion.startswith("3") else "fmi2"
+        self.model_errors = tuple(model_errors)
         self.variables = {v.name: v for v in description.modelVariables}
         self.names = {kind: {} for kind in TYPES}  # type -> value reference -> attribute
         for v in description.modelVariables:
             if v.type in self.names:
                 self.names[v.type][v.valueReference] = v.name
-        self.messages: list[tuple[int, str]] = []
-        self.dead = False  # kept for the Slave interface: a model slave never goes fatal
-        self.instantiated = False
-        self.failed = False
-        self.now: float | None = None
+        self.failed = False  # the model raised: every later step is refused
         self._check_inputs = getattr(model, "check_inputs_finite", None)
         self._model_step = model.step
 
@@ -113,14 +116,10 @@ class ModelSlave:
             self.model.initialize()
         except Exception as error:
             self._fail("initialization failed", error)
-            raise SlaveError(
-                self.name, f"{self.prefix}ExitInitializationMode", ERROR, self._errors(), self.now
-            ) from None
+            raise self.failure(self.fmi.exit_initialization, ERROR, self.now) from None
 
     def do_step(self, time: float, step: float) -> None:
-        status = self._step(time, step)
-        if status > 1:
-            raise SlaveError(self.name, f"{self.prefix}DoStep", status, self._errors(), time)
+        self.check(self.fmi.do_step, self._step(time, step), time)
 
     def terminate(self) -> None:
         pass
@@ -130,13 +129,11 @@ class ModelSlave:
 
     def _fail(self, where: str, error: BaseException) -> None:
         self.failed = True
-        detail = traceback.format_exception_only(type(error), error)[-1].strip()
-        if type(error).__name__ == "ModelError":  # the project's models: the message alone
+        if isinstance(error, self.model_errors):  # described by the model: the message alone
             detail = str(error)
+        else:
+            detail = traceback.format_exception_only(type(error), error)[-1].strip()
         self.messages.append((ERROR, one_line(f"{self.description.modelName} {where}: {detail}")))
-
-    def _errors(self) -> str:
-        return one_line("; ".join(m for _s, m in self.messages[-3:]))
 
     def _step(self, t: float, h: float) -> int:
         if self.failed:

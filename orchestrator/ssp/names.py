@@ -19,12 +19,14 @@ NS = {
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
 }
 OSP_TYPE = "com.opensimulationplatform"
-QUADTRACK_TYPE = "org.quadtrack"
-QT = "https://github.com/quadtrack/ssp"  # namespace of the org.quadtrack annotation
+#: The annotation that carries the config keys SSP has no element for (JSON), and its
+#: namespace: the core's own, ignored by other tools.
+CONFIG_TYPE = "org.fmi-orchestrator.config"
+CONFIG_NS = "urn:fmi-orchestrator:ssp:config"
 FMU_TYPE = "application/x-fmu-sharedlibrary"
 #: The name of every component's parameter set. Tools that apply sets by name (ecos:
 #: ``--parameterSet initialValues``) then apply all of them with one name; libcosim and
-#: quadtrack apply every bound set.
+#: this master apply every bound set.
 PARAMETER_SET = "initialValues"
 
 

@@ -17,7 +17,7 @@ from pathlib import Path, PurePosixPath
 from ..errors import ConfigError, FmuError
 from ..fmi.archive import extracted
 from ..problems import Problems
-from .names import FMU_TYPE, NS, OSP_TYPE, QUADTRACK_TYPE, qname
+from .names import CONFIG_TYPE, FMU_TYPE, NS, OSP_TYPE, qname
 
 _TYPES = ("Real", "Integer", "Boolean", "String")  # the SSP value types read (any FMI version)
 
@@ -178,16 +178,16 @@ def _experiment(root, reader: _Reader) -> dict:
 
 
 def _extras(root, reader: _Reader) -> dict:
-    """What the quadtrack annotation carries (config keys SSP has no element for)."""
+    """What the config annotation carries (config keys SSP has no element for)."""
     extras: dict = {}
     for a in root.findall("ssd:Annotations/ssc:Annotation", NS):
-        if a.get("type") == QUADTRACK_TYPE and len(a):
+        if a.get("type") == CONFIG_TYPE and len(a):
             try:
                 extras = json.loads(a[0].text or "{}")
             except json.JSONDecodeError as error:
-                reader.fail("ssd:Annotations/org.quadtrack", f"invalid JSON: {error}")
+                reader.fail(f"ssd:Annotations/{CONFIG_TYPE}", f"invalid JSON: {error}")
             if not isinstance(extras, dict):
-                reader.fail("ssd:Annotations/org.quadtrack", "expected a JSON object")
+                reader.fail(f"ssd:Annotations/{CONFIG_TYPE}", "expected a JSON object")
     return extras
 
 

@@ -23,12 +23,12 @@
     the component's parameter and start values (including the seed each component gets from
     ``experiment.seed``) as an ``ssv:ParameterSet``, bound by ``ssd:ParameterBinding
     source=...``. Every set has the one name :data:`orchestrator.ssp.names.PARAMETER_SET`
-    (``initialValues``): libcosim and quadtrack apply every bound set; ecos applies the sets
+    (``initialValues``): libcosim and this master apply every bound set; ecos applies the sets
     of the name it is given (``--parameterSet initialValues``).
 
 What SSP has no element for (the algorithm, the seed, the initialization settings, ``record``,
 ``events``, and a caller's own sections such as ``mission``) travels in a top-level
-annotation of type ``org.quadtrack`` as JSON; other tools ignore it,
+annotation of type ``org.fmi-orchestrator.config`` as JSON; other tools ignore it,
 :func:`orchestrator.ssp.reader.read_ssp` restores it.
 """
 
@@ -46,8 +46,8 @@ from .names import (
     NS,
     OSP_TYPE,
     PARAMETER_SET,
-    QT,
-    QUADTRACK_TYPE,
+    CONFIG_NS,
+    CONFIG_TYPE,
     entry_name,
     qname,
     real_text,
@@ -58,12 +58,13 @@ from .names import (
 
 _KINDS = ("input", "output")
 #: Config sections that SSP has elements for; every other top-level key travels in the
-#: quadtrack annotation.
+#: config annotation (names.CONFIG_TYPE).
 _IN_SSP = ("extends", "include", "experiment", "components", "connections")
 
 
-def export_ssp(system: System, path) -> Path:
-    """Write the loaded ``system`` as an SSP 1.0 archive at ``path`` (``.ssp``); returns it."""
+def export_ssp(system: System, path, generation_tool: str = "fmi-orchestrator") -> Path:
+    """Write the loaded ``system`` as an SSP 1.0 archive at ``path`` (``.ssp``), naming
+    ``generation_tool`` as its author; returns it."""
     from lxml import etree
 
     path = Path(path)
@@ -74,8 +75,8 @@ def export_ssp(system: System, path) -> Path:
         qname("ssd", "SystemStructureDescription"),
         nsmap={k: NS[k] for k in ("ssd", "ssc", "ssv", "osp")},
         version="1.0",
-        name=Path(system.source).stem if system.source != "<dict>" else "quadtrack",
-        generationTool="quadtrack",
+        name=Path(system.source).stem if system.source != "<dict>" else "system",
+        generationTool=generation_tool,
     )
     sys_el = etree.SubElement(root, qname("ssd", "System"), name="system")
     elements = etree.SubElement(sys_el, qname("ssd", "Elements"))
@@ -195,7 +196,7 @@ def _default_experiment(root, exp) -> None:
 
 
 def _extras_annotation(root, system) -> None:
-    """What SSP has no element for, as JSON in the ``org.quadtrack`` annotation."""
+    """What SSP has no element for, as JSON in the config annotation."""
     from lxml import etree
 
     exp = system.experiment
@@ -211,8 +212,8 @@ def _extras_annotation(root, system) -> None:
         if key not in _IN_SSP and value is not None:
             extras[key] = value
     top = etree.SubElement(root, qname("ssd", "Annotations"))
-    a = etree.SubElement(top, qname("ssc", "Annotation"), type=QUADTRACK_TYPE)
-    config_el = etree.SubElement(a, f"{{{QT}}}Config", nsmap={"qt": QT})
+    a = etree.SubElement(top, qname("ssc", "Annotation"), type=CONFIG_TYPE)
+    config_el = etree.SubElement(a, f"{{{CONFIG_NS}}}Config", nsmap={"oc": CONFIG_NS})
     config_el.text = json.dumps(extras, sort_keys=True, default=str)
 
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from orchestrator.engine.observers import portable_path
+from orchestrator.engine.run_record import portable_path
 
 from .spec import EXECUTION_COLUMNS, STATUSES, Campaign
 

@@ -14,8 +14,8 @@ import socket
 import time
 from pathlib import Path
 
-from orchestrator.engine.observers import json_value, write_json
-from orchestrator.errors import QuadtrackError
+from orchestrator.engine.results import json_value, write_json
+from orchestrator.errors import CosimError
 
 from ..mission.spec import MissionSpec
 from .spec import Campaign
@@ -69,7 +69,7 @@ def execute_run(task: dict) -> dict:
     record.update(status="ok", error="", metrics={}, in_process=bool(task.get("in_process")))
     try:
         system = load(task["config"], task["set"])
-    except QuadtrackError as error:
+    except CosimError as error:
         record.update(status="invalid", error=error_text(error).replace("<dict>", task["base"]))
     else:
         out = task.get("out")
@@ -83,7 +83,7 @@ def execute_run(task: dict) -> dict:
                 write_json(Path(out) / "metrics.json", record["metrics"])
         except Exception as error:  # noqa: BLE001 - any failure is this run's, not the campaign's
             message = error_text(error)
-            if not isinstance(error, QuadtrackError):
+            if not isinstance(error, CosimError):
                 message = f"{type(error).__name__}: {message}"
             record.update(status="failed", error=message)
             partial = getattr(error, "result", None)

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from orchestrator.config.loader import Origins, load_file, parse_value, read_yaml
-from orchestrator.engine.observers import portable_path
+from orchestrator.engine.run_record import portable_path
 from orchestrator.errors import ConfigError, ValidationError
 from orchestrator.fmi.types import start_value
 from orchestrator.problems import Problems, close

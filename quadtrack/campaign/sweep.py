@@ -13,7 +13,7 @@ import json
 import sys
 from pathlib import Path
 
-from orchestrator.engine.observers import portable_path
+from orchestrator.engine.run_record import portable_path
 
 from .executors import Dask, Sequential
 from .report import write_outputs as write_report

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.engine.observers import write_json
+from orchestrator.engine.results import write_json
 from orchestrator.errors import ConfigError, one_line
 from orchestrator.structure import Section
 
