@@ -93,12 +93,13 @@ def simulate(
     )  # fmt: skip
 
 
-def simulate_single(fmu, stop_time: float, **options):
-    """:func:`orchestrator.single.simulate_single` of one FMU, hosted as our master hosts
-    the project's FMUs (their failures through the log: see the module docstring)."""
+def simulate_single(fmu, stop_time: float, *arguments, **options):
+    """:func:`orchestrator.single.simulate_single` (the same arguments) of one FMU, hosted as
+    our master hosts the project's FMUs (their failures through the log: see the module
+    docstring)."""
     from orchestrator.single import simulate_single as core_single
 
-    return core_single(fmu, stop_time, environment=environment(), **options)
+    return core_single(fmu, stop_time, *arguments, environment=environment(), **options)
 
 
 def run(

@@ -9,7 +9,7 @@ import pytest
 
 from estimators.geometry import apply_transpose, rotation_zyx
 from fmus.quadrotor import QuadrotorModel
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 M, G, B = 0.65, 9.81, 3.13e-5
 W_HOVER = math.sqrt(M * G / (4 * B))

@@ -193,7 +193,6 @@ def project_names_in(path: Path) -> list[str]:
     return found
 
 
-@pytest.mark.xfail(reason="the core's own names replace the project's: in progress", strict=True)
 def test_the_core_names_nothing_of_the_project():
     core = [p for n, p in MODULES.items() if _is(n, ("orchestrator",))]
     assert len(core) > 20

@@ -11,7 +11,7 @@ from fmpy.validation import validate_fmu
 from fmus.camera import CameraModel
 from fmus.model import ModelError
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 F, KX, KY, U0, N0, W, H = 0.004, 125000.0, 125000.0, 320.0, 240.0, 640, 480
 S = 0.2

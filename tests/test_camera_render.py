@@ -13,7 +13,7 @@ from fmus.camera import CameraModel
 from fmus.fmi.build import bundled_files
 from fmus.model import ModelError
 from fmus.parts.image_sensor import RenderParameters, decoy_layout, start_line
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 PIXELS = [f"{c}{i}" for c in "un" for i in range(1, 5)]
 FLAGS = ["vis1", "vis2", "vis3", "vis4", "visible", "detected"]

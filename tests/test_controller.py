@@ -13,7 +13,7 @@ from fmus.model import ModelError
 from fmus.quadrotor import QuadrotorModel
 from orchestrator.errors import SlaveError
 from orchestrator.fmi.slave import Slave
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 from tests.helpers.closed_loop import closed_loop as run_closed_loop
 
 M, G, B, L, D = 0.65, 9.81, 3.13e-5, 0.23, 7.5e-7

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 ROOT = Path(__file__).resolve().parent.parent
 HEAP_ERRORS = ("corrupted", "double free", "malloc():", "free():")

@@ -15,7 +15,7 @@ from fmus.model import ModelError
 from fmus.quadrotor import QuadrotorModel
 from fmus.vision_estimator import VisionEstimatorModel
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 OUTS = ["phase", "ex", "ey", "ez", "dex", "dey", "dez", "x_ref", "y_ref", "z_ref", "psi_d"]
 

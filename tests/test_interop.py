@@ -16,8 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.single import simulate_single
-from quadtrack import run
+from quadtrack import run, simulate_single
 from quadtrack.project import export_ssp
 
 ROOT = Path(__file__).resolve().parents[1]

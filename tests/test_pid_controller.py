@@ -14,8 +14,7 @@ from fmus.controller import SlidingModeControllerModel
 from fmus.model import ModelError
 from fmus.pid_controller import DEFAULT_GAINS, PidControllerModel, place
 from orchestrator.errors import ValidationError
-from orchestrator.single import simulate_single
-from quadtrack import load
+from quadtrack import load, simulate_single
 from tests.helpers.closed_loop import closed_loop as run_closed_loop
 from tests.helpers.master_fmus import HERE, _build_python
 

@@ -13,7 +13,7 @@ from fmpy.validation import validate_fmu
 from fmus.fmi.build import build_fmu
 from fmus.quadrotor import QuadrotorModel
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 M, G, B = 0.65, 9.81, 3.13e-5
 W_HOVER = math.sqrt(M * G / (4 * B))
@@ -235,7 +235,7 @@ def test_nan_input_fails_the_step_naming_the_input(fmu):
 def test_failures_leave_a_fresh_process_alive(fmu):
     """Bad parameter then NaN input then a normal run, all in one process: no crash."""
     code = f"""
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 from orchestrator.errors import SlaveError
 fmu = {str(fmu("Quadrotor"))!r}
 for kwargs in ({{"start_values": {{"m": -1.0}}}}, {{"inputs": {{"w1": float("nan")}}}}):

@@ -337,7 +337,7 @@ def test_the_extraction_folder_is_gone_after_the_process(test_fmus, tmp_path):
     )
     assert done.returncode == 0, done.stderr
     root = Path(done.stdout.split("ROOT", 1)[1].split()[0])
-    assert root.name.startswith("quadtrack_archives_") and not root.exists()
+    assert root.name.startswith("cosim_archives_") and not root.exists()
 
 
 # -- determinism ----------------------------------------------------------------------------
@@ -380,8 +380,25 @@ HANGS = {
 }
 
 
+#: FMI 3.0 hangs (the pythonfmu3 twin of QttHangs, the C FMI 3.0 FMU): (FMU, parameters,
+#: the phase, what the one line says). Every message names the component and the function of
+#: the FMU's own version.
+HANGS3 = {
+    "py3-instantiate": ("QttHangs3", {}, "instantiate", "fmi3InstantiateCoSimulation did not"),
+    "py3-enter-init": ("QttHangs3", {"where": 1}, "initialization",
+                       "fmi3EnterInitializationMode did not return"),
+    "py3-exit-init": ("QttHangs3", {"where": 2}, "initialization",
+                      "fmi3ExitInitializationMode did not return"),
+    "py3-terminate": ("QttHangs3", {"where": 3, "busy": True}, "terminate",
+                      "fmi3Terminate did not return"),
+    "py3-step": ("QttHangs3", {"where": 4}, "loop", "step did not finish"),
+    "c3-terminate": ("C3HangTerminate", {}, "terminate", "fmi3Terminate did not return"),
+    "c3-step": ("C3HangStep", {}, "loop", "a step did not finish"),
+}  # fmt: skip
+
+
 def hang_config(test_fmus, tmp_path, case, **experiment) -> Path:
-    name, parameters, _phase, _wait = HANGS[case]
+    name, parameters, _phase, _wait = HANGS[case] if case in HANGS else HANGS3[case]
     if name not in test_fmus:
         pytest.skip("no C compiler")
     data = {
@@ -398,7 +415,8 @@ def hang_config(test_fmus, tmp_path, case, **experiment) -> Path:
 
 
 def start_hang(config, out, case) -> subprocess.Popen:
-    env = {**os.environ, **({"QTT_HANG_INSTANTIATE": "1"} if case == "py-instantiate" else {})}
+    hang_instantiate = case.endswith("-instantiate")
+    env = {**os.environ, **({"QTT_HANG_INSTANTIATE": "1"} if hang_instantiate else {})}
     return subprocess.Popen(
         [sys.executable, "-m", "quadtrack.cli", "run", str(config), "--quiet", "--out", out],
         stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env,
@@ -429,6 +447,23 @@ def test_the_watchdog_ends_a_hang_in_any_phase(test_fmus, tmp_path, case):
     assert meta["message"] in line and meta["cleanup"] != "pending"
     if meta["rows"]:
         assert len(read_csv(out / "result.csv")) == meta["rows"]
+
+
+@pytest.mark.parametrize("case", sorted(HANGS3))
+def test_a_hang_of_an_fmi3_fmu_names_its_component_and_fmi3_function(test_fmus, tmp_path, case):
+    """The watchdog on FMI 3.0 FMUs (Python and native hangs): the one line and run.json name
+    the component and the FMI 3.0 function that hung, never an FMI 2.0 name."""
+    config = hang_config(test_fmus, tmp_path, case, step_timeout=0.5)
+    out = tmp_path / "out"
+    process = start_hang(config, out, case)
+    wait_for(out / ".lock", process)
+    err = ended_within(process, 5.0)
+    assert process.returncode == 1, err
+    line = one_error_line(err)
+    assert f"component bad: {HANGS3[case][3]}" in line and "fmi2" not in line, line
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["status"] == "failed" and meta["phase"] == HANGS3[case][2], meta
+    assert meta["message"] in line
 
 
 @pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
@@ -542,10 +577,10 @@ def test_a_result_over_the_memory_budget_is_refused_up_front(test_fmus, tmp_path
 def test_a_streamed_block_is_bounded_by_bytes(tmp_path):
     from types import SimpleNamespace
 
-    from orchestrator.engine.observers import BLOCK_BYTES, Recorder
+    from orchestrator.engine.recorder import BLOCK_BYTES, ResultRows
 
     columns = [SimpleNamespace(full=f"c.v{i}", type="Real") for i in range(1000)]
-    recorder = Recorder(columns, [], 10**9, 1, 0.0, 1e-9, stream=tmp_path / "r.csv")
+    recorder = ResultRows(columns, [], 10**9, 1, 0.0, 1e-9, stream=tmp_path / "r.csv")
     assert recorder.capacity == BLOCK_BYTES // (25 * 1001)
     assert recorder.data.nbytes <= BLOCK_BYTES
     recorder.close()
@@ -556,7 +591,7 @@ def test_a_streamed_block_is_bounded_by_bytes(tmp_path):
 
 def test_a_full_disk_gives_one_line_and_whole_lines(test_fmus, tmp_path, monkeypatch):
     """os.write: the third block is half written, then ENOSPC: cut back to two blocks."""
-    import orchestrator.engine.observers as observers
+    import orchestrator.engine.recorder as recorder
 
     real_write = os.write
     calls = {"n": 0}
@@ -575,7 +610,7 @@ def test_a_full_disk_gives_one_line_and_whole_lines(test_fmus, tmp_path, monkeyp
     data["experiment"]["stop"] = 5.0
     config.write_text(yaml.safe_dump(data))
     out = tmp_path / "out"
-    monkeypatch.setattr(observers.os, "write", full_disk)
+    monkeypatch.setattr(recorder.os, "write", full_disk)
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
         status = main(["run", str(config), "--quiet", "--out", str(out)])

@@ -10,7 +10,7 @@ from fmpy.validation import validate_fmu
 from fmus.model import ModelError
 from fmus.target import GroundTargetModel, advance
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 OUTPUTS = ["xt", "yt", "zt", "psit", "vxt", "vyt", "axt", "ayt", "vt", "wt"]
 BOUNDS = {"v_max": 2.0, "turn_rate_max": 0.5, "a_max": 1.0}

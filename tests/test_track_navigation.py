@@ -11,7 +11,7 @@ import pytest
 from fmus.controller import SlidingModeControllerModel
 from fmus.guidance import LOST, SEARCH, TRACK, MissionGuidanceModel
 from fmus.quadrotor import QuadrotorModel
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 G = 9.81
 TRACKED = ["phase", "ex", "ey", "ez", "dex", "dey", "dez", "ddx_d", "ddy_d", "ddz_d",

@@ -29,7 +29,7 @@ from estimators.vision.equations import (
 from estimators.vision.optic_flow import FeatureFlowKalman, finite_difference_flow
 from estimators.vision.pipeline import VisionPipeline, estimate_position
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 from tests.helpers.geometry import Rx, Ry, Rz
 
 CAM = CameraIntrinsics()

@@ -11,7 +11,7 @@ from fmpy.validation import validate_fmu
 from fmus.model import ModelError
 from fmus.wind import WindModel, incomplete_gamma_p
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 OUTPUTS = ["fdx", "fdy", "fdz", "wx", "wy", "wz"]
 TURBULENCE = dict(sigma_u=1.2, sigma_v=0.9, sigma_w=0.6, L_u=6.0, L_v=4.0, L_w=3.0, V_ref=5.0)

@@ -42,12 +42,12 @@ from ..errors import ConfigError
 from ..fmi.types import TYPES
 from ..structure import System
 from .names import (
+    CONFIG_NS,
+    CONFIG_TYPE,
     FMU_TYPE,
     NS,
     OSP_TYPE,
     PARAMETER_SET,
-    CONFIG_NS,
-    CONFIG_TYPE,
     entry_name,
     qname,
     real_text,

@@ -8,7 +8,10 @@ compiled here with the system compiler: FMUs not made with pythonfmu. ``CHangTer
 ``CHangStep`` are CGain compiled with ``QTT_HANG`` 1 and 2: a native hang (``sleep`` for ever)
 in ``fmi2Terminate`` and in ``fmi2DoStep`` from t = 0.005 s, which Python cannot interrupt.
 ``C3Types`` (tests/fmu_sources/c3) is an FMI 3.0 co-simulation FMU in C with variables of
-most FMI 3.0 types (Float32, Int8, UInt16, Int64, UInt64, String, a Binary the master refuses).
+most FMI 3.0 types (Float32, Int8, UInt16, Int64, UInt64, String, a Binary the master refuses);
+``C3HangTerminate`` and ``C3HangStep`` are it compiled with ``QTT_HANG`` 1 and 2 (the native
+hangs of the CHang* FMUs, in ``fmi3Terminate`` and ``fmi3DoStep``). ``QttHangs3`` is the FMI
+3.0 twin of ``QttHangs``, built with pythonfmu3.
 """
 
 from __future__ import annotations
@@ -30,10 +33,15 @@ SCRIPTS = {
     "QttFaults": "qtt_faults.py",
     "QttHangs": "qtt_hangs.py",
 }
+#: The FMI 3.0 scripts (pythonfmu3).
+SCRIPTS3 = {"QttHangs3": "qtt_hangs3.py"}
 
 
-def _build_python(script: Path, dest: Path) -> Path:
-    from pythonfmu import FmuBuilder
+def _build_python(script: Path, dest: Path, fmi: int = 2) -> Path:
+    if fmi == 3:
+        from pythonfmu3 import FmuBuilder
+    else:
+        from pythonfmu import FmuBuilder
 
     before = list(sys.path)
     try:
@@ -85,6 +93,8 @@ def _build_c(
 def build_test_fmus() -> dict[str, Path]:
     dest = Path(tempfile.mkdtemp(prefix="quadtrack_test_fmus_"))
     out = {name: _build_python(HERE / script, dest) for name, script in SCRIPTS.items()}
+    for name, script in SCRIPTS3.items():
+        out[name] = _build_python(HERE / script, dest, fmi=3)
     if os.name == "posix" and (shutil.which("cc") or shutil.which("gcc")):
         out["CGain"] = _build_c(dest, "CGain", "c", "cgain")
         out["CEnum"] = _build_c(dest, "CEnum", "c_enum", "cenum")
@@ -93,4 +103,7 @@ def build_test_fmus() -> dict[str, Path]:
         )
         for name, where in (("CHangTerminate", 1), ("CHangStep", 2)):
             out[name] = _build_c(dest, name, "c", "cgain", [f"QTT_HANG={where}"])
+        for name, where in (("C3HangTerminate", 1), ("C3HangStep", 2)):
+            out[name] = _build_c(dest, name, "c3", "c3types", [f"QTT_HANG={where}"],
+                                 extra=["stubs3.c"], platform="x86_64-linux")  # fmt: skip
     return out

@@ -58,12 +58,26 @@ fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean tolera
     return fmi3OK;
 }
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) { return fmi3OK; }
-fmi3Status fmi3Terminate(fmi3Instance instance) { return fmi3OK; }
+/* QTT_HANG (tests/helpers/master_fmus.py builds C3Hang* with it): a native hang that Python
+   cannot interrupt: 1 in fmi3Terminate, 2 in fmi3DoStep from t = 0.005 s on */
+#if defined(QTT_HANG)
+#include <unistd.h>
+static void hang(void) { for (;;) sleep(1); }
+#endif
+fmi3Status fmi3Terminate(fmi3Instance instance) {
+#if defined(QTT_HANG) && QTT_HANG == 1
+    hang();
+#endif
+    return fmi3OK;
+}
 
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h,
                       fmi3Boolean noSetFMUStatePriorToCurrentPoint,
                       fmi3Boolean *eventHandlingNeeded, fmi3Boolean *terminateSimulation,
                       fmi3Boolean *earlyReturn, fmi3Float64 *lastSuccessfulTime) {
+#if defined(QTT_HANG) && QTT_HANG == 2
+    if (t >= 0.005 - 1e-12) hang();
+#endif
     if (I->enable) I->x += I->gain * I->u * h;
     I->steps += 1;
     I->time = t + h;
