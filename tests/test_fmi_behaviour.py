@@ -111,6 +111,36 @@ def test_a_bad_parameter_is_not_silent_in_simulate_fmu(fmu):
     assert "parameter m = -1.0: expected a finite number > 0" in done.stderr
 
 
+def test_our_master_is_named_to_the_fmus_by_the_application_not_the_core(fmu):
+    """The core sets no environment of its own: its single-FMU bench hosts the Quadrotor as
+    any host does (the failed step fatal, the message on stderr too); with the environment
+    quadtrack passes (fmus.fmi.binding.MASTER_ENVIRONMENT) it is our master's FMU (a
+    discard, the message in the log only), and the variable is gone afterwards."""
+    done = run_python(
+        f"""
+        import os
+        from orchestrator.errors import SlaveError
+        from orchestrator.single import simulate_single
+        from quadtrack.project import environment
+        for given in (None, environment()):
+            try:
+                simulate_single({str(fmu("Quadrotor"))!r}, 0.01, inputs={{"w1": float("nan")}},
+                                environment=given)
+            except SlaveError as error:
+                print("caught", error, flush=True)
+        print("left set:", any(name in os.environ for name in environment()))
+        """
+    )
+    lines = done.stdout.splitlines()
+    assert len(lines) == 3, (done.stdout, done.stderr)
+    assert "fmi2DoStep returned fatal" in lines[0] and "input w1 is nan" in done.stderr
+    assert "fmi2DoStep returned discard: Quadrotor step at t=0 s failed: input w1 is nan" in (
+        lines[1]
+    )
+    assert done.stderr.count("input w1 is nan") == 1  # the second: in the log only
+    assert lines[2] == "left set: False"
+
+
 def test_a_missing_filterpy_is_named_in_simulate_fmu(fmu):
     """The Kalman option in an environment without filterpy: the import error is reported."""
     done = run_python(
