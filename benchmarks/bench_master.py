@@ -23,13 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from master_fmus import build_test_fmus  # noqa: E402
-
-from orchestrator.engine.execution import Execution  # noqa: E402
+from orchestrator import load, simulate  # noqa: E402
 from orchestrator.fmi.slave import Slave  # noqa: E402
-from quadtrack import load  # noqa: E402
+from tests.helpers.master_fmus import build_test_fmus  # noqa: E402
 
 
 def config(fmu: Path, n: int, steps: int) -> dict:
@@ -44,9 +42,8 @@ def config(fmu: Path, n: int, steps: int) -> dict:
 
 def bench_master(fmu: Path, n: int, steps: int) -> float:
     """Wall time of the master's loop (setup and initialization excluded)."""
-    execution = Execution(load(config(fmu, n, steps)))
-    execution.run()
-    return execution.info["wall_time"] - execution.info["setup_wall_time"]
+    _result, info = simulate(load(config(fmu, n, steps)))
+    return info["wall_time"] - info["setup_wall_time"]
 
 
 def _slaves(fmu: Path, n: int) -> list[Slave]:

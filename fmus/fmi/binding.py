@@ -29,7 +29,8 @@ from ..model import INPUT, OUTPUT, PARAMETER, Model, ModelError, Var
 from .description import unit_of
 from .exit_guard import guard_library_exit
 
-#: Set (to any value) by quadtrack's master while it instantiates an FMU (docs/fmus.md).
+#: Set (to any value) while an FMU is instantiated by quadtrack's master: the one place of
+#: the name (``quadtrack.project`` passes it to the generic master; docs/fmus.md).
 MASTER_ENVIRONMENT = "QUADTRACK_MASTER"
 KINDS = (float, int, bool)
 

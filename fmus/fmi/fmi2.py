@@ -10,9 +10,10 @@ A failure (a bad parameter at initialization, a step that fails, a write that FM
 is logged with status error and, because pythonfmu returns only OK, discard or fatal and
 forwards log messages only when the host turned debug logging on, reported by host:
 
-* in quadtrack's master (``orchestrator.fmi.slave`` sets ``QUADTRACK_MASTER`` around
-  ``fmi2Instantiate``; it always reads the log): a failed initialization refuses every
-  later step, a failed step returns ``fmi2Discard``; the master names the message;
+* in quadtrack's master (``quadtrack.project`` has the master set
+  :data:`fmus.fmi.binding.MASTER_ENVIRONMENT` around ``fmi2Instantiate``; it always reads
+  the log): a failed initialization refuses every later step, a failed step returns
+  ``fmi2Discard``; the master names the message;
 * in any other host (fmpy, libcosim, ecos, a C program): the message is also written to
   standard error, one line, and the callback returns ``fmi2Fatal``, so that the host stops
   and reports a failure instead of a normal end (docs/fmus.md lists what each shows).
