@@ -134,9 +134,8 @@ def test_our_master_is_named_to_the_fmus_by_the_application_not_the_core(fmu):
     lines = done.stdout.splitlines()
     assert len(lines) == 3, (done.stdout, done.stderr)
     assert "fmi2DoStep returned fatal" in lines[0] and "input w1 is nan" in done.stderr
-    assert "fmi2DoStep returned discard: Quadrotor step at t=0 s failed: input w1 is nan" in (
-        lines[1]
-    )
+    discard = "fmi2DoStep returned discard: Quadrotor step at t=0 s failed: input w1 is nan"
+    assert discard in lines[1]
     assert done.stderr.count("input w1 is nan") == 1  # the second: in the log only
     assert lines[2] == "left set: False"
 

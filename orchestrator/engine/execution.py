@@ -71,6 +71,7 @@ def open_slaves(system: System, slaves: list, lifecycle, make_slave, logging: bo
 
 
 def make_nodes(system: System, slaves) -> dict[str, Node]:
+    """A :class:`Node` per component (in declaration order) over its instantiated slave."""
     step = system.experiment.step
     return {
         comp.name: Node(comp.name, slave, comp.multiple, step, slave.stepper())
@@ -121,6 +122,8 @@ def step_ticks(step, ticks: int, observers, manipulators, watchdog, start: int =
 
 
 class Execution:
+    """One run of ``system`` (see the module docstring); :meth:`run` returns its ``info``."""
+
     def __init__(
         self,
         system: System,

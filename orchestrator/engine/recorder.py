@@ -181,7 +181,6 @@ class ResultRows:
         return out
 
 
-
 class Recorder(Observer):
     """The default observer: the system's ``record:`` variables every ``record_every`` ticks
     (a :class:`ResultRows`, streamed to ``stream`` when given), from the first row after

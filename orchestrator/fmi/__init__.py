@@ -1,1 +1,3 @@
-"""FMI slaves: archives, types, FMI 2.0/3.0 instances, in-process models."""
+"""FMI slaves: archives, types, the per-version table (``versions``), the failure protocol
+(``protocol``), one slave class for FMI 2.0 and 3.0 (``slave``), in-process models
+(``model_slave``)."""
