@@ -1,5 +1,5 @@
 """Count the FMI calls the master makes per tick (a wrapper around every batched get/set and
-every fmi2DoStep; nothing guessed).
+every doStep, named for the FMU's FMI version; nothing guessed).
 
     python benchmarks/count_calls.py configs/paper.yaml --stop 2
 
@@ -33,8 +33,10 @@ def count(config: str, stop: float) -> tuple[dict, int]:
     def stepper(self):
         raw = original_stepper(self)
 
+        function = self.fmi.do_step
+
         def step(t, h):
-            counts["fmi2DoStep"] += 1
+            counts[function] += 1
             return raw(t, h)
 
         return step
