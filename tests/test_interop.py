@@ -59,7 +59,7 @@ def _libcosim_time_jacobi(monkeypatch):
         t = (k * ns) / 1e9  # libcosim's to_double_time_point
         nodes = self.active(k)
         for node in nodes:
-            A.pull(node)
+            node.pull()
             for batch in node.sets:
                 assert batch.call() <= 1
             h = ((k + node.multiple) * ns) / 1e9 - t  # libcosim's to_double_duration(d, t)

@@ -414,9 +414,10 @@ def hang_config(test_fmus, tmp_path, case, **experiment) -> Path:
     return config
 
 
-def start_hang(config, out, case) -> subprocess.Popen:
+def start_hang(config, out, case, **environment) -> subprocess.Popen:
     hang_instantiate = case.endswith("-instantiate")
     env = {**os.environ, **({"QTT_HANG_INSTANTIATE": "1"} if hang_instantiate else {})}
+    env.update(environment)
     return subprocess.Popen(
         [sys.executable, "-m", "quadtrack.cli", "run", str(config), "--quiet", "--out", out],
         stderr=subprocess.PIPE, text=True, cwd=ROOT, env=env,
@@ -464,6 +465,26 @@ def test_a_hang_of_an_fmi3_fmu_names_its_component_and_fmi3_function(test_fmus, 
     meta = json.loads((out / "run.json").read_text())
     assert meta["status"] == "failed" and meta["phase"] == HANGS3[case][2], meta
     assert meta["message"] in line
+
+
+def test_a_hard_exit_flushes_what_was_written_and_removes_the_extraction_folder(
+    test_fmus, tmp_path
+):
+    """A native hang in a step ends the process from the reaper's thread (no exit handler
+    runs): the extraction folder is removed all the same (in the TMPDIR given to the run), the
+    rows are in result.csv and the one line and the note reached stderr."""
+    config = hang_config(test_fmus, tmp_path, "c3-step", step_timeout=0.5)
+    temporary = tmp_path / "tmp"
+    temporary.mkdir()
+    out = tmp_path / "out"
+    process = start_hang(config, out, "c3-step", TMPDIR=str(temporary))
+    wait_for(out / ".lock", process)
+    err = ended_within(process, 5.0)
+    assert process.returncode == 1, err
+    assert "hung in native code" in one_error_line(err)
+    assert "partial result written to" in err and "(6 rows), run.json" in err
+    assert len(read_csv(out / "result.csv")) == 6
+    assert list(temporary.iterdir()) == []  # cosim_archives_* was there during the run
 
 
 @pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])

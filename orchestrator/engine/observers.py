@@ -23,7 +23,9 @@ The calls, in order (``tick`` is the number of base steps done; its time is
    the loop runs from one due tick to the next;
 4. ``simulation_ended(tick, failure)`` on each observer when the run ends for any reason
    (``failure`` None after a complete run), before the instances are terminated: write
-   what must survive here. An error raised there fails a run that had not failed.
+   what must survive here. An error raised there fails a run that had not failed. When a
+   run stuck in an FMU's native code is ended from another thread (the CLI's hard exit),
+   it is called from that thread with ``tick`` None, just before the process ends.
 
 Every method has a default that does nothing, so a subclass writes only what it needs. What
 an observer or manipulator raises during the run fails it like an FMU's error (an
@@ -49,7 +51,7 @@ class Observer:
     def step_complete(self, tick: int) -> None:
         """After the step that ends at ``tick``, every :attr:`interval` ticks."""
 
-    def simulation_ended(self, tick: int, failure: BaseException | None) -> None:
+    def simulation_ended(self, tick: int | None, failure: BaseException | None) -> None:
         """The run ended at ``tick``: completed (``failure`` None), failed or interrupted."""
 
 

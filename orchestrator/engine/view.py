@@ -55,7 +55,7 @@ class RunView:
         def read() -> list:
             out = [None] * len(variables)
             for node, batch, where in made:
-                node.slave.check(batch.function, batch.call(), node.slave.now)
+                node.slave.check(batch.function, batch.call())  # the caller knows the time
                 for i, value in zip(where, batch.values):
                     out[i] = value
             return out
