@@ -143,6 +143,7 @@ class Execution:
         it); ``hard_exit(status, message)``: ends the process (see the module docstring)."""
         self.system = system
         self.observers = list(observers)
+        self.watching: list = []  # the observers set up: those told of the end
         self.manipulators = list(manipulators)
         self.make_slave = slaves or (lambda component: None)
         self.logging = logging
@@ -159,8 +160,11 @@ class Execution:
                     self.environment)  # fmt: skip
         nodes = make_nodes(system, self.slaves)
         run = RunView(system, nodes, plan_batches(system, nodes))
-        for part in (*self.observers, *self.manipulators):
-            part.setup(run)
+        for observer in self.observers:
+            observer.setup(run)
+            self.watching.append(observer)
+        for manipulator in self.manipulators:
+            manipulator.setup(run)
         lifecycle.phase = "initialization"
         initialize(system, self.slaves, nodes, run.plan, lifecycle.call, self.info)
         lifecycle.phase = "loop"
@@ -188,7 +192,7 @@ class Execution:
         lifecycle = ending.Lifecycle(signals.watchdog)
 
         def reap(status: int, cause: int) -> None:  # from the Reaper's daemon thread
-            ending.reap(self.info, lifecycle, exp, self.observers, self.report,
+            ending.reap(self.info, lifecycle, exp, list(self.watching), self.report,
                         self.hard_exit, status, cause)  # fmt: skip
 
         reaper = None if self.hard_exit is None else Reaper(reap)
@@ -245,9 +249,9 @@ class Execution:
         raise error  # SystemExit and the like: not a failure of the run
 
     def _end_observers(self, tick: int, failure):
-        """``simulation_ended`` of every observer; the first error fails a run that had not
-        failed (a full disk while the recorder writes its last block)."""
-        for observer in self.observers:
+        """``simulation_ended`` of every observer that was set up; the first error fails a
+        run that had not failed (a full disk while the recorder writes its last block)."""
+        for observer in self.watching:
             try:
                 observer.simulation_ended(tick, failure)
             except CosimError as error:
