@@ -84,6 +84,7 @@ def test_the_recorder_and_the_event_scheduler_can_be_replaced(test_fmus, tmp_pat
     assert np.allclose(values, 2 * times)  # k stayed 2
     with_events, _ = simulate(system)
     assert with_events["gain.y"][-1] == pytest.approx(10 * 0.006)
+    assert Execution(system).run()["status"] == "completed"  # nothing observed at all
 
 
 class Calls(Observer):
@@ -117,6 +118,21 @@ def test_observers_and_manipulators_are_called_only_when_due():
     assert stepped == list(range(10))
     assert every3.seen == [3, 6, 9] and never.seen == []
     assert twice.acted == [5, 8] and twice.asked == [0, 6, 9]  # asked after acting only
+    assert step_ticks(stepped.append, 3, [], [], None) == 3  # nobody to call
+
+
+def test_observers_due_together_are_called_in_the_order_given_up_to_the_stop_tick():
+    order = []
+
+    class Named(Observer):
+        def __init__(self, name, interval):
+            self.name, self.interval = name, interval
+
+        def step_complete(self, tick):
+            order.append((tick, self.name))
+
+    step_ticks(lambda k: None, 10, [Named("b", 5), Named("a", 2)], [], None)
+    assert order == [(2, "a"), (4, "a"), (5, "b"), (6, "a"), (8, "a"), (10, "b"), (10, "a")]
 
 
 def test_an_observer_that_raises_fails_the_run_with_the_rows_kept(test_fmus):

@@ -43,6 +43,7 @@ same interface, so the loop, the batches and the recording are the same.
 
 from __future__ import annotations
 
+import heapq
 import signal
 import time as clock
 from datetime import UTC, datetime
@@ -79,31 +80,36 @@ def make_nodes(system: System, slaves) -> dict[str, Node]:
     }
 
 
-def _after(tick: int, when: int | None) -> int | None:
-    """A manipulator's answer as a tick the loop can reach: never before ``tick``."""
-    return None if when is None else max(tick, when)
+def _due(tick: int, when: int | None, never: int) -> int:
+    """A manipulator's answer as a tick the loop can reach: never before ``tick``; ``never``
+    (the stop tick, which is not stepped) for None."""
+    return never if when is None else max(tick, when)
 
 
 def step_ticks(step, ticks: int, observers, manipulators, watchdog, start: int = 0) -> int:
     """Step ticks ``start`` to ``ticks`` with ``step(k)``, calling each manipulator before the
-    ticks its ``next_tick`` asks for and each observer every ``interval`` ticks; between two
-    due ticks the loop does nothing else. Returns the tick reached (``.tick`` of an error
-    raised on the way holds it too)."""
-    observed = [(o, (start // o.interval + 1) * o.interval) for o in observers if o.interval]
-    acting = [(m, _after(start, m.next_tick(start))) for m in manipulators]
+    ticks its ``next_tick`` asks for and each observer every ``interval`` ticks (those due at
+    one tick in the order given); between two due ticks the loop does nothing else. Returns
+    the tick reached (``.tick`` of an error raised on the way holds it too)."""
+    # the observers on a heap of (next due tick, position, interval, observer); the
+    # manipulators as [next due tick, manipulator]; the nearest due tick of each kind apart,
+    # so that a stretch between two due ticks costs two comparisons
+    due = [((start // o.interval + 1) * o.interval, i, o.interval, o)
+           for i, o in enumerate(observers) if o.interval]  # fmt: skip
+    heapq.heapify(due)
+    acting = [[_due(start, m.next_tick(start), ticks), m] for m in manipulators]
+    next_observer = due[0][0] if due else ticks + 1  # (the stop tick is observed too)
+    next_manipulator = min([entry[0] for entry in acting], default=ticks)
     tick = start
     try:
         while tick < ticks:
-            for i, (manipulator, when) in enumerate(acting):
-                if when == tick:
-                    manipulator.step_commencing(tick)
-                    acting[i] = (manipulator, _after(tick + 1, manipulator.next_tick(tick + 1)))
-            end = ticks
-            for _observer, when in observed:
-                end = when if when < end else end
-            for _manipulator, when in acting:
-                if when is not None and when < end:
-                    end = when
+            if tick == next_manipulator:
+                for entry in acting:
+                    if entry[0] == tick:
+                        entry[1].step_commencing(tick)
+                        entry[0] = _due(tick + 1, entry[1].next_tick(tick + 1), ticks)
+                next_manipulator = min([entry[0] for entry in acting])
+            end = next_observer if next_observer < next_manipulator else next_manipulator
             while tick < end:  # the tick loop: step, advance time
                 if watchdog is not None:
                     watchdog.start()
@@ -111,10 +117,12 @@ def step_ticks(step, ticks: int, observers, manipulators, watchdog, start: int =
                 if watchdog is not None:
                     watchdog.stop()
                 tick += 1
-            for i, (observer, when) in enumerate(observed):
-                if when == tick:
+            if tick == next_observer:
+                while due[0][0] == tick:
+                    _when, i, every, observer = due[0]
                     observer.step_complete(tick)
-                    observed[i] = (observer, when + observer.interval)
+                    heapq.heapreplace(due, (tick + every, i, every, observer))
+                next_observer = due[0][0]
     except BaseException as error:
         error.tick = tick
         raise

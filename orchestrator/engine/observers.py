@@ -23,9 +23,10 @@ The calls, in order (``tick`` is the number of base steps done; its time is
    the loop runs from one due tick to the next;
 4. ``simulation_ended(tick, failure)`` on each observer that was set up, when the run ends
    for any reason (``failure`` None after a complete run), before the instances are
-   terminated: write what must survive here. An error raised there fails a run that had not failed. When a
-   run stuck in an FMU's native code is ended from another thread (the CLI's hard exit),
-   it is called from that thread with ``tick`` None, just before the process ends.
+   terminated: write what must survive here. An error raised there fails a run that had
+   not failed. When a run stuck in an FMU's native code is ended from another thread (the
+   CLI's hard exit), it is called from that thread with ``tick`` None, just before the
+   process ends.
 
 Every method has a default that does nothing, so a subclass writes only what it needs. What
 an observer or manipulator raises during the run fails it like an FMU's error (an
