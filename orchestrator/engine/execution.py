@@ -52,7 +52,7 @@ from ..errors import CosimError, Interrupted, SimulationError, SlaveError
 from ..fmi.slave import open_slave
 from ..structure import System
 from . import ending
-from .algorithm import ALGORITHMS, gauss_seidel_order
+from .algorithm import ALGORITHMS, FixedStep, gauss_seidel_order
 from .initialization import initialize
 from .node import Node
 from .plan import plan_batches
@@ -161,7 +161,7 @@ class Execution:
         self.slaves: list = []
         self.info: dict = {}
 
-    def _start(self, lifecycle) -> object:
+    def _start(self, lifecycle) -> FixedStep:
         """Slaves, nodes, plan and the observers' setup, initialization; the algorithm."""
         system, exp = self.system, self.system.experiment
         open_slaves(system, self.slaves, lifecycle, self.make_slave, self.logging,
