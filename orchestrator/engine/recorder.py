@@ -59,6 +59,9 @@ def check_budget(system, streamed: bool = False) -> None:
 
 
 class ResultRows:
+    """The rows of one run: a preallocated block, kept in memory or streamed to a CSV file
+    (see the module docstring)."""
+
     def __init__(
         self,
         columns,
