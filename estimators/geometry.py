@@ -15,6 +15,11 @@ For that reason :func:`rotation_zyx` and :func:`thrust_direction` evaluate the t
 of R with the factors of each product in a different order (``cos(psi) sin(theta) cos(phi)``
 versus eq (8)'s ``cos(phi) sin(theta) cos(psi)``); ``tests/test_kinematics.py`` checks that
 they agree to rounding.
+
+The physical facts that several components share are stated here once, each a named
+constant with its unit: the target's half side and vertices, and the camera mount. Every
+default of the models and the estimators takes them from here (``tests/test_facts.py`` fails
+on a second copy of either number).
 """
 
 from __future__ import annotations
@@ -23,6 +28,34 @@ import math
 
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
+
+#: [m] Half side ``s`` of the square ground target (section 6: vertices (+/-0.2, +/-0.2, 0) m);
+#: adjacent vertices are ``D = 2 s`` apart (eq 49). The default of every parameter that
+#: carries it: the GroundTarget's, the Camera's and the VisionEstimator's ``half_size``, the
+#: rendered scene's (a system sets them all at once: ``target_half_side`` in docs/config.md).
+TARGET_HALF_SIDE = 0.2
+#: The target's vertices in its own frame in units of ``s``, paper order: 1 (+s, +s),
+#: 2 (-s, +s), 3 (-s, -s), 4 (+s, -s) (eq 49 uses adjacent ones).
+TARGET_VERTEX_SIGNS = ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0))
+#: [m] The camera's optical centre in the body frame (x forward, y left, z up): 5 cm below
+#: the centre of mass. The paper gives the offset (0, 0, 0.05) m with its z axis down; with
+#: z_body up it is ``(cam_x, cam_y, cam_z) = (0, 0, -0.05)``. The default of the Camera's
+#: ``cam_x cam_y cam_z`` and of the VisionEstimator's ``cam_z``.
+CAMERA_MOUNT = (0.0, 0.0, -0.05)
+
+
+def target_vertices(xt: float, yt: float, zt: float, psit: float, half_side: float):
+    """The target's four vertices in the inertial frame, paper order (a list of three-float
+    tuples): the target frame is rotated by ``psit`` about z and centred at (xt, yt, zt)::
+
+        P_i = (xt, yt, zt) + Rz(psit) (sx_i s, sy_i s, 0)      (sx_i, sy_i) = TARGET_VERTEX_SIGNS
+    """
+    c, s = math.cos(psit), math.sin(psit)
+    h = half_side
+    return [
+        (xt + h * (c * sx - s * sy), yt + h * (s * sx + c * sy), zt)
+        for sx, sy in TARGET_VERTEX_SIGNS
+    ]
 
 
 def thrust_direction(phi: float, theta: float, psi: float) -> tuple[float, float, float]:
@@ -49,6 +82,17 @@ def rotation_zyx(phi: float, theta: float, psi: float):
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)
+    return rotation_of(cf, sf, ct, st, cp, sp)
+
+
+def rotation_of(cf, sf, ct, st, cp, sp):
+    """:func:`rotation_zyx` from the cosines and sines of phi, theta and psi: arithmetic only,
+    so that it also takes numpy arrays (one rotation per element, e.g. per recorded sample)::
+
+        R = [[cp ct, cp st sf - sp cf, cp st cf + sp sf],
+             [sp ct, sp st sf + cp cf, sp st cf - cp sf],
+             [-st,   ct sf,            ct cf           ]]
+    """
     # The third column is eq (8) with its products in the order Rz(psi) Ry(theta) Rx(phi)
     # multiplies out to; thrust_direction keeps the paper's order (they differ in the last
     # bit at most, and the reference outputs depend on each: docs/conventions.md).

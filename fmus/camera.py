@@ -2,7 +2,8 @@
 
 Frames (docs/conventions.md, docs/camera_and_target.md): inertial x, y horizontal, z up; body
 x forward, y left, z up, R = Rz(psi) Ry(theta) Rx(phi). The camera sits at the body-frame offset
-(cam_x, cam_y, cam_z) = (0, 0, -0.05) m (5 cm below the centre of mass); with zero mount angles
+(cam_x, cam_y, cam_z), by default ``estimators.geometry.CAMERA_MOUNT`` (5 cm below the centre of
+mass); with zero mount angles
 its axes are x_cam = x_body, y_cam = -y_body, z_cam = -z_body (optical axis down). The mount
 angles rotate the camera in the body frame before that flip:
 
@@ -60,7 +61,15 @@ import random
 
 import numpy as np
 
-from estimators.geometry import apply, apply_transpose, matmul, rotation_zyx
+from estimators.geometry import (
+    CAMERA_MOUNT,
+    TARGET_HALF_SIDE,
+    apply,
+    apply_transpose,
+    matmul,
+    rotation_zyx,
+    target_vertices,
+)
 from estimators.parameters import CameraIntrinsics
 
 from .model import (
@@ -86,8 +95,6 @@ from .parts.image_sensor import (
 
 #: Smallest depth of a point counted as in front of the camera [m].
 Z_MIN = 1e-6
-#: Vertex signs in the target frame, paper order (eq 49 uses adjacent ones, D = 2 s).
-VERTEX_SIGNS = ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0))
 
 #: The pinhole intrinsics (eq 33), shared with the VisionEstimator (same names, defaults).
 INTRINSICS = parameter_vars(CameraIntrinsics)
@@ -100,9 +107,10 @@ VARIABLES = (
     *inputs("target position (inertial)", "xt yt zt", "m"),
     Var("psit", "input", 0.0, "target heading", "rad"),
     *INTRINSICS,
-    Var("cam_x", PARAMETER, 0.0, "camera offset x in the body frame", "m"),
-    Var("cam_y", PARAMETER, 0.0, "camera offset y in the body frame", "m"),
-    Var("cam_z", PARAMETER, -0.05, "camera offset z in the body frame (below the CoM)", "m"),
+    Var("cam_x", PARAMETER, CAMERA_MOUNT[0], "camera offset x in the body frame", "m"),
+    Var("cam_y", PARAMETER, CAMERA_MOUNT[1], "camera offset y in the body frame", "m"),
+    Var("cam_z", PARAMETER, CAMERA_MOUNT[2], "camera offset z in the body frame (below the CoM)",
+        "m"),
     Var("cam_roll", PARAMETER, 0.0, "mount angle about x_body (before the flip)", "rad"),
     Var("cam_pitch", PARAMETER, 0.0, "mount angle about y_body (before the flip)", "rad"),
     Var("cam_yaw", PARAMETER, 0.0, "mount angle about z_body (before the flip)", "rad"),
@@ -110,7 +118,7 @@ VARIABLES = (
     Var("round_pixels", PARAMETER, False, "round the pixel coordinates", type=bool),
     Var("frame_rate", PARAMETER, 30.0, "images per second", "Hz"),
     Var("seed", PARAMETER, 0, "seed of the pixel noise", type=int),
-    Var("half_size", PARAMETER, 0.2, "half side of the square target", "m"),
+    Var("half_size", PARAMETER, TARGET_HALF_SIDE, "half side of the square target", "m"),
     *RENDERING,
     *outputs("vertex pixel coordinate u (along x_cam)", "u1 u2 u3 u4", "px", start=320.0),
     *outputs("vertex pixel coordinate n (along y_cam)", "n1 n2 n3 n4", "px", start=240.0),
@@ -194,12 +202,7 @@ class CameraModel(Model):
 
     def vertices(self):
         """The target's four vertices in the inertial frame, paper order."""
-        c, s = math.cos(self.psit), math.sin(self.psit)
-        h = self.half_size
-        return [
-            (self.xt + h * (c * sx - s * sy), self.yt + h * (s * sx + c * sy), self.zt)
-            for sx, sy in VERTEX_SIGNS
-        ]
+        return target_vertices(self.xt, self.yt, self.zt, self.psit, self.half_size)
 
     def project(self, rc, oc, point):
         """(eq 31) camera coordinates (X, Y, Z) of an inertial point: R_c^T (P - O_c)."""

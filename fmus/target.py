@@ -38,13 +38,16 @@ Motions (Integer parameter ``motion``):
    same seed gives the same motion. It starts at rest.
 
 The target's vertices (used by the Camera FMU) are (+/-s, +/-s, 0) in the target frame,
-s = ``half_size``; the target frame is rotated by psit about z.
+s = ``half_size`` (``estimators.geometry.TARGET_HALF_SIDE`` by default); the target frame is
+rotated by psit about z.
 """
 
 from __future__ import annotations
 
 import math
 import random
+
+from estimators.geometry import TARGET_HALF_SIDE
 
 from .model import (
     OUTPUT,
@@ -74,7 +77,7 @@ VARIABLES = (
     Var("t_stop", PARAMETER, 3.0, "stop-and-go: duration of a stop command", "s"),
     Var("manoeuvre_period", PARAMETER, 4.0, "random: mean time between manoeuvres", "s"),
     Var("seed", PARAMETER, 0, "seed of the random manoeuvres", type=int),
-    Var("half_size", PARAMETER, 0.2, "half side of the square target", "m"),
+    Var("half_size", PARAMETER, TARGET_HALF_SIDE, "half side of the square target", "m"),
     Var("xt", OUTPUT, 8.0, "target position x (inertial)", "m"),
     Var("yt", OUTPUT, 7.0, "target position y (inertial)", "m"),
     Var("zt", OUTPUT, 0.0, "target position z (on the ground plane)", "m"),

@@ -12,12 +12,14 @@ import math
 
 import numpy as np
 
+from .. import geometry
+from ..geometry import CAMERA_MOUNT, TARGET_HALF_SIDE, rotation_zyx
 from ..vision.equations import CameraIntrinsics
 
 #: The Camera FMU's default intrinsics (640 x 480, fu = fn = 500 px).
 DEFAULT_CAMERA = CameraIntrinsics()
-#: Vertex signs in the target frame, paper order (as fmus/camera.py).
-VERTEX_SIGNS = ((1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0))
+#: Vertex signs in the target frame, paper order (:data:`estimators.geometry.TARGET_VERTEX_SIGNS`).
+VERTEX_SIGNS = geometry.TARGET_VERTEX_SIGNS
 #: Smallest height of the camera above a plane for it to be drawn [m].
 H_MIN = 1e-6
 
@@ -25,20 +27,12 @@ H_MIN = 1e-6
 # -- geometry ----------------------------------------------------------------------------------
 
 
-def camera_pose(x, y, z, phi, theta, psi, offset=(0.0, 0.0, -0.05)):
+def camera_pose(x, y, z, phi, theta, psi, offset=CAMERA_MOUNT):
     """(R_c, O_c) of a camera with zero mount angles, as ``CameraModel.pose()``:
     ``R_c = R diag(1, -1, -1)``, ``O_c = (x, y, z) + R offset``, ``R = Rz(psi) Ry(theta)
-    Rx(phi)``."""
-    cf, sf = math.cos(phi), math.sin(phi)
-    ct, st = math.cos(theta), math.sin(theta)
-    cp, sp = math.cos(psi), math.sin(psi)
-    R = np.array(
-        [
-            [cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf],
-            [sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf],
-            [-st, ct * sf, ct * cf],
-        ]
-    )
+    Rx(phi)`` (:func:`estimators.geometry.rotation_zyx`); ``offset``: the camera mount in the
+    body frame."""
+    R = np.array(rotation_zyx(phi, theta, psi))
     return R @ np.diag([1.0, -1.0, -1.0]), np.array([x, y, z], dtype=float) + R @ np.asarray(
         offset, dtype=float
     )
@@ -52,16 +46,11 @@ def intrinsic_matrix(cam: CameraIntrinsics) -> np.ndarray:
 def target_vertices(target_pose, half_size: float) -> np.ndarray:
     """The target's vertices (4, 3) in the inertial frame, paper order.
 
-    ``P_i = (xt, yt, zt) + Rz(psit) (sx_i s, sy_i s, 0)``; ``target_pose = (xt, yt, zt, psit)``.
+    ``P_i = (xt, yt, zt) + Rz(psit) (sx_i s, sy_i s, 0)``; ``target_pose = (xt, yt, zt, psit)``
+    (:func:`estimators.geometry.target_vertices`).
     """
     xt, yt, zt, psit = (float(v) for v in target_pose)
-    c, s = math.cos(psit), math.sin(psit)
-    return np.array(
-        [
-            (xt + half_size * (c * sx - s * sy), yt + half_size * (s * sx + c * sy), zt)
-            for sx, sy in VERTEX_SIGNS
-        ]
-    )
+    return np.array(geometry.target_vertices(xt, yt, zt, psit, half_size))
 
 
 def project_points(R_c, O_c, points, cam: CameraIntrinsics = DEFAULT_CAMERA):
@@ -105,7 +94,7 @@ def random_view(
     rng: np.random.Generator,
     heights=(4.0, 25.0),
     max_tilt: float = math.radians(20.0),
-    half_size: float = 0.2,
+    half_size: float = TARGET_HALF_SIDE,
     margin: float = 2.0,
     cam: CameraIntrinsics = DEFAULT_CAMERA,
 ):

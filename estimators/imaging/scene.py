@@ -56,6 +56,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..geometry import TARGET_HALF_SIDE
 from ..vision.equations import CameraIntrinsics
 from .ground import TILE, frame_noise, ground_image, texture_tile
 from .projection import (
@@ -93,8 +94,8 @@ class Decoy:
     x: float
     y: float
     psi: float = 0.0
-    half_x: float = 0.2
-    half_y: float = 0.2
+    half_x: float = TARGET_HALF_SIDE  # [m] by default, the target's size
+    half_y: float = TARGET_HALF_SIDE
     contrast: float = -70.0
 
 
@@ -123,7 +124,7 @@ class Scene:
     """
 
     seed: int = 0
-    half_size: float = 0.2
+    half_size: float = TARGET_HALF_SIDE
     contrast: float = -70.0
     ground_mean: float = 140.0
     texture_std: float = 12.0
@@ -357,7 +358,7 @@ def place_decoys(
     ring=(1.2, 3.0),
     keep_out=(),
     clearance: float = 0.9,
-    half_size: float = 0.2,
+    half_size: float = TARGET_HALF_SIDE,
     contrast: float = -70.0,
 ) -> tuple[Decoy, ...]:
     """Decoys around ``centre``, by a seeded rule: kinds in turn ``rect`` (aspect 2 to 3),

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import rotation_zyx, thrust_direction
+from ..geometry import CAMERA_MOUNT, TARGET_HALF_SIDE, rotation_zyx, thrust_direction
 from ..parameters import CameraIntrinsics, parameter
 
 
@@ -53,7 +53,9 @@ class VisionError(ValueError):
 class VisionParameters:
     """The vision estimator's parameters (the VisionEstimator FMU's, generated from here)."""
 
-    half_size: float = parameter(0.2, "target half side s; adjacent vertices D = 2 s (eq 49)", "m")
+    half_size: float = parameter(
+        TARGET_HALF_SIDE, "target half side s; adjacent vertices D = 2 s (eq 49)", "m"
+    )
     r_opt: float = parameter(40.0, "radius of the optimal observation circle (eq 41)", "px")
     upsilon: float = parameter(0.8, "radius-scaling factor, 0 < upsilon <= 1 (eq 41)")
     flow_method: int = parameter(0, "optic flow: 0 finite difference, 1 Kalman")
@@ -72,7 +74,10 @@ class VisionParameters:
     com_reference: bool = parameter(
         False, "refer ex, ey, z_rel, z_d to the centre of mass instead of the camera"
     )
-    cam_offset: float = parameter(0.05, "camera distance below the centre of mass", "m")
+    #: the Camera's ``cam_z`` with the opposite sign (a system binds it with factor -1)
+    cam_offset: float = parameter(
+        -CAMERA_MOUNT[2], "camera distance below the centre of mass", "m"
+    )
 
 
 DEFAULT_PARAMETERS = VisionParameters()

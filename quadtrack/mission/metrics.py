@@ -18,7 +18,8 @@ The components of the roles and the settings come from the run's
   ``-z_rel_true'``, and so on).
 - ``altitude_error_rms``: ``z_rel_true - z_d`` (the camera's height) after ``settle`` s of tracking.
 - ``in_view_share``: share of the recorded tracking samples with all four vertices in the
-  image; ``losses``: number of in-view -> out-of-view transitions in tracking.
+  image; ``in_view_share_settled``: the same after ``in_view_settle`` seconds of tracking
+  (10 s by default); ``losses``: number of in-view -> out-of-view transitions in tracking.
 - ``control_effort``: integral of ``sum w_i^2`` over the run [rad^2/s].
 - ``chattering_index``: total variation of U2..U4 per second of tracking [N m/s].
 """
@@ -110,10 +111,9 @@ def mission_metrics(result: np.ndarray, spec: MissionSpec | None = None) -> dict
     visible = col("camera", "visible") > 0.5
     in_track = visible[after_track]
     metrics["in_view_share"] = float(in_track.mean()) if in_track.size else math.nan
+    in_view_settled = after_track & (t >= t_track + spec.in_view_settle)
     metrics["in_view_share_settled"] = (
-        float(visible[after_track & (t >= t_track + 10)].mean())
-        if (after_track & (t >= t_track + 10)).any()
-        else math.nan
+        float(visible[in_view_settled].mean()) if in_view_settled.any() else math.nan
     )
     metrics["losses"] = int(np.sum(in_track[:-1] & ~in_track[1:])) if in_track.size else 0
 

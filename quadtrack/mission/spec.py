@@ -1,19 +1,26 @@
 """The ``mission:`` section of a config: which components play which role, and the settings
 of the metrics and figures, stated once.
 
-``mission: {roles: {uav: name, ...}, figures: true, lock_radius: 0.3, settle: 20}`` is checked
-at load (:func:`check_section`): every role must name a component that has the variables the
-metrics and figures read. After a completed run the section writes ``metrics.json`` and,
-unless ``figures: false``, the paper's figures (``quadtrack.mission.outputs.SECTION``).
+``mission: {roles: {uav: name, ...}, figures: true, lock_radius: 0.3, settle: 20,
+in_view_settle: 10}`` is checked at load (:func:`check_section`): every role must name a
+component that has the variables the metrics and figures read. After a completed run the
+section writes ``metrics.json`` and, unless ``figures: false``, the paper's figures
+(``quadtrack.mission.outputs.SECTION``).
 
-The geometry the metrics need from the system (the camera's offset from the centre of mass,
-the search centre) is read from the components' parameters, not repeated here.
+What the metrics need from the system (the camera's frame rate and its mount on the body,
+the guidance's search centre, the controller's boundary layers, the estimator's reference
+point) is read from the loaded components' values (a system parameter bound to them
+included), else from the start values of their FMUs' model descriptions; the defaults of
+:class:`MissionSpec` are those of the project's models (``fmus.camera``, ``fmus.guidance``),
+never a copy.
 """
 
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
+from fmus.camera import CameraModel
+from fmus.guidance import MissionGuidanceModel
 from orchestrator.problems import Problems, close
 
 #: The component names of the roles in configs/paper.yaml.
@@ -35,7 +42,16 @@ REQUIRED = {
     "guidance": ("phase",),
     "controller": ("U2", "U3", "U4"),
 }  # fmt: skip
-KEYS = ("roles", "figures", "lock_radius", "settle")
+KEYS = ("roles", "figures", "lock_radius", "settle", "in_view_settle")
+#: The camera's parameters of its mount on the body (the camera role's) and the guidance's
+#: of the search centre.
+MOUNT = ("cam_x", "cam_y", "cam_z")
+SEARCH_CENTRE = ("x_search", "y_search")
+
+
+def _start(model, names: tuple[str, ...]) -> tuple:
+    """The start values of the project model's variables ``names`` (its Var table)."""
+    return tuple(model.variable(name).start for name in names)
 
 
 @dataclass(frozen=True)
@@ -46,10 +62,13 @@ class MissionSpec:
     figures: bool = True
     lock_radius: float = 0.3  # [m] true horizontal error below which the target is locked
     settle: float = 20.0  # [s] of tracking after which errors count as settled
+    #: [s] of tracking after which ``in_view_share_settled`` counts the samples in view
+    in_view_settle: float = 10.0
     #: [m] the camera's offset from the centre of mass in the body frame (cam_x, cam_y, cam_z)
-    camera_mount: tuple = (0.0, 0.0, -0.05)
-    frame_rate: float = 30.0  # [Hz] of the camera
-    search_centre: tuple = (8.0, 7.0)  # [m] the guidance's x_search, y_search
+    camera_mount: tuple = _start(CameraModel, MOUNT)
+    frame_rate: float = CameraModel.variable("frame_rate").start  # [Hz] of the camera
+    #: [m] the guidance's x_search, y_search
+    search_centre: tuple = _start(MissionGuidanceModel, SEARCH_CENTRE)
     #: the controller switches with sign(S) (every boundary layer Phi_* is 0): the paper's
     #: Fig. 7 and 9; else Fig. 8 and 10 (quadtrack.mission.figures)
     sign_function: bool = False
@@ -95,6 +114,11 @@ def _parameter(component, name: str, default: float) -> float:
     return default if value is None else float(value)
 
 
+def _parameters(component, names: tuple[str, ...], defaults: tuple) -> tuple:
+    """The Real parameters ``names`` of ``component`` (:func:`_parameter`)."""
+    return tuple(_parameter(component, n, d) for n, d in zip(names, defaults))
+
+
 def _flag(component, name: str) -> bool:
     """A Boolean parameter's value (:func:`_value`; an FMU's start is "true" or "false")."""
     value = _value(component, name)
@@ -118,30 +142,28 @@ def check_section(raw, comps: dict, check: Problems) -> MissionSpec:
                     f"component {name} cannot be the mission's {role}: it has no variable "
                     f"{', '.join(missing)}",
                 )
-    figures = check.boolean(raw, "figures", ("mission",), True)
-    lock_radius = check.number(raw, "lock_radius", ("mission",), 0.3, positive=True)
-    settle = check.number(raw, "settle", ("mission",), 20.0)
-    if settle is not None and settle < 0:
-        check.add(("mission", "settle"), f"expected a number >= 0 [s], got {settle!r}")
-        settle = None
+    defaults = MissionSpec()
+    figures = check.boolean(raw, "figures", ("mission",), defaults.figures)
+    lock_radius = check.number(raw, "lock_radius", ("mission",), defaults.lock_radius,
+                               positive=True)  # fmt: skip
+    durations = {}
+    for key in ("settle", "in_view_settle"):
+        value = check.number(raw, key, ("mission",), getattr(defaults, key))
+        if value is not None and value < 0:
+            check.add(("mission", key), f"expected a number >= 0 [s], got {value!r}")
+            value = None
+        durations[key] = getattr(defaults, key) if value is None else value
     camera = comps.get(roles.get("camera"))
     guidance = comps.get(roles.get("guidance"))
     controller = comps.get(roles.get("controller"))
-    defaults = MissionSpec()
     return MissionSpec(
         roles=roles,
         figures=figures is not False,
         lock_radius=lock_radius or defaults.lock_radius,
-        settle=defaults.settle if settle is None else settle,
-        camera_mount=tuple(
-            _parameter(camera, name, default)
-            for name, default in zip(("cam_x", "cam_y", "cam_z"), defaults.camera_mount)
-        ),
+        **durations,
+        camera_mount=_parameters(camera, MOUNT, defaults.camera_mount),
         frame_rate=_parameter(camera, "frame_rate", defaults.frame_rate),
-        search_centre=(
-            _parameter(guidance, "x_search", defaults.search_centre[0]),
-            _parameter(guidance, "y_search", defaults.search_centre[1]),
-        ),
+        search_centre=_parameters(guidance, SEARCH_CENTRE, defaults.search_centre),
         sign_function=_switches_by_sign(controller),
         estimates_at_com=_flag(comps.get(roles.get("vision")), "com_reference"),
     )

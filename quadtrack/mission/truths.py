@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from estimators.geometry import apply, rotation_of
+
 from .spec import MissionSpec
 
 
@@ -37,17 +39,13 @@ def optical_centre(result, spec: MissionSpec) -> np.ndarray:
     """``O_c = p + R m`` per recorded sample: an array of shape (n, 3); the centre of mass
     ``p`` when the estimates refer to it (``spec.estimates_at_com``)."""
     col = lambda name: _column(result, spec, "uav", name)  # noqa: E731
-    cf, sf = np.cos(col("phi")), np.sin(col("phi"))
-    ct, st = np.cos(col("theta")), np.sin(col("theta"))
-    cp, sp = np.cos(col("psi")), np.sin(col("psi"))
-    mx, my, mz = (0.0, 0.0, 0.0) if spec.estimates_at_com else spec.camera_mount
-    rows = (  # R m, R as in estimators.geometry.rotation_zyx
-        cp * ct * mx + (cp * st * sf - sp * cf) * my + (cp * st * cf + sp * sf) * mz,
-        sp * ct * mx + (sp * st * sf + cp * cf) * my + (sp * st * cf - cp * sf) * mz,
-        -st * mx + ct * sf * my + ct * cf * mz,
-    )
+    phi, theta, psi = col("phi"), col("theta"), col("psi")
+    # R per sample (estimators.geometry.rotation_of takes numpy arrays elementwise)
+    r = rotation_of(np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta), np.cos(psi),
+                    np.sin(psi))  # fmt: skip
+    mount = (0.0, 0.0, 0.0) if spec.estimates_at_com else spec.camera_mount
     position = np.column_stack([col("x"), col("y"), col("z")])
-    return position + np.column_stack(rows)
+    return position + np.column_stack(apply(r, mount))  # O_c = p + R m
 
 
 def vision_truths(result, spec: MissionSpec | None = None) -> dict[str, np.ndarray]:
