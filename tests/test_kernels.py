@@ -5,9 +5,11 @@ source to the last bit; the tests that need the compiled extension are skipped w
 compiler (or no mypyc) is installed.
 """
 
+import importlib.util
 import math
 import os
 import random
+import struct
 import subprocess
 import sys
 import zipfile
@@ -26,17 +28,76 @@ needs_compiler = pytest.mark.skipif(
 )
 
 
-def test_the_kernels_copies_of_the_kinematics_agree_to_the_last_bit():
+def _source(name: str):
+    """The kernel ``name`` as Python from its source file, whether or not the package's
+    ``plant``/``smc`` is the compiled extension."""
+    path = ROOT / "fmus" / "kernels" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"_kernel_source_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert not module.COMPILED
+    return module
+
+
+def _bits(values) -> tuple:
+    """The bit patterns of floats (NaN, infinities and signed zeros compared exactly)."""
+    return tuple(struct.pack("<d", v) for v in values)
+
+
+#: inputs where the arithmetic is special: zeros of both signs, quarter turns, the wrap
+#: points, huge, tiny and subnormal values, NaN (math.cos refuses infinities)
+SPECIAL = (0.0, -0.0, math.pi / 2, -math.pi / 2, math.pi, -math.pi, 2 * math.pi, 1e-300,
+           -5e-324, 1e6, -1e15, math.nan)  # fmt: skip
+
+
+def _angles(rng: random.Random, count: int):
+    """``count`` random (phi, theta, psi, p, q, r, a), then every special angle in each slot."""
+    for _ in range(count):
+        yield (*(rng.uniform(-3.2, 3.2) for _ in range(3)), *(rng.uniform(-20, 20) for _ in
+               range(3)), rng.uniform(-50, 50))  # fmt: skip
+    for special in SPECIAL:
+        for slot in range(7):
+            values = [0.3, -0.2, 1.1, 2.0, -1.5, 0.4, 7.0]
+            values[slot] = special
+            yield tuple(values)
+
+
+@pytest.mark.parametrize("build", ["loaded", "source"])
+def test_the_kernels_copies_of_the_kinematics_agree_to_the_last_bit(build):
+    """The kernels' copies of eq (5)/(7), eq (8), the angle wrapping and R^T (the
+    accelerometer's rotation) against the one source, :mod:`estimators.geometry`, over many
+    random and every special input: the kernels as loaded (the compiled extension where one
+    is built) and as Python from their source files."""
+    kernel_plant, kernel_smc = (plant, smc) if build == "loaded" else map(_source, ("plant", "smc"))
     rng = random.Random(3)
-    for _ in range(2000):
-        phi, theta, psi = (rng.uniform(-3.2, 3.2) for _ in range(3))
-        p, q, r = (rng.uniform(-20, 20) for _ in range(3))
-        assert plant.thrust_direction(phi, theta, psi) == kinematics.thrust_direction(
-            phi, theta, psi
+    c = (1.0, 1.0, 1.0, 1.0, 0.0, 0.3, 0.4, 0.5, 0.0, 0.0, 0.0, 9.81)
+    for phi, theta, psi, p, q, r, a in _angles(rng, 20000):
+        assert _bits(kernel_plant.thrust_direction(phi, theta, psi)) == _bits(
+            kinematics.thrust_direction(phi, theta, psi)
         )
-        assert plant.euler_rates(phi, theta, p, q, r) == kinematics.euler_rates(phi, theta, p, q, r)
-        a = rng.uniform(-50, 50)
-        assert smc.wrap_angle(a) == kinematics.wrap_angle(a)
+        assert _bits(kernel_plant.euler_rates(phi, theta, p, q, r)) == _bits(
+            kinematics.euler_rates(phi, theta, p, q, r)
+        )
+        assert _bits([kernel_smc.wrap_angle(a)]) == _bits([kinematics.wrap_angle(a)])
+        # the accelerometer's R^T f: drag and a disturbance (no thrust, not landed)
+        state = (0.0, 0.0, 1.0, p, q, r, phi, theta, psi, 0.0, 0.0, 0.0)
+        dist = (a, -a, 0.5 * a, 0.0, 0.0, 0.0)
+        force = ((-0.3 * p + a) / 1.0, (-0.4 * q + -a) / 1.0, (-0.5 * r + 0.5 * a) / 1.0)
+        expected = kinematics.apply_transpose(kinematics.rotation_zyx(phi, theta, psi), force)
+        got = kernel_plant.specific_force(state, 0.0, c, dist, False)
+        # (+ U1 / m: the thrust along z_body, 0 here)
+        assert _bits(got) == _bits((*expected[:2], expected[2] + 0.0))
+
+
+def test_the_kernels_keep_their_copies_because_an_import_costs_a_compiled_kernel_five_fold():
+    """Why the copies stay (benchmarks/bench_kernel_import.py measures it): a compiled
+    module calls a function of another, uncompiled module through Python. The copies are
+    the kernels' own functions, called natively."""
+    source = (ROOT / "fmus" / "kernels" / "plant.py").read_text()
+    assert "def thrust_direction(" in source and "def euler_rates(" in source
+    assert "estimators" not in "".join(
+        line for line in source.splitlines() if line.startswith(("import", "from"))
+    )
 
 
 @needs_compiler
