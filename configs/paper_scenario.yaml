@@ -31,6 +31,20 @@ experiment:
   seed: 7
   algorithm: gauss-seidel
 
+# The physical facts that several components carry, each stated once for the system and
+# bound to every component's own parameter (docs/config.md, "System parameters"). Without a
+# value each takes the models' common default (estimators/geometry.py: a 0.2 m half side, the
+# camera 5 cm below the centre of mass); set one here, in a config that extends this one
+# (parameters: {target_half_side: 0.25}) or with --set parameters.target_half_side=0.25.
+parameters:
+  target_half_side:
+    description: half side of the square target (vertices +/-s, +/-s, 0)
+    bind: [target.half_size, camera.half_size, vision.half_size]
+  camera_mount_z:
+    description: the camera's z in the body frame (z up; below the centre of mass < 0)
+    # the estimator's cam_offset is the camera's distance below the centre of mass: -cam_z
+    bind: [camera.cam_z, {to: vision.cam_offset, factor: -1.0}]
+
 components:
   uav:
     fmu: Quadrotor

@@ -60,6 +60,30 @@ class Connection:
 
 
 @dataclass(frozen=True)
+class Binding:
+    """One component parameter a system parameter sets: ``target = factor value + offset``
+    (factor and offset on Reals only)."""
+
+    target: Variable
+    factor: float = 1.0
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class SystemParameter:
+    """A value set once per system and bound to the components' own parameters (SSP 1.0's
+    system parameter connector and its parameter bindings; docs/config.md, "System
+    parameters")."""
+
+    name: str
+    type: str  # the FMI type of the first bound parameter
+    value: Any
+    unit: str  # "" if none
+    description: str
+    bindings: tuple[Binding, ...]
+
+
+@dataclass(frozen=True)
 class Event:
     tick: int
     end_tick: int | None  # None: the value stays
@@ -82,6 +106,8 @@ class System:
     # Extra top-level sections (e.g. ``mission:``), checked by the Section given to load():
     # name -> what its check returned.
     sections: dict = field(default_factory=dict, compare=False)
+    # The system parameters (``parameters:``); their bound values are in the components'.
+    parameters: tuple[SystemParameter, ...] = ()
 
     def component(self, name: str) -> Component:
         return next(c for c in self.components if c.name == name)

@@ -39,6 +39,7 @@ from .loader import (
     parent_files,
     resolve_connections,
 )
+from .parameters import check_parameters, normalize
 from .wiring import check_connections, check_events, check_record, ticks_of
 
 EXPERIMENT_KEYS = (
@@ -304,6 +305,8 @@ def check_system(
     check.keys(data, (*CORE_KEYS, *sections), ())
     experiment = _experiment(data, check)
     comps, parts = _components(data, experiment, models, check)
+    parameters, comps = check_parameters(data, comps, check)
+    parts = [comps[c.name] for c in parts]
     connections = check_connections(data.get("connections"), comps, check)
     record, record_every = check_record(data.get("record"), comps, experiment.step, check)
     events = check_events(data.get("events"), comps, connections, experiment, check)
@@ -330,6 +333,7 @@ def check_system(
         tuple(check.warnings),
         data,
         checked,
+        parameters,
     )
 
 
@@ -350,7 +354,7 @@ def load(
     if isinstance(config, dict):
         source = "<dict>"
         check_tree(config, source)
-        data = copy.deepcopy(config)
+        data = normalize(copy.deepcopy(config))
         for key in ("extends", "include"):
             parents = data.pop(key, None)
             for parent in parent_files(parents, source, key) if parents is not None else ():

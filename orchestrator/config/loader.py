@@ -10,9 +10,13 @@ import yaml
 
 from ..errors import ConfigError, ValidationError
 from ..problems import close
+from .parameters import normalize, override_path
 
 #: The top-level keys the core understands; a caller adds its own sections (config.load).
-CORE_KEYS = ("extends", "include", "experiment", "components", "connections", "record", "events")
+CORE_KEYS = (
+    "extends", "include", "experiment", "parameters", "components", "connections", "record",
+    "events",
+)  # fmt: skip
 
 
 class Origins:
@@ -263,7 +267,7 @@ def load_file(path: Path, origins: Origins, seen: tuple = ()) -> dict:
     path = path.resolve() if path.exists() else path
     if path in seen:
         raise ConfigError(f"{path}: extends itself (through {' -> '.join(map(str, seen))})")
-    data = read_yaml(path)
+    data = normalize(read_yaml(path))
     absolute_fmus(data, path.parent)
     merged: dict = {}
     for key in ("extends", "include"):
@@ -288,8 +292,9 @@ def parse_value(text: str):
 
 def apply_overrides(data: dict, overrides, origins: Origins, top_keys=CORE_KEYS) -> dict:
     """``comp.var=value`` sets a component's parameter or start value; ``experiment.stop=5``
-    (or any other top-level dotted path) sets that key. ``overrides`` is a list of strings or
-    a mapping of dotted keys to values."""
+    (or any other top-level dotted path) sets that key; ``parameters.NAME=value`` the value
+    of the system parameter NAME. ``overrides`` is a list of strings or a mapping of dotted
+    keys to values."""
     items = overrides.items() if isinstance(overrides, dict) else None
     if items is None:
         items = []
@@ -301,7 +306,9 @@ def apply_overrides(data: dict, overrides, origins: Origins, top_keys=CORE_KEYS)
     data = copy.deepcopy(data)
     for key, value in items:
         head, _, rest = key.partition(".")
-        if head in top_keys:
+        if head == "parameters":
+            path = override_path(key, data)
+        elif head in top_keys:
             path = [head, *rest.split(".")]
         else:
             known = data.get("components") or {}
