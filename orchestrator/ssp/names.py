@@ -17,6 +17,7 @@ NS = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+    "ssm": "http://ssp-standard.org/SSP1/SystemStructureParameterMapping",
 }
 OSP_TYPE = "com.opensimulationplatform"
 #: The annotation that carries the config keys SSP has no element for (JSON), and its

@@ -4,8 +4,8 @@
 :func:`orchestrator.config.load` checks like a YAML file (``load("system.ssp")`` dispatches
 on the suffix): components with their FMU paths, parameters and start values (split by the
 FMU's causality), connections with their linear transformations, the default experiment, and
-the multiples from the step size hints. Every problem is a one-line :class:`ConfigError`
-naming the file and the element.
+the multiples from the step size hints, the system parameters (:mod:`.parameters`). Every
+problem is a one-line :class:`ConfigError` naming the file and the element.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from ..errors import ConfigError, FmuError
 from ..fmi.archive import extracted
 from ..problems import Problems
 from .names import CONFIG_TYPE, FMU_TYPE, NS, OSP_TYPE, qname
+from .parameters import mapping_entries, parameter_connection, read_parameters
 
 _TYPES = ("Real", "Integer", "Boolean", "String")  # the SSP value types read (any FMI version)
 
@@ -126,11 +127,17 @@ def read_ssp(path) -> dict:
             if name in components:
                 reader.fail(f"ssd:Component {name!r}", "a second component of this name")
             components[name] = spec
+    entries: list = []  # the system's parameter mapping
+    values = _bound_values(system, folder, "ssd:System", reader, entries)
+    parameters = read_parameters(system, values, entries, components, reader)
     connections = [
         _connection(c, i, components, reader)
         for i, c in enumerate(system.findall("ssd:Connections/ssd:Connection", NS))
+        if not parameter_connection(c, parameters)
     ]
     config: dict = {"experiment": {**(extras.pop("experiment", None) or {}), **experiment}}
+    if parameters:
+        config["parameters"] = parameters
     config["components"] = components
     config["connections"] = connections
     config.update({k: v for k, v in extras.items() if v is not None})  # record, events, ...
@@ -226,8 +233,10 @@ def _component(el, folder: Path, step: float, reader: _Reader):
     return name, spec
 
 
-def _bound_values(el, folder: Path, where: str, reader: _Reader) -> dict:
-    """The values of a component's parameter bindings (files and inline sets), in order."""
+def _bound_values(el, folder: Path, where: str, reader: _Reader, entries=None) -> dict:
+    """The values of an element's parameter bindings (files and inline sets), in order; the
+    entries of their parameter mappings go into ``entries`` (the system's; a component's
+    mapping is not supported)."""
     from lxml import etree
 
     values: dict = {}
@@ -245,7 +254,9 @@ def _bound_values(el, folder: Path, where: str, reader: _Reader) -> dict:
             values.update(_parameter_values(reader, pset, f"{source}"))
         for pset in binding.findall("ssd:ParameterValues/ssv:ParameterSet", NS):
             values.update(_parameter_values(reader, pset, f"{bw}/ssv:ParameterSet"))
-        if binding.find("ssd:ParameterMapping", NS) is not None:
+        if entries is not None:
+            entries.extend(mapping_entries(binding, reader, bw))
+        elif binding.find("ssd:ParameterMapping", NS) is not None:
             reader.fail(bw, "ssd:ParameterMapping is not supported")
     return values
 

@@ -25,6 +25,9 @@
     source=...``. Every set has the one name :data:`orchestrator.ssp.names.PARAMETER_SET`
     (``initialValues``): libcosim and this master apply every bound set; ecos applies the sets
     of the name it is given (``--parameterSet initialValues``).
+System parameters
+    a parameter connector of the system each, their values and mapping onto the components'
+    parameters in the system's own parameter bindings (:mod:`orchestrator.ssp.parameters`).
 
 What SSP has no element for (the algorithm, the seed, the initialization settings, ``record``,
 ``events``, and a caller's own sections such as ``mission``) travels in a top-level
@@ -55,11 +58,12 @@ from .names import (
     step_size_hint,
     value_text,
 )
+from .parameters import write_parameters
 
 _KINDS = ("input", "output")
 #: Config sections that SSP has elements for; every other top-level key travels in the
 #: config annotation (names.CONFIG_TYPE).
-_IN_SSP = ("extends", "include", "experiment", "components", "connections")
+_IN_SSP = ("extends", "include", "experiment", "parameters", "components", "connections")
 
 
 def export_ssp(system: System, path, generation_tool: str = "fmi-orchestrator") -> Path:
@@ -88,6 +92,7 @@ def export_ssp(system: System, path, generation_tool: str = "fmi-orchestrator") 
         )
     if system.connections:
         _connections_element(sys_el, system.connections)
+    write_parameters(root, sys_el, elements, system)
     _default_experiment(root, system.experiment)
     _extras_annotation(root, system)
     ssd = etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)

@@ -35,7 +35,7 @@ import numpy as np
 from orchestrator.config.loader import Origins, load_file, parse_value, read_yaml
 from orchestrator.engine.run_record import portable_path
 from orchestrator.errors import ConfigError, ValidationError
-from orchestrator.fmi.types import start_value
+from orchestrator.fmi.types import TYPES, start_value
 from orchestrator.problems import Problems, close
 
 from ..mission.metrics import METRICS
@@ -148,6 +148,11 @@ def _base_value(system, key: str):
             return None, False, f"unknown experiment key{close(name, ('start', 'stop', 'step'))}"
         value = getattr(system.experiment, name)
         return value, isinstance(value, int) and not isinstance(value, bool), None
+    if head == "parameters":  # a system parameter (docs/config.md)
+        known = {p.name: p for p in system.parameters}
+        if name not in known:
+            return None, False, f"unknown system parameter {name!r}{close(name, known)}"
+        return known[name].value, TYPES[known[name].type].family == "Integer", None
     names = [c.name for c in system.components]
     if head not in names:
         return None, False, f"unknown component {head!r}{close(head, names)}"
@@ -247,7 +252,7 @@ def load_campaign(path) -> Campaign:
     for key, entry in vary.items():
         key = str(key)
         if "." not in key:
-            problems.add(("vary", key), "expected comp.var or experiment.key")
+            problems.add(("vary", key), "expected comp.var, experiment.key or parameters.name")
             continue
         draw = check_draw(problems, key, entry)
         value, integer, problem = _base_value(system, key)
@@ -267,7 +272,7 @@ def load_campaign(path) -> Campaign:
         draws.append(draw)
     for key in grid:
         if "." not in str(key):
-            problems.add(("grid", key), "expected comp.var or experiment.key")
+            problems.add(("grid", key), "expected comp.var, experiment.key or parameters.name")
             continue
         _value, _integer, problem = _base_value(system, str(key))
         if problem:
