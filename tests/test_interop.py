@@ -137,6 +137,25 @@ def test_paper_system_in_ecos_applies_every_parameter_and_matches_jacobi(tmp_pat
     assert ours["uav.z"][-1] > 0.5
 
 
+@needs_libcosim
+@pytest.mark.skipif(not HAVE_ECOS, reason="ecospy cannot be loaded (apt-get install libtbb12)")
+def test_libcosim_and_ecos_apply_system_parameters_through_the_components_sets(tmp_path):
+    """Neither tool applies the system's own parameter bindings (both load them, and both
+    refuse a connection from a system connector): they get a system parameter's value from
+    the copy the export writes into each bound component's parameter set."""
+    sets = ["parameters.target_half_side=0.25", "parameters.camera_mount_z=-0.08"]
+    ssp = export_ssp(PAPER, tmp_path / "bound.ssp", sets, stop=0.01, algorithm="jacobi")
+    names = ["target.half_size", "camera.half_size", "vision.half_size", "camera.cam_z",
+             "vision.cam_offset"]  # fmt: skip
+    expected = [0.25, 0.25, 0.25, -0.08, 0.08]
+    for name in ("libcosim-ssp", "ecos-ssp"):
+        out = tmp_path / f"{name}.json"
+        tool(name, ssp, "--stop", 0.01, "--every", 10,
+             *[a for n in names for a in ("--var", n)], "--out", out)  # fmt: skip
+        theirs = json.loads(out.read_text())
+        assert [theirs[n][-1] for n in names] == expected, name
+
+
 # -- each FMU alone: fmpy.simulate_fmu and libcosim vs simulate_single -----------------------
 
 STOP, STEP = 0.5, 1e-3
