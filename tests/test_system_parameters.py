@@ -216,3 +216,34 @@ def test_the_cli_sets_a_system_parameter_and_run_json_records_the_bound_values(t
                      "guidance": None, "controller": None}  # fmt: skip
     assert info["resolved"]["parameters"]["target_half_side"]["value"] == 0.25
     assert math.isclose(dict(info["component_values"]["vision"])["cam_offset"], 0.05)
+
+
+def test_a_campaign_varies_a_system_parameter_around_its_value(tmp_path):
+    """``vary: {parameters.NAME: ...}`` draws around the system parameter's value, and the
+    run's ``--set`` gives every bound parameter the drawn value."""
+    from quadtrack.campaign.spec import load_campaign
+
+    spec = tmp_path / "campaign.yaml"
+    spec.write_text(yaml.safe_dump({
+        "base": PAPER, "runs": 3, "seed": 5, "set": {"experiment.stop": 0.01},
+        "vary": {"parameters.target_half_side": {"dist": "uniform", "relative": 0.1}},
+        "grid": {"parameters.camera_mount_z": [-0.05, -0.1]},
+    }))  # fmt: skip
+    campaign = load_campaign(spec)
+    for i in range(3):
+        run_spec = campaign.run_spec(i)
+        drawn = run_spec["params"]["parameters.target_half_side"]
+        assert 0.2 * 0.9 <= drawn <= 0.2 * 1.1
+        system = load(PAPER, run_spec["set"])
+        assert [values(system, n)["half_size"] for n in ("target", "camera", "vision")] == [
+            drawn
+        ] * 3
+        assert values(system, "vision")["cam_offset"] == -run_spec["params"][
+            "parameters.camera_mount_z"
+        ]
+    spec.write_text(yaml.safe_dump({"base": PAPER, "vary": {"parameters.target_halfside": {
+        "dist": "uniform", "relative": 0.1}}}))  # fmt: skip
+    with pytest.raises(ValidationError) as info:
+        load_campaign(spec)
+    assert "vary.parameters.target_halfside: unknown system parameter 'target_halfside' (did " \
+           "you mean target_half_side?)" in str(info.value)  # fmt: skip
