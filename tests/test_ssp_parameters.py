@@ -117,7 +117,8 @@ def _other_tool(tmp_path, fmu, values: str, extra_camera: str = "") -> Path:
     the system, its value in the system's bindings, connections to the components."""
     real = '<ssd:Connector name="{}" kind="parameter"><ssc:Real/></ssd:Connector>'
     body = f"""<ssd:System name="root">
-  <ssd:Connectors>{real.format("size")}{real.format("mount")}</ssd:Connectors>
+  <ssd:Connectors>{real.format("size")}{real.format("mount")}{real.format("unused")}
+  </ssd:Connectors>
   <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
     <ssv:ParameterSet version="1.0" name="p"><ssv:Parameters>{values}</ssv:Parameters>
     </ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
@@ -150,10 +151,12 @@ def _real(name, value):
 
 def test_the_connection_form_of_another_tool_is_read(tmp_path, fmu):
     """Both orientations of a system-to-component connection bind; ``camera.f``, a
-    hierarchical name in the system's bindings, sets that component's parameter."""
+    hierarchical name in the system's bindings, sets that component's parameter; a parameter
+    connector of the system that binds nothing is left out."""
     values = _real("size", 0.3) + _real("mount", 0.07) + _real("camera.f", 0.005)
     system = load(_other_tool(tmp_path, fmu, values), stop=0.01)
     found = {p.name: p for p in system.parameters}
+    assert set(found) == {"size", "mount"}  # the connector that binds nothing is left out
     assert [b.target.full for b in found["size"].bindings] == ["target.half_size",
                                                                "camera.half_size"]  # fmt: skip
     assert dict(system.component("target").values)["half_size"] == 0.3

@@ -203,7 +203,8 @@ def read_parameters(system_el, values: dict, entries: list, components: dict, re
                         "parameter connector of the system or component.variable")  # fmt: skip
     for spec in found.values():
         _drop_copies(spec, components)
-    return found
+    # a parameter connector of the system that binds nothing sets nothing: left out
+    return {name: spec for name, spec in found.items() if spec["bind"]}
 
 
 def _binding(target: str, factor: float, offset: float):
