@@ -90,7 +90,7 @@ components:
       # phase (section 2.2). The optic-flow dez of a 40 px target is noisy and, fed to the z
       # loop, drove a 1 Hz vertical oscillation of +/-7 cm (guidance.track_dez_source: 0).
       track_dez_source: 1
-      # GPS-free tracking (fmus/track_navigation.py; docs/guidance.md): in track the errors,
+      # GPS-free tracking (fmus/parts/track_navigation.py; docs/guidance.md): in track the errors,
       # their rates and the target's acceleration come from Kalman filters on vision, IMU
       # and altimeter (dez = -vz from the altitude filter instead of the GPS of
       # track_dez_source 1), the feedforward ddx_d ddy_d from the target's estimate.
