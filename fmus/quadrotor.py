@@ -40,6 +40,7 @@ from .model import (
     require_non_negative,
     require_positive,
 )
+from .parts import sensors as _sensors
 from .parts.airframe import airframe_parameters
 
 VARIABLES = (
@@ -87,6 +88,10 @@ VARIABLES = (
     Var("alt", OUTPUT, 0.1, "altimeter: height above the ground plane", "m"),
     *outputs("accelerometer: specific force R^T (xi'' + g e3), body frame",
              "imu_ax imu_ay imu_az", "m/s2"),
+    # the MEMS sensors (fmus/parts/sensors.py, docs/sensors.md), last: the variables above
+    # keep their value references
+    *_sensors.PARAMETERS,
+    *_sensors.OUTPUTS,
 )  # fmt: skip
 
 
@@ -147,6 +152,8 @@ class QuadrotorModel(Model):
         # The motors start at the commanded speeds (a lagged motor then follows later commands).
         self._motor = tuple(self._clip(w) for w in (self.w1, self.w2, self.w3, self.w4))
         self._landed = z0 == 0.0
+        _sensors.check(self.__dict__, require)
+        self._mems = _sensors.Sensors(self.__dict__, self.seed)
         self._write_outputs(self.wrenches(*self._motor)[0])
 
     def _clip(self, w: float) -> float:
@@ -211,6 +218,7 @@ class QuadrotorModel(Model):
         (self.imu_ax, self.imu_ay, self.imu_az), acc.gauss_next = _plant.sensors(
             list(force), self._acc_sigmas, acc.random, acc.gauss_next
         )
+        self._mems.sample(self._now, self._state, force, values)
         if denied:
             self._deny_gps(values)
 
