@@ -19,6 +19,7 @@ MODELS: dict[str, str] = {
     "Camera": "camera:CameraModel",
     "VisionEstimator": "vision_estimator:VisionEstimatorModel",
     "Wind": "wind:WindModel",
+    "AttitudeEstimator": "attitude_estimator:AttitudeEstimatorModel",
 }
 
 
