@@ -51,7 +51,8 @@ VARIABLES = (
         type=bool),
 )  # fmt: skip
 
-_GAINS = ("k_acc", "k_acc_align", "align_time", "vel_bandwidth", "k_mag", "bias_limit")
+_GAINS = ("k_acc", "k_acc_align", "align_time", "vel_bandwidth", "vel_bandwidth_align", "k_mag",
+          "bias_limit")
 
 
 class AttitudeEstimatorModel(Model):

@@ -21,7 +21,8 @@ The correction c (body frame) has two parts:
   Linearised at hover per tilt axis: ``nu' = -k_v nu + g delta``, ``delta' = -k_1 nu +
   beta``, ``beta' = -k_I k_1 nu`` (beta the bias error): the characteristic polynomial
   ``s^3 + k_v s^2 + g k_1 s + g k_1 k_I``; the gains put its three poles at -p
-  (``vel_bandwidth`` p): ``k_v = 3p, k_1 = 3p^2 / g, k_I = p / 3``.
+  (``vel_bandwidth`` p; ``vel_bandwidth_align`` in the first ``align_time`` seconds, to learn
+  the gyro bias fast): ``k_v = 3p, k_1 = 3p^2 / g, k_I = p / 3``.
 * **tilt, GPS out of use** (gravity-referenced): the direction of f against the estimated
   vertical ``v_b = R^T e3``, weighted by how close |f| is to g::
 
@@ -42,7 +43,10 @@ The correction c (body frame) has two parts:
 The outputs are the Euler angles of q, the bias-corrected rates ``omega_m - b`` and the yaw
 Euler rate ``psi' = (sin(phi) q + cos(phi) r) / cos(theta)`` (eq 5); psi is unwrapped
 (continuous), as the plant's. The first step with a usable accelerometer aligns the estimate:
-roll and pitch from f, yaw from the levelled m.
+roll and pitch from f, yaw from the levelled m. Then for ``level_time`` the gravity reference
+alone, fast (gain 3 / level_time), at any |f| and without bias learning: one sample's noise
+tilts the first estimate by about sigma_f / g (0.3 deg for the BMI088 at 1 kHz), and this
+averages it away.
 """
 
 from __future__ import annotations
@@ -67,11 +71,17 @@ class AttitudeParameters:
         1.0, "the same in the first align_time if the GPS has not been in use", "1/s"
     )
     align_time: float = parameter(10.0, "the alignment: its fast gravity reference", "s")
+    level_time: float = parameter(
+        0.3, "the levelling: gravity reference of gain 3/level_time, no bias, no GPS", "s"
+    )
     acc_band: float = parameter(
         0.1, "accelerometer weight 0 where ||f| - g| >= acc_band g (1 at |f| = g)", "1"
     )
     vel_bandwidth: float = parameter(
         0.5, "pole p of the velocity-aided tilt loop (GPS in use): gains 3p, 3p^2/g, p/3", "rad/s"
+    )
+    vel_bandwidth_align: float = parameter(
+        1.5, "the same pole in the first align_time (the gyro bias learned fast)", "rad/s"
     )
     k_mag: float = parameter(0.3, "gain of the magnetometer's heading (bias gain k_mag/4)", "1/s")
     bias_limit: float = parameter(0.05, "largest gyro-bias estimate per axis", "rad/s")
@@ -87,8 +97,9 @@ class AttitudeParameters:
 
     def check(self) -> None:
         """Raise ValueError naming the first bad parameter."""
-        for name in ("k_acc", "k_acc_align", "align_time", "acc_band", "vel_bandwidth", "k_mag",
-                     "bias_limit", "gps_gate", "gps_max_accel", "gps_timeout", "g"):  # fmt: skip
+        for name in ("k_acc", "k_acc_align", "align_time", "level_time", "acc_band",
+                     "vel_bandwidth", "vel_bandwidth_align", "k_mag", "bias_limit", "gps_gate",
+                     "gps_max_accel", "gps_timeout", "g"):  # fmt: skip
             value = getattr(self, name)
             if not (value >= 0.0 and math.isfinite(value)):
                 raise ValueError(f"{name} = {value}: expected a finite number >= 0")
@@ -119,13 +130,14 @@ class ComplementaryFilter:
     def __init__(self, params: AttitudeParameters):
         params.check()
         self.params = params
-        p = params.vel_bandwidth
-        self._k_v, self._k_1, self._k_i_vel = 3.0 * p, 3.0 * p * p / params.g, p / 3.0
+        self._vel_gains = [_velocity_gains(p, params.g)
+                           for p in (params.vel_bandwidth_align, params.vel_bandwidth)]  # fmt: skip
         self.gps = GpsMonitor(params.gps_gate, params.gps_max_accel, params.gps_timeout)
         self.q = (1.0, 0.0, 0.0, 0.0)
         self.bias = [0.0, 0.0, 0.0]
         self.v = [0.0, 0.0, 0.0]
         self.aligned = False
+        self._start = 0.0  # when the levelling began
         self.gps_used = False
         self._gps_ever = False  # the GPS has aided (the bias is learned: no fast alignment)
         self.phi = self.theta = self.psi = 0.0
@@ -153,8 +165,11 @@ class ComplementaryFilter:
     def step(self, now: float, h: float, gyro, f, m, v_gps, gps_valid: bool = True) -> None:
         """One sample: gyro (rad/s), f (m/s2), m (any unit), v_gps (m/s, inertial) held
         over the step ``h`` ending at ``now``."""
-        if not self.aligned and not self.align(f, m):
-            return
+        if not self.aligned:
+            self._start = now
+            if not self.align(f, m):
+                return
+        levelling = now - self._start < self.params.level_time
         pr = self.params
         R = quat.rotation(self.q)
         fx, fy, fz = f
@@ -162,7 +177,7 @@ class ComplementaryFilter:
         fix = R[0][0] * fx + R[0][1] * fy + R[0][2] * fz
         fiy = R[1][0] * fx + R[1][1] * fy + R[1][2] * fz
         fiz = R[2][0] * fx + R[2][1] * fy + R[2][2] * fz
-        accept, reset = self.gps.update(now, tuple(v_gps), gps_valid, self.v)
+        accept, reset = self.gps.update(now, tuple(v_gps), gps_valid and not levelling, self.v)
         v = self.v
         if reset:
             v[0], v[1], v[2] = v_gps
@@ -171,15 +186,14 @@ class ComplementaryFilter:
         if self.gps.in_use:  # velocity-aided tilt
             nx, ny, nz = ((v_gps[0] - v[0], v_gps[1] - v[1], v_gps[2] - v[2]) if accept
                           else (0.0, 0.0, 0.0))  # fmt: skip
-            k = self._k_1 / pr.g
+            k_v, k_1, k_i = self._vel_gains[now > pr.align_time]
+            k = k_1 / pr.g
             wx = k * (fiy * nz - fiz * ny)  # (k_1/g) (R f) x nu, inertial z part removed
             wy = k * (fiz * nx - fix * nz)
             # c_tilt = R^T w
             cx = R[0][0] * wx + R[1][0] * wy
             cy = R[0][1] * wx + R[1][1] * wy
             cz = R[0][2] * wx + R[1][2] * wy
-            k_i = self._k_i_vel
-            k_v = self._k_v
             v[0] += h * (fix + k_v * nx)
             v[1] += h * (fiy + k_v * ny)
             v[2] += h * (fiz - pr.g + k_v * nz)
@@ -190,6 +204,8 @@ class ComplementaryFilter:
             aligning = now <= pr.align_time and not self._gps_ever
             k_acc = pr.k_acc_align if aligning else pr.k_acc
             k_i = 0.25 * k_acc  # critically damped: a double pole at -k_acc/2
+            if levelling:  # fast, at any |f| (the take-off's acceleration is vertical)
+                k_acc, k_i, weight = 3.0 / pr.level_time, 0.0, 1.0
             if weight > 0.0 and norm > 0.0:
                 k = k_acc * weight / norm
                 bx, by, bz = R[2]  # v_b = R^T e3: the third row of R
@@ -223,3 +239,8 @@ class ComplementaryFilter:
         self.psi = psi if first else self.psi + wrap_angle(psi - self.psi)  # unwrapped
         self.p, self.q_rate, self.r = px, py, pz
         self.psi_dot = (math.sin(phi) * py + math.cos(phi) * pz) / math.cos(theta)  # (eq 5)
+
+
+def _velocity_gains(p: float, g: float) -> tuple[float, float, float]:
+    """``(k_v, k_1, k_I)`` putting the three poles of the velocity-aided tilt loop at -p."""
+    return 3.0 * p, 3.0 * p * p / g, p / 3.0
