@@ -4,8 +4,9 @@ structure with its dependencies.
 
 * Units: every Real variable has one; a dimensionless quantity has the unit ``"1"``
   (:func:`unit_of`). ``UnitDefinitions`` lists each unit used, with its ``BaseUnit``
-  exponents of the SI base units (kg, m, s, rad) where it is an SI unit (:data:`BASE_UNITS`);
-  pixels are not, and are declared without one.
+  exponents of the SI base units (kg, m, s, A, rad) where it is an SI unit
+  (:data:`BASE_UNITS`); pixels, and the noise densities per sqrt(Hz) (a half power), are not,
+  and are declared without one.
 * Model structure: none of the models has direct feedthrough (an output changes only in a
   step), so every output's ``Unknown`` in ``Outputs`` declares ``dependencies=""``; outputs
   are ``initial="calculated"`` (their values exist once the model is initialized from its
@@ -41,6 +42,7 @@ BASE_UNITS: dict[str, dict[str, int]] = {
     "N.m.s2": {"kg": 1, "m": 2},  # drag torque and friction coefficients
     "N.s/m": {"kg": 1, "s": -1},  # translational drag
     "kg.m2": {"kg": 1, "m": 2},
+    "T": {"kg": 1, "s": -2, "A": -1},  # tesla: the magnetometer's field
 }
 
 

@@ -12,7 +12,7 @@ downward rangefinder, each sampled and held at its own rate from a seeded genera
   barometer is zeroed on the ground) and white noise;
 * rangefinder: the slant range ``z / (cos(phi) cos(theta))`` to the flat ground z = 0 along
   the body's -z axis, plus white noise, valid between its minimum and maximum range (outside
-  it the reading holds its last valid value and ``range_valid`` is false).
+  it the reading is the nearer limit, without noise, and ``range_valid`` is false).
 
 A sensor whose every error is zero outputs the truth exactly; the generators are
 ``random.Random("<sensor>-<seed>")`` (string seeds: the same stream on every machine), so that
@@ -79,7 +79,7 @@ OUTPUTS = (
              "mag_x mag_y mag_z", "T"),
     Var("baro_alt", OUTPUT, 0.1, "barometer: altitude z with drift and noise", "m"),
     Var("range", OUTPUT, 0.1,
-        "rangefinder: slant range to the ground along -z_body (held while not valid)", "m"),
+        "rangefinder: slant range to the ground along -z_body (a limit when not valid)", "m"),
     Var("range_valid", OUTPUT, True, "rangefinder: the range is within its limits", type=bool),
 )  # fmt: skip
 
@@ -159,12 +159,12 @@ class Sensors:
         return z + self.baro_drift + noise
 
     def _rangefinder(self, state, out: dict) -> None:
-        """The slant range ``z / (cos(phi) cos(theta))`` plus noise, when within limits."""
+        """The slant range ``z / (cos(phi) cos(theta))`` plus noise within the limits, else
+        the nearer limit (not valid)."""
         tilt = math.cos(state[6]) * math.cos(state[7])
         noise = self._range_noise * self._range_rng.gauss() if self._range_noise else 0.0
         low, high = self._range_limits
         slant = state[2] / tilt if tilt > 0.0 else math.inf
         valid = low <= slant <= high
         out["range_valid"] = valid
-        if valid:
-            out["range"] = slant + noise
+        out["range"] = slant + noise if valid else (low if slant < low else high)
