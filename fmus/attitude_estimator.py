@@ -51,8 +51,7 @@ VARIABLES = (
         type=bool),
 )  # fmt: skip
 
-_GAINS = ("k_acc", "k_acc_align", "align_time", "vel_bandwidth", "vel_bandwidth_align", "k_mag",
-          "bias_limit")
+_GAINS = ("k_acc", "align_time", "align_gain", "vel_bandwidth", "k_mag", "bias_limit")
 
 
 class AttitudeEstimatorModel(Model):

@@ -9,6 +9,10 @@ specific force (body), m the magnetometer's field (body) and e3 = (0, 0, 1)::
 
     q' = q (0, omega_m - b + c) / 2,     b' = -k_I c_tilt - (k_mag / 4) c_yaw,   c = c_tilt + c_yaw
 
+discretised per sample as a prediction with the gyro to the sample's time, then the
+correction from that sample (a correction computed before the prediction would lag the
+measurements by one step: an error of |omega| h, 0.06 deg at 1 rad/s and 1 kHz).
+
 The correction c (body frame) has two parts:
 
 * **tilt, GPS in use** (velocity-aided): the velocity observer ``v' = R f - g e3 + k_v
@@ -21,8 +25,8 @@ The correction c (body frame) has two parts:
   Linearised at hover per tilt axis: ``nu' = -k_v nu + g delta``, ``delta' = -k_1 nu +
   beta``, ``beta' = -k_I k_1 nu`` (beta the bias error): the characteristic polynomial
   ``s^3 + k_v s^2 + g k_1 s + g k_1 k_I``; the gains put its three poles at -p
-  (``vel_bandwidth`` p; ``vel_bandwidth_align`` in the first ``align_time`` seconds, to learn
-  the gyro bias fast): ``k_v = 3p, k_1 = 3p^2 / g, k_I = p / 3``.
+  (``vel_bandwidth`` p; ``align_gain`` during the alignment): ``k_v = 3p, k_1 = 3p^2 / g,
+  k_I = p / 3``.
 * **tilt, GPS out of use** (gravity-referenced): the direction of f against the estimated
   vertical ``v_b = R^T e3``, weighted by how close |f| is to g::
 
@@ -32,21 +36,25 @@ The correction c (body frame) has two parts:
   -k_acc/2). Under a sustained horizontal acceleration a this reference is off by atan(a/g)
   (f = a + g e3, and on a multirotor it is mostly thrust, along z_b), which a small k_acc
   low-passes, not removes (docs/sensors.md, "Errors in flight"): k_acc is small once the gyro
-  bias is known, from the GPS or from the alignment, the first ``align_time`` seconds of
-  ``k_acc_align`` (the vehicle at rest or hovering) when no GPS has aided yet.
+  bias is known, from the GPS or from the alignment (``align_gain`` instead while no GPS has
+  aided yet).
 * **yaw** (magnetometer): the field rotated to the inertial frame ``m_I = R m``, its
   horizontal angle against the declination D, applied about the inertial vertical only (the
-  magnetometer never tilts the estimate), its bias integral ``k_mag / 4``::
+  magnetometer never tilts the estimate), its bias integral ``k_mag / 4`` (during the
+  alignment ``max(k_mag, align_gain)``)::
 
       c_yaw = k_mag wrap(D - atan2(m_Iy, m_Ix)) R^T e3
 
 The outputs are the Euler angles of q, the bias-corrected rates ``omega_m - b`` and the yaw
 Euler rate ``psi' = (sin(phi) q + cos(phi) r) / cos(theta)`` (eq 5); psi is unwrapped
 (continuous), as the plant's. The first step with a usable accelerometer aligns the estimate:
-roll and pitch from f, yaw from the levelled m. Then for ``level_time`` the gravity reference
-alone, fast (gain 3 / level_time), at any |f| and without bias learning: one sample's noise
-tilts the first estimate by about sigma_f / g (0.3 deg for the BMI088 at 1 kHz), and this
-averages it away.
+roll and pitch from f, yaw from the levelled m (one sample's noise tilts it by about
+sigma_f / g, 0.3 deg for the BMI088 at 1 kHz, which the alignment then takes out; a mean
+over several samples would be no better in flight, where f is mostly thrust). The
+**alignment** is the first ``align_time`` seconds: every loop at least
+as fast as ``align_gain`` (double poles at -align_gain/2, or triple at -align_gain), so that
+the gyro bias is learned before the slow gravity reference would have to carry it (a bias
+error beta tilts that one by beta / k_acc); it is meant for a vehicle at rest or hovering.
 """
 
 from __future__ import annotations
@@ -67,21 +75,15 @@ class AttitudeParameters:
     k_acc: float = parameter(
         0.02, "gain of the gravity reference, GPS out of use (bias gain k_acc/4)", "1/s"
     )
-    k_acc_align: float = parameter(
-        1.0, "the same in the first align_time if the GPS has not been in use", "1/s"
-    )
-    align_time: float = parameter(10.0, "the alignment: its fast gravity reference", "s")
-    level_time: float = parameter(
-        0.3, "the levelling: gravity reference of gain 3/level_time, no bias, no GPS", "s"
+    align_time: float = parameter(10.0, "the alignment: every loop as fast as align_gain", "s")
+    align_gain: float = parameter(
+        2.0, "the alignment's gains (gravity, heading) and velocity-aided pole", "1/s"
     )
     acc_band: float = parameter(
         0.1, "accelerometer weight 0 where ||f| - g| >= acc_band g (1 at |f| = g)", "1"
     )
     vel_bandwidth: float = parameter(
         0.5, "pole p of the velocity-aided tilt loop (GPS in use): gains 3p, 3p^2/g, p/3", "rad/s"
-    )
-    vel_bandwidth_align: float = parameter(
-        1.5, "the same pole in the first align_time (the gyro bias learned fast)", "rad/s"
     )
     k_mag: float = parameter(0.3, "gain of the magnetometer's heading (bias gain k_mag/4)", "1/s")
     bias_limit: float = parameter(0.05, "largest gyro-bias estimate per axis", "rad/s")
@@ -97,8 +99,8 @@ class AttitudeParameters:
 
     def check(self) -> None:
         """Raise ValueError naming the first bad parameter."""
-        for name in ("k_acc", "k_acc_align", "align_time", "level_time", "acc_band",
-                     "vel_bandwidth", "vel_bandwidth_align", "k_mag", "bias_limit", "gps_gate",
+        for name in ("k_acc", "align_time", "align_gain", "acc_band",
+                     "vel_bandwidth", "k_mag", "bias_limit", "gps_gate",
                      "gps_max_accel", "gps_timeout", "g"):  # fmt: skip
             value = getattr(self, name)
             if not (value >= 0.0 and math.isfinite(value)):
@@ -131,13 +133,13 @@ class ComplementaryFilter:
         params.check()
         self.params = params
         self._vel_gains = [_velocity_gains(p, params.g)
-                           for p in (params.vel_bandwidth_align, params.vel_bandwidth)]  # fmt: skip
+                           for p in (params.align_gain, params.vel_bandwidth)]  # fmt: skip
         self.gps = GpsMonitor(params.gps_gate, params.gps_max_accel, params.gps_timeout)
         self.q = (1.0, 0.0, 0.0, 0.0)
         self.bias = [0.0, 0.0, 0.0]
         self.v = [0.0, 0.0, 0.0]
         self.aligned = False
-        self._start = 0.0  # when the levelling began
+        self._start = 0.0  # when the filter aligned (the alignment counts from it)
         self.gps_used = False
         self._gps_ever = False  # the GPS has aided (the bias is learned: no fast alignment)
         self.phi = self.theta = self.psi = 0.0
@@ -169,15 +171,20 @@ class ComplementaryFilter:
             self._start = now
             if not self.align(f, m):
                 return
-        levelling = now - self._start < self.params.level_time
         pr = self.params
-        R = quat.rotation(self.q)
+        since = now - self._start
+        aligning = since <= pr.align_time
+        b = self.bias
+        gx, gy, gz = gyro
+        # predict to ``now`` with the gyro, then correct: the measurements are of ``now``
+        q = quat.integrate(self.q, gx - b[0], gy - b[1], gz - b[2], h)
+        R = quat.rotation(q)
         fx, fy, fz = f
         # the accelerometer in the inertial frame, R f
         fix = R[0][0] * fx + R[0][1] * fy + R[0][2] * fz
         fiy = R[1][0] * fx + R[1][1] * fy + R[1][2] * fz
         fiz = R[2][0] * fx + R[2][1] * fy + R[2][2] * fz
-        accept, reset = self.gps.update(now, tuple(v_gps), gps_valid and not levelling, self.v)
+        accept, reset = self.gps.update(now, tuple(v_gps), gps_valid, self.v)
         v = self.v
         if reset:
             v[0], v[1], v[2] = v_gps
@@ -186,7 +193,7 @@ class ComplementaryFilter:
         if self.gps.in_use:  # velocity-aided tilt
             nx, ny, nz = ((v_gps[0] - v[0], v_gps[1] - v[1], v_gps[2] - v[2]) if accept
                           else (0.0, 0.0, 0.0))  # fmt: skip
-            k_v, k_1, k_i = self._vel_gains[now > pr.align_time]
+            k_v, k_1, k_i = self._vel_gains[not aligning]
             k = k_1 / pr.g
             wx = k * (fiy * nz - fiz * ny)  # (k_1/g) (R f) x nu, inertial z part removed
             wy = k * (fiz * nx - fix * nz)
@@ -201,11 +208,8 @@ class ComplementaryFilter:
             norm = math.sqrt(fx * fx + fy * fy + fz * fz)
             weight = 1.0 - abs(norm - pr.g) / (pr.acc_band * pr.g)
             cx = cy = cz = 0.0
-            aligning = now <= pr.align_time and not self._gps_ever
-            k_acc = pr.k_acc_align if aligning else pr.k_acc
+            k_acc = pr.align_gain if aligning and not self._gps_ever else pr.k_acc
             k_i = 0.25 * k_acc  # critically damped: a double pole at -k_acc/2
-            if levelling:  # fast, at any |f| (the take-off's acceleration is vertical)
-                k_acc, k_i, weight = 3.0 / pr.level_time, 0.0, 1.0
             if weight > 0.0 and norm > 0.0:
                 k = k_acc * weight / norm
                 bx, by, bz = R[2]  # v_b = R^T e3: the third row of R
@@ -220,18 +224,16 @@ class ComplementaryFilter:
         mix = R[0][0] * mx + R[0][1] * my + R[0][2] * mz
         miy = R[1][0] * mx + R[1][1] * my + R[1][2] * mz
         yx = yy = yz = 0.0
+        k_mag = max(pr.k_mag, pr.align_gain) if aligning else pr.k_mag
         if mix or miy:
-            e = pr.k_mag * wrap_angle(pr.mag_declination - math.atan2(miy, mix))
+            e = k_mag * wrap_angle(pr.mag_declination - math.atan2(miy, mix))
             yx, yy, yz = e * R[2][0], e * R[2][1], e * R[2][2]  # about R^T e3
-        b = self.bias
-        limit, k_im = pr.bias_limit, 0.25 * pr.k_mag  # critically damped heading
+        limit, k_im = pr.bias_limit, 0.25 * k_mag  # critically damped heading
         for i, (c_tilt, c_yaw) in enumerate(((cx, yx), (cy, yy), (cz, yz))):
             value = b[i] - h * (k_i * c_tilt + k_im * c_yaw)
             b[i] = limit if value > limit else (-limit if value < -limit else value)
-        gx, gy, gz = gyro
-        px, py, pz = gx - b[0], gy - b[1], gz - b[2]
-        self.q = quat.integrate(self.q, px + cx + yx, py + cy + yy, pz + cz + yz, h)
-        self._outputs(px, py, pz)
+        self.q = quat.integrate(q, cx + yx, cy + yy, cz + yz, h)  # the correction over h
+        self._outputs(gx - b[0], gy - b[1], gz - b[2])
 
     def _outputs(self, px: float, py: float, pz: float, first: bool = False) -> None:
         phi, theta, psi = quat.to_euler(self.q)
