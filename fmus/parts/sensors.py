@@ -24,8 +24,6 @@ from __future__ import annotations
 import math
 import random as _random
 
-from estimators.geometry import apply_transpose, rotation_zyx
-
 from ..model import OUTPUT, PARAMETER, Var, outputs
 from .mems import InertialSensor, SampleClock, check_triad, triad_parameters
 
@@ -144,8 +142,17 @@ class Sensors:
             self._rangefinder(state, out)
 
     def _magnetometer(self, state) -> tuple[float, float, float]:
-        """``R^T m_I + h + noise``."""
-        body = apply_transpose(rotation_zyx(state[6], state[7], state[8]), self.field)
+        """``R^T m_I + h + noise``, R = Rz(psi) Ry(theta) Rx(phi) (written out: the plant's
+        FMU bundles nothing of estimators/, where estimators.geometry.rotation_zyx is)."""
+        cf, sf = math.cos(state[6]), math.sin(state[6])
+        ct, st = math.cos(state[7]), math.sin(state[7])
+        cp, sp = math.cos(state[8]), math.sin(state[8])
+        mx, my, mz = self.field
+        body = (  # the columns of R dotted with m_I
+            cp * ct * mx + sp * ct * my - st * mz,
+            (cp * st * sf - sp * cf) * mx + (sp * st * sf + cp * cf) * my + ct * sf * mz,
+            (cp * st * cf + sp * sf) * mx + (sp * st * cf - cp * sf) * my + ct * cf * mz,
+        )
         gauss, sigma = self._mag_rng.gauss, self._mag_noise
         return tuple(b + h + (sigma * gauss() if sigma else 0.0)
                      for b, h in zip(body, self.hard_iron))  # fmt: skip
