@@ -10,6 +10,9 @@
 ``estimators.vision.optic_flow``
     optic flow of the virtual features from consecutive frames: finite differences or a
     constant-velocity Kalman filter (filterpy).
+``estimators.attitude``
+    the attitude and gyro bias from MEMS gyroscope, accelerometer, magnetometer and GPS
+    velocity: a complementary filter on SO(3) (the AttitudeEstimator FMU; docs/sensors.md).
 
 Frames and conventions: docs/vision.md. The package imports no FMI code: from ``fmus`` it
 takes only the two leaf modules ``estimators.geometry`` (rotation, eq 8, angle wrapping) and
