@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
@@ -126,3 +127,12 @@ def test_in_the_mission_loop_the_fmus_and_the_pure_models_agree_to_the_bit(tmp_p
     assert info["status"] == "completed"
     assert [n for n in fmi.dtype.names if not np.array_equal(fmi[n], plain[n])] == []
     assert np.max(np.abs(plain["ahrs.phi"] - plain["uav.phi"])) < math.radians(1.0)
+
+
+def test_the_ahrs_part_records_what_the_paper_scenario_records():
+    """configs/parts/ahrs.yaml replaces the record list: it must keep paper_scenario.yaml's."""
+    scenario = yaml.safe_load(open(ROOT / "configs/paper_scenario.yaml"))["record"]
+    part = yaml.safe_load(open(ROOT / "configs/parts/ahrs.yaml"))["record"]
+    assert part["interval"] == scenario["interval"]
+    assert part["variables"][: len(scenario["variables"])] == scenario["variables"]
+    assert "ahrs.*" in part["variables"]

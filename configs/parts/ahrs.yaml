@@ -55,10 +55,6 @@ record:
     - uav.phi
     - uav.theta
     - uav.psi
-    - uav.p
-    - uav.q
-    - uav.r
-    - uav.psi_dot
     - uav.w*_actual
     - target.*
     - camera.u?
@@ -75,4 +71,8 @@ record:
     - controller.phi_ref
     - controller.theta_ref
     - controller.S_*
+    - uav.p                     # the estimator's, and the truth to measure it against
+    - uav.q
+    - uav.r
+    - uav.psi_dot
     - ahrs.*
