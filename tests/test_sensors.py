@@ -170,3 +170,43 @@ def test_the_fmu_has_the_sensors_with_units_and_reads_g_at_rest(fmu):
 def test_a_bad_sensor_parameter_fails_initialization_naming_it(fmu, name, value):
     with pytest.raises(SlaveError, match=f"parameter {name} = "):
         simulate_single(fmu("Quadrotor"), stop_time=0.01, start_values={name: value})
+
+
+_MEMS_RUN = """
+import hashlib, struct, sys
+sys.path.insert(0, sys.argv[1])
+from fmus.kernels import mems
+from tests.test_sensors import MEMS, _manoeuvre
+digest = hashlib.sha256()
+for p in _manoeuvre(steps=300):
+    digest.update(struct.pack("<11d", *(float(getattr(p, n)) for n in MEMS[:11])))
+print(mems.COMPILED, digest.hexdigest())
+"""
+
+
+def test_the_compiled_mems_kernel_gives_the_bits_of_the_python_one():
+    """The MEMS sensors' outputs over a manoeuvre, with fmus/kernels/mems.py compiled (when
+    a C compiler and mypyc are here) and as Python: the same bytes."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from fmus.fmi.build import compile_kernel, compiler_stamp
+
+    root = Path(__file__).resolve().parents[1]
+    if compiler_stamp() is None or os.environ.get("QUADTRACK_KERNELS") == "pure":
+        pytest.skip("no C compiler or no mypyc here: the kernels run as Python")
+    assert compile_kernel("mems") is not None
+    outs = []
+    for pure in (False, True):
+        env = dict(os.environ, PYTHONPATH=str(root))
+        env.pop("QUADTRACK_KERNELS", None)
+        if pure:
+            env["QUADTRACK_KERNELS"] = "pure"
+        done = subprocess.run([sys.executable, "-c", _MEMS_RUN, str(root)], cwd=root, env=env,
+                              capture_output=True, text=True, timeout=300)  # fmt: skip
+        assert done.returncode == 0, done.stderr[-2000:]
+        outs.append(done.stdout.split())
+    assert outs[0][0] == "True" and outs[1][0] == "False"
+    assert outs[0][1] == outs[1][1]
