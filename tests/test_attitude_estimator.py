@@ -13,8 +13,7 @@ from fmpy.validation import validate_fmu
 
 from fmus.attitude_estimator import AttitudeEstimatorModel
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
-from quadtrack import load, simulate
+from quadtrack import load, simulate, simulate_single
 
 ROOT = Path(__file__).resolve().parents[1]
 G = 9.81

@@ -15,7 +15,7 @@ from scipy.spatial.transform import Rotation
 from fmus.parts.sensors import ACC_BMI088, GYRO_BMI088, PARAMETERS
 from fmus.quadrotor import QuadrotorModel
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 M, G, B = 0.65, 9.81, 3.13e-5
 W = math.sqrt(M * G / (4 * B))
