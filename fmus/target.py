@@ -36,6 +36,39 @@ Motions (Integer parameter ``motion``):
    uniform in [-turn_rate_max, turn_rate_max] are drawn from ``random.Random(seed)``; the speed
    follows its command at +/- a_max, the turn rate is applied at once (within the bounds). The
    same seed gives the same motion. It starts at rest.
+5. **Singer turns**: at the constant speed ``speed`` (clipped to v_max), the lateral
+   (centripetal) acceleration is the circle's ``speed turn_rate`` plus a first-order
+   Gauss-Markov process ``s`` (Singer, 1970: the manoeuvre acceleration of a target), with
+   manoeuvre time constant ``tau = singer_tau`` and RMS ``sigma = singer_acc_rms``::
+
+       s' = -s / tau + w,   E[s(t) s(t + d)] = sigma^2 exp(-|d| / tau)
+
+   (w white, of PSD 2 sigma^2 / tau). It is sampled exactly and held over each step ``h``
+   (the unicycle step stays exact)::
+
+       s_0 = sigma n_0,   s_k = rho s_{k-1} + sigma sqrt(1 - rho^2) n_k,   rho = exp(-h / tau)
+
+   with ``n_k`` standard normal from ``random.Random(seed)``: the samples are exactly the
+   continuous process's at the step times (stationary from the first: variance sigma^2,
+   correlation rho^k at lag k h), whatever the step; the path depends on the step (one draw
+   per step). The turn rate is the lateral acceleration over the speed, within the bounds
+   below (the lateral bound ``min(a_max, speed turn_rate_max)`` clips the process: with
+   sigma at a third of it, 0.3 % of the time); a target at rest does not turn.
+6. **evasive**: a scripted jinking pattern, the same whatever the UAV does (the target is
+   uncooperative and does not see the UAV: its path is the same for every tracker and
+   controller that chases it, and no input of the UAV's true state is needed). Jinks follow
+   one another, each lasting uniform [0.5, 1.5] x ``jink_period``; each is a hard turn at the
+   bound (turn-rate command ``+/- turn_rate_max``, reduced to ``a_max / v`` by the lateral
+   bound), the opposite way to the previous one (the first way drawn), with a new speed
+   command uniform in [0, v_max], followed at +/- a_max: a zig-zag with sudden speed changes.
+   Drawn from ``random.Random(seed)``; it starts at rest.
+
+``t_manoeuvre`` (motions 3 to 6, default 0): before it the target moves on the circle of
+motion 2 (``speed``, ``turn_rate``, from the start at ``speed``), from it on it manoeuvres
+(stop-and-go cycles, random draws, the Singer process and the jinks start at ``t_manoeuvre``).
+With the paper's evaluation (tracking forced at 55 s with the target in view) the same start
+as configs/paper.yaml's circle, then the manoeuvres; with 0 motions 3 and 4 are what they were
+to the bit.
 
 The target's vertices (used by the Camera FMU) are (+/-s, +/-s, 0) in the target frame,
 s = ``half_size`` (``estimators.geometry.TARGET_HALF_SIDE`` by default); the target frame is
@@ -60,8 +93,13 @@ from .model import (
     require_positive,
 )
 
-STATIC, STRAIGHT, CIRCLE, STOP_AND_GO, RANDOM = range(5)
-_MOTIONS = "0 static, 1 straight line, 2 circle, 3 stop-and-go, 4 random manoeuvres"
+STATIC, STRAIGHT, CIRCLE, STOP_AND_GO, RANDOM, SINGER, EVASIVE = range(7)
+_MOTIONS = (
+    "0 static, 1 straight line, 2 circle, 3 stop-and-go, 4 random manoeuvres, 5 Singer turns, "
+    "6 evasive"
+)
+#: the motions that manoeuvre from ``t_manoeuvre`` on (a circle before it)
+MANOEUVRING = (STOP_AND_GO, RANDOM, SINGER, EVASIVE)
 
 VARIABLES = (
     Var("motion", PARAMETER, CIRCLE, f"motion: {_MOTIONS}", type=int),
@@ -76,7 +114,13 @@ VARIABLES = (
     Var("t_go", PARAMETER, 6.0, "stop-and-go: duration of a go command", "s"),
     Var("t_stop", PARAMETER, 3.0, "stop-and-go: duration of a stop command", "s"),
     Var("manoeuvre_period", PARAMETER, 4.0, "random: mean time between manoeuvres", "s"),
-    Var("seed", PARAMETER, 0, "seed of the random manoeuvres", type=int),
+    Var("seed", PARAMETER, 0, "seed of the random manoeuvres (motions 4, 5, 6)", type=int),
+    Var("t_manoeuvre", PARAMETER, 0.0,
+        "motions 3-6: start of the manoeuvres (a circle of motion 2 before it)", "s"),
+    Var("singer_acc_rms", PARAMETER, 0.2,
+        "Singer: RMS of the lateral manoeuvre acceleration (Gauss-Markov)", "m/s2"),
+    Var("singer_tau", PARAMETER, 3.0, "Singer: manoeuvre time constant (correlation time)", "s"),
+    Var("jink_period", PARAMETER, 2.0, "evasive: mean duration of a jink", "s"),
     Var("half_size", PARAMETER, TARGET_HALF_SIDE, "half side of the square target", "m"),
     Var("xt", OUTPUT, 8.0, "target position x (inertial)", "m"),
     Var("yt", OUTPUT, 7.0, "target position y (inertial)", "m"),
@@ -112,21 +156,19 @@ def advance(x, y, psi, v, a, w, h):
 
 
 class GroundTargetModel(Model):
-    """Ground target on z = 0 with five motions (see the module docstring), exact steps."""
+    """Ground target on z = 0 with seven motions (see the module docstring), exact steps."""
 
-    description = "Uncooperative ground target (static, line, circle, stop-and-go, random)"
+    description = (
+        "Uncooperative ground target (static, line, circle, stop-and-go, random, Singer, evasive)"
+    )
     VARIABLES = VARIABLES
 
     def initialize(self) -> None:
-        require(
-            self.motion in (STATIC, STRAIGHT, CIRCLE, STOP_AND_GO, RANDOM),
-            "motion",
-            _MOTIONS,
-            self.motion,
-        )
+        require(0 <= self.motion <= EVASIVE, "motion", _MOTIONS, self.motion)
         require_positive(self, "v_max", "a_max", "half_size", "manoeuvre_period")
-        require_non_negative(self, "turn_rate_max", "speed", "t_stop")
-        require_positive(self, "t_go")
+        require_non_negative(self, "turn_rate_max", "speed", "t_stop", "t_manoeuvre")
+        require_non_negative(self, "singer_acc_rms")
+        require_positive(self, "t_go", "singer_tau", "jink_period")
         for name in ("xt0", "yt0", "psit0", "turn_rate"):
             value = getattr(self, name)
             require(math.isfinite(value), name, "a finite number", value)
@@ -135,14 +177,22 @@ class GroundTargetModel(Model):
         self._v_cmd = min(self.speed, self.v_max)
         self._w_cmd = max(-self.turn_rate_max, min(self.turn_rate, self.turn_rate_max))
         self._next_manoeuvre = 0.0
-        if self.motion in (STRAIGHT, CIRCLE):
+        # motions 3-6 circle until t_manoeuvre (when it is > 0)
+        prelude = self.motion in MANOEUVRING and self.t_manoeuvre > 0.0
+        if self.motion in (STRAIGHT, CIRCLE, SINGER) or prelude:
             self._v = self._v_cmd
         else:
             self._v = 0.0
         if self.motion == STRAIGHT or self.motion == STATIC:
             self._w_cmd = 0.0
-        if self.motion == RANDOM:
-            self._draw_manoeuvre(0.0)
+        self._w_circle = self._w_cmd  # the circle's turn rate (Singer: the mean turn)
+        self._singer = None  # the Singer process s, drawn from t_manoeuvre on
+        self._jink_sign = 0.0  # the way of the last jink (evasive), 0 before the first
+        if self.motion in (RANDOM, EVASIVE):
+            if prelude:
+                self._next_manoeuvre = self.t_manoeuvre
+            else:
+                self._draw_manoeuvre(0.0)
         self._a, self._w = 0.0, self._turn_rate(self._v, self._v)
         self._write_outputs()
 
@@ -150,12 +200,42 @@ class GroundTargetModel(Model):
 
     def _draw_manoeuvre(self, t: float) -> None:
         rng = self._rng
+        if self.motion == EVASIVE:
+            return self._draw_jink(t)
         self._v_cmd = rng.uniform(0.0, self.v_max)
         self._w_cmd = rng.uniform(-self.turn_rate_max, self.turn_rate_max)
         self._next_manoeuvre = t + self.manoeuvre_period * rng.uniform(0.5, 1.5)
 
+    def _draw_jink(self, t: float) -> None:
+        """Evasive: a hard turn the other way, a new speed command and the jink's end."""
+        rng = self._rng
+        if self._jink_sign == 0.0:
+            self._jink_sign = 1.0 if rng.random() < 0.5 else -1.0
+        else:
+            self._jink_sign = -self._jink_sign
+        self._v_cmd = rng.uniform(0.0, self.v_max)
+        self._w_cmd = self._jink_sign * self.turn_rate_max
+        self._next_manoeuvre = t + self.jink_period * rng.uniform(0.5, 1.5)
+
+    def _singer_turn(self, t: float, dt: float, v: float) -> None:
+        """Singer: the turn-rate command of this step, ``(v w_circle + s) / v``, with ``s``
+        the Gauss-Markov sample held over the step (module docstring)."""
+        if t < self.t_manoeuvre - 1e-12:
+            return  # the circle
+        sigma, gauss = self.singer_acc_rms, self._rng.gauss
+        if self._singer is None:  # the stationary distribution: N(0, sigma^2)
+            self._singer = sigma * gauss(0.0, 1.0)
+        else:
+            rho = math.exp(-dt / self.singer_tau)
+            self._singer = rho * self._singer + sigma * math.sqrt(1.0 - rho * rho) * gauss(0.0, 1.0)
+        if v > 0.0:
+            self._w_cmd = self._w_circle + self._singer / v
+
     def _speed_command(self, t: float) -> float:
         if self.motion == STOP_AND_GO:
+            if t < self.t_manoeuvre - 1e-12:
+                return self._v_cmd  # the circle until the manoeuvres start
+            t -= self.t_manoeuvre
             cycle = self.t_go + self.t_stop
             phase = t - cycle * math.floor(t / cycle + 1e-12)
             return self._v_cmd if phase < self.t_go - 1e-12 else 0.0
@@ -174,9 +254,11 @@ class GroundTargetModel(Model):
     # -- stepping ------------------------------------------------------------------------------
 
     def step(self, t: float, dt: float) -> None:
-        if self.motion == RANDOM:
+        if self.motion == RANDOM or self.motion == EVASIVE:
             while t >= self._next_manoeuvre - 1e-12:
                 self._draw_manoeuvre(self._next_manoeuvre)
+        elif self.motion == SINGER:
+            self._singer_turn(t, dt, self._v)
         v_cmd = self._speed_command(t)
         v = self._v
         dv = v_cmd - v

@@ -167,7 +167,7 @@ def test_exact_step_matches_a_fine_numerical_integration():
 
 
 @pytest.mark.parametrize(
-    "name, value", [("motion", 5), ("v_max", 0.0), ("a_max", -1.0), ("half_size", 0.0)]
+    "name, value", [("motion", 7), ("v_max", 0.0), ("a_max", -1.0), ("half_size", 0.0)]
 )
 def test_bad_parameter_fails_initialization_naming_it(fmu, name, value):
     with pytest.raises(ModelError, match=f"parameter {name}"):
