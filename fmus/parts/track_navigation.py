@@ -31,9 +31,10 @@ from __future__ import annotations
 
 import math
 
+from estimators.tracking.imm import ManoeuvreIMM
 from estimators.tracking.target_motion import KinematicFilter
 
-from ..model import PARAMETER, Var
+from ..model import PARAMETER, Var, require
 
 #: the MissionGuidance's parameters of the GPS-free tracking (track_nav = 1)
 PARAMETERS = (
@@ -43,8 +44,17 @@ PARAMETERS = (
         type=int),
     Var("g", PARAMETER, 9.81, "gravitational acceleration (accelerometer to acceleration)",
         "m/s2"),
+    Var("kf_target_model", PARAMETER, 0,
+        "filter of the target relative to the UAV: 0 one Kalman filter (kf_jerk_psd), "
+        "1 the manoeuvre-adaptive IMM of a quiet and a manoeuvre model (imm_*)", type=int),
     Var("kf_jerk_psd", PARAMETER, 0.05,
         "PSD of the target acceleration's random walk (white jerk)", "m2/s5"),
+    Var("imm_jerk_psd_quiet", PARAMETER, 0.01,
+        "IMM: PSD of the target acceleration's random walk, quiet model", "m2/s5"),
+    Var("imm_jerk_psd_manoeuvre", PARAMETER, 5.0,
+        "IMM: PSD of the target acceleration's random walk, manoeuvre model", "m2/s5"),
+    Var("imm_time_quiet", PARAMETER, 10.0, "IMM: mean time in the quiet model", "s"),
+    Var("imm_time_manoeuvre", PARAMETER, 1.0, "IMM: mean time in the manoeuvre model", "s"),
     Var("kf_acc_noise", PARAMETER, 0.05,
         "standard deviation of the UAV acceleration from the IMU, per step", "m/s2"),
     Var("kf_pos_noise", PARAMETER, 0.01, "standard deviation of the visual e", "m"),
@@ -58,8 +68,10 @@ PARAMETERS = (
         "clip of the acceleration feedforward ddx_d, ddy_d (each of ddz_d)", "m/s2"),
 )  # fmt: skip
 #: the parameters that must be >= 0 / > 0
-NON_NEGATIVE = ("kf_jerk_psd", "kf_acc_noise", "kf_vel_noise", "kf_alt_psd", "a_ff_max")
-POSITIVE = ("g", "kf_pos_noise", "kf_init_acc_std", "kf_alt_noise")
+NON_NEGATIVE = ("kf_jerk_psd", "kf_acc_noise", "kf_vel_noise", "kf_alt_psd", "a_ff_max",
+                "imm_jerk_psd_quiet", "imm_jerk_psd_manoeuvre")
+POSITIVE = ("g", "kf_pos_noise", "kf_init_acc_std", "kf_alt_noise", "imm_time_quiet",
+            "imm_time_manoeuvre")
 
 
 def clip_norm(x: float, y: float, limit: float) -> tuple[float, float]:
@@ -75,7 +87,9 @@ class TrackNavigator:
 
     def __init__(self, model) -> None:
         self.p = model
-        self.axes = [KinematicFilter(3, model.kf_jerk_psd, model.kf_acc_noise) for _ in "xy"]
+        require(model.kf_target_model in (0, 1), "kf_target_model", "0 or 1",
+                model.kf_target_model)  # fmt: skip
+        self.axes = [self._target_filter(model) for _ in "xy"]
         self.altitude = KinematicFilter(2, model.kf_alt_psd, model.kf_acc_noise)
         self.altitude.reset((model.alt, 0.0), (model.kf_alt_noise, 1.0))
         self.acc = (0.0, 0.0, 0.0)
@@ -83,6 +97,17 @@ class TrackNavigator:
         self.velocity = [0.0, 0.0]
         self.started = False  # the horizontal filters have a first estimate
         self._frame = None
+
+    @staticmethod
+    def _target_filter(model):
+        """One axis's filter of the target relative to the UAV: ``kf_target_model``."""
+        if model.kf_target_model == 1:
+            return ManoeuvreIMM(
+                (model.imm_jerk_psd_quiet, model.imm_jerk_psd_manoeuvre),
+                model.kf_acc_noise,
+                (model.imm_time_quiet, model.imm_time_manoeuvre),
+            )
+        return KinematicFilter(3, model.kf_jerk_psd, model.kf_acc_noise)
 
     def sense(self, phi, theta, psi, f_body, alt, h: float) -> None:
         """Every step: the UAV's acceleration, the altitude filter."""

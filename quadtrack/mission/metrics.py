@@ -8,7 +8,9 @@ The components of the roles and the settings come from the run's
 - ``t_lock``: first time after ``t_track`` with the true horizontal error (UAV centre of mass
   over target centre) below ``lock_radius``; ``time_to_lock = t_lock - t_track``.
 - Tracking errors after lock and after ``settle`` seconds of tracking: RMS and maximum of
-  ``sqrt((x - xt)^2 + (y - yt)^2)`` (truth).
+  ``sqrt((x - xt)^2 + (y - yt)^2)`` (truth) over every sample from ``t_lock`` (from
+  ``t_track + settle``) to the end of the run, whatever the phase: the time lost (and searching
+  again) counts with its error.
 - Visual estimate minus truth while the estimator is valid in track, the truth taken at the
   time the image was taken (``camera.frame / frame_rate``, interpolated in the recording), so
   that the one-frame hold of a 30 frames/s camera is not counted as estimation error, and at
@@ -17,9 +19,12 @@ The components of the roles and the settings come from the run's
   ``z_rel_true`` the optical centre's height above the target, ``dez`` against
   ``-z_rel_true'``, and so on).
 - ``altitude_error_rms``: ``z_rel_true - z_d`` (the camera's height) after ``settle`` s of tracking.
-- ``in_view_share``: share of the recorded tracking samples with all four vertices in the
-  image; ``in_view_share_settled``: the same after ``in_view_settle`` seconds of tracking
-  (10 s by default); ``losses``: number of in-view -> out-of-view transitions in tracking.
+- ``in_view_share``: share of the samples from ``t_lock`` to the end with all four vertices in
+  the image (``in_view_share_settled``: from ``in_view_settle`` seconds of tracking on, 10 s by default), whatever the phase.
+- ``lost_time``: time from ``t_lock`` to the end with the target lost: out of view, or the
+  guidance not tracking (lost, or searching again); each sample counts until the next one.
+  ``losses``: the number of such episodes; ``longest_loss``: the longest [s].
+  (docs/metrics.md)
 - ``control_effort``: integral of ``sum w_i^2`` over the run [rad^2/s].
 - ``chattering_index``: total variation of U2..U4 per second of tracking [N m/s].
 """
@@ -45,7 +50,7 @@ METRICS = (
     "horizontal_error_rms_settled", "horizontal_error_max_settled",
     *(f"vision_{name}_error_rms" for name in VISION_ESTIMATES),
     "altitude_error_rms", "altitude_error_relative", "in_view_share", "in_view_share_settled",
-    "losses", "control_effort", "chattering_index", "phases",
+    "losses", "lost_time", "longest_loss", "control_effort", "chattering_index", "phases",
 )  # fmt: skip
 
 
@@ -82,8 +87,9 @@ def mission_metrics(result: np.ndarray, spec: MissionSpec | None = None) -> dict
     t_lock = _first(t, after_track & (horizontal < lock_radius))
     metrics["t_lock"] = t_lock
     metrics["time_to_lock"] = t_lock - t_track
-    locked = after_track & (t >= t_lock) if not math.isnan(t_lock) else np.zeros_like(tracking)
-    settled = after_track & (t >= t_track + settle)
+    # the windows after lock and settled: every sample from then on, lost time included
+    locked = t >= t_lock if not math.isnan(t_lock) else np.zeros_like(tracking)
+    settled = t >= t_track + settle if not math.isnan(t_track) else np.zeros_like(tracking)
     metrics["horizontal_error_rms_after_lock"] = _rms(horizontal[locked])
     metrics["horizontal_error_max_after_lock"] = (
         float(horizontal[locked].max()) if locked.any() else math.nan
@@ -109,13 +115,14 @@ def mission_metrics(result: np.ndarray, spec: MissionSpec | None = None) -> dict
     )
 
     visible = col("camera", "visible") > 0.5
-    in_track = visible[after_track]
-    metrics["in_view_share"] = float(in_track.mean()) if in_track.size else math.nan
-    in_view_settled = after_track & (t >= t_track + spec.in_view_settle)
+    in_window = visible[locked]
+    metrics["in_view_share"] = float(in_window.mean()) if in_window.size else math.nan
     metrics["in_view_share_settled"] = (
-        float(visible[in_view_settled].mean()) if in_view_settled.any() else math.nan
+        float(visible[(t >= t_track + spec.in_view_settle)].mean())
+        if not math.isnan(t_track) and (t >= t_track + spec.in_view_settle).any()
+        else math.nan
     )
-    metrics["losses"] = int(np.sum(in_track[:-1] & ~in_track[1:])) if in_track.size else 0
+    metrics.update(_losses(t, locked & (~visible | ~tracking), locked.any()))
 
     squares = sum(col("uav", f"w{i}_actual") ** 2 for i in range(1, 5))
     metrics["control_effort"] = float(np.trapezoid(squares, t)) if t.size > 1 else 0.0
@@ -129,6 +136,21 @@ def mission_metrics(result: np.ndarray, spec: MissionSpec | None = None) -> dict
         metrics["chattering_index"] = math.nan
     metrics["phases"] = _phase_order(phase)
     return metrics
+
+
+def _losses(t, lost, locked: bool) -> dict:
+    """``losses``, ``lost_time`` and ``longest_loss`` of the samples marked ``lost``: each
+    sample lasts until the next one (the last: not at all); an episode is a run of lost
+    samples. Without a lock: no loss, and no lost time (NaN: it does not apply)."""
+    if not lost.any():
+        nothing = 0.0 if locked else math.nan
+        return {"losses": 0, "lost_time": nothing, "longest_loss": nothing}
+    durations = np.diff(t, append=t[-1])
+    edges = np.diff(np.concatenate(([0], lost.astype(np.int8), [0])))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    episodes = [float(durations[a:b].sum()) for a, b in zip(starts, ends)]
+    return {"losses": len(episodes), "lost_time": float(sum(episodes)),
+            "longest_loss": max(episodes)}  # fmt: skip
 
 
 def _phase_order(phase) -> list[int]:
