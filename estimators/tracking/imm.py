@@ -35,15 +35,24 @@ the models only predict, at every step ``h`` with the input held):
    ``sum_j mu_j (P_j + (x_j - x)(x_j - x)^T)``).
 
 The cycle's length is known only when the measurement comes, so the mixing (step 2) is done
-then, on the predictions: since both models share ``F`` and ``G`` and differ only by ``Q_j``,
-predicting the mixture is mixing the predictions. Each model keeps its posterior mean
-propagated (``F x_i + G u``, every step) and its posterior covariance propagated without
-process noise (``M_i <- F M_i F^T``), and each the process noise accumulated since its last
-update (``C_j <- F C_j F^T + Q_j``, from 0); at the measurement ``x0_j``, ``P0_j`` of step 2
-predicted to now are ``sum_i w_ij x_i`` and ``sum_i w_ij (M_i + d_ij d_ij^T) + C_j``
-(``d_ij = x_i - x0_j``, all propagated): exactly step 3's priors, for any cycle length. Between
-measurements the estimate is ``sum_i mu_i x_i`` (the mixture of the propagated means,
-whatever the cycle's length turns out to be).
+then, on the predictions: both models share ``F`` and ``G`` and differ only by ``Q_j``, so
+predicting the mixture is mixing the predictions, and the prediction over ``T`` seconds (the
+steps since the last measurement) has a closed form. Since the last measurement the tracker
+only accumulates what both models share: ``T``, the held inputs' effect ``U`` and the input
+noise's covariance ``B``, every step::
+
+    U <- F U + G u,   B <- F B F^T + sigma_u^2 G G^T      (from 0; a_t's row and column stay 0)
+
+and at the measurement each model's posterior ``(x_i, P_i)`` predicted to now is
+``x_i(T) = F(T) x_i + U`` and ``M_i = F(T) P_i F(T)^T`` (the integrator chain composes:
+``F(h)^n = F(n h)``), the process noise of model ``j`` is ``C_j = q_j Q_c(T) + B`` (the white
+jerk integrated over the cycle is exactly ``Q_c(T)``, however it is cut into steps), and the
+priors of step 3 are ``x0_j = sum_i w_ij x_i(T)``,
+``P0_j = sum_i w_ij (M_i + d_ij d_ij^T) + C_j`` (``d_ij = x_i(T) - x0_j``): exactly the
+step-by-step prediction of each model from its mixed initial condition, for any cycle length.
+Between measurements the estimate is ``F(T) x + U`` (``x`` = ``sum_i mu_i x_i`` of the last
+measurement: the mixture of the predicted means, whatever the cycle's length turns out to be),
+which costs less per step than one Kalman filter's prediction.
 
 Two scalar measurements of one frame (the vision's ``e`` and ``e'``) are one cycle: the
 mixing before the first, each model updated by both in turn, ``mu`` multiplied by both
@@ -58,7 +67,7 @@ from __future__ import annotations
 
 import math
 
-from .target_motion import input_gain, process_noise
+from .target_motion import process_noise
 
 #: index of P[i][j] in the six unique entries (p00, p01, p02, p11, p12, p22)
 _AT = ((0, 1, 2), (1, 3, 4), (2, 4, 5))
@@ -110,7 +119,7 @@ class ManoeuvreIMM:
     Attributes
     ----------
     x : list of float
-        The estimate ``sum_j mu_j x_j``.
+        The estimate ``sum_j mu_j x_j``, predicted to now.
     mu : list of float
         The model probabilities after the last measurement.
     """
@@ -120,69 +129,69 @@ class ManoeuvreIMM:
             raise ValueError(f"jerk_psd = {jerk_psd}, sojourn = {sojourn}: expected two each")
         if not all(t > 0.0 for t in sojourn):
             raise ValueError(f"sojourn = {sojourn}: expected times > 0")
-        self.q = tuple(float(q) for q in jerk_psd)
+        self.q = (float(jerk_psd[0]), float(jerk_psd[1]))
         self.sigma_u = sigma_u
         self.sojourn = (float(sojourn[0]), float(sojourn[1]))
-        total = self.sojourn[0] + self.sojourn[1]
-        self.mu = [self.sojourn[0] / total, self.sojourn[1] / total]  # the chain's stationary
-        self.x = [0.0, 0.0, 0.0]
-        self._xs = [[0.0] * 3, [0.0] * 3]  # each model's mean (propagated posterior)
-        self._Ps = [(0.0,) * 6, (0.0,) * 6]  # posterior (in a cycle) or M_i (between)
-        self._Cs = [(0.0,) * 6, (0.0,) * 6]  # process noise accumulated since the update
-        self._elapsed = 0.0  # since the last measurement
-        self._open = False  # a cycle's measurements are being applied
-        self._h = math.nan
-        self._Q: list = []
-        self._G: list[float] = []
+        self.reset((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
 
     def reset(self, x, std) -> None:
         """Every model at the state ``x`` with independent standard deviations ``std``; the
         model probabilities the chain's stationary ones."""
         x = [float(v) for v in x][:3]
         s0, s1, s2 = (float(s) ** 2 for s in std)
-        self._xs = [list(x), list(x)]
-        self._Ps = [(s0, 0.0, 0.0, s1, 0.0, s2)] * 2
-        self._Cs = [(0.0,) * 6] * 2
+        self._xs = [list(x), list(x)]  # each model's posterior at the last measurement
+        self._Ps = [(s0, 0.0, 0.0, s1, 0.0, s2)] * 2  # ... and its covariance
         total = self.sojourn[0] + self.sojourn[1]
-        self.mu = [self.sojourn[0] / total, self.sojourn[1] / total]
+        self.mu = [self.sojourn[0] / total, self.sojourn[1] / total]  # the chain's stationary
+        self._x0 = list(x)  # sum_i mu_i x_i at the last measurement
         self.x = list(x)
-        self._elapsed, self._open = 0.0, False
+        self._since()
+        self._open = False  # a cycle's measurements are being applied
+
+    def _since(self) -> None:
+        """Since the last measurement: nothing (T, U and B of the module docstring at 0)."""
+        self._T = 0.0
+        self._U0 = self._U1 = 0.0
+        self._b00 = self._b01 = self._b11 = 0.0
 
     def predict(self, u: float, h: float) -> None:
-        """Every model's mean ``F x_i + G u``, ``M_i <- F M_i F^T``, ``C_i <- F C_i F^T + Q_i``
-        over ``h`` seconds (the first prediction after measurements closes their cycle)."""
-        if h != self._h:  # G and each Q for this step (the step is constant: once)
-            self._h = h
-            self._G = input_gain(3, h)
-            self._Q = []
-            for q in self.q:
-                Q = process_noise(3, h, q, self.sigma_u)
-                self._Q.append((Q[0][0], Q[0][1], Q[0][2], Q[1][1], Q[1][2], Q[2][2]))
-        if self._open:  # the posteriors become the M_i of the next cycle
+        """``h`` seconds more with the input ``u`` held: ``T``, ``U``, ``B`` and the estimate
+        ``F(T) x + U`` (the first prediction after measurements closes their cycle)."""
+        if self._open:
             self._open = False
-            self._Cs = [(0.0,) * 6] * 2
-            self._elapsed = 0.0
-        h2 = 0.5 * h * h
-        g0, g1 = self._G[0] * u, self._G[1] * u
-        zero = (0.0,) * 6
-        for j in (0, 1):
-            x0, x1, x2 = self._xs[j]
-            self._xs[j] = [x0 + h * x1 + h2 * x2 + g0, x1 + h * x2 + g1, x2]
-            self._Ps[j] = _propagate(self._Ps[j], h, h2, zero)
-            self._Cs[j] = _propagate(self._Cs[j], h, h2, self._Q[j])
-        self._elapsed += h
-        self._combine(self.mu)
+            self._since()
+        hh = h * h
+        var = self.sigma_u * self.sigma_u
+        self._U0 += h * self._U1 + 0.5 * hh * u  # U <- F U + G u (U2 = 0)
+        self._U1 += h * u
+        b01, b11 = self._b01, self._b11  # B <- F B F^T + sigma_u^2 G G^T
+        self._b00 += 2.0 * h * b01 + hh * b11 + 0.25 * var * hh * hh
+        self._b01 = b01 + h * b11 + 0.5 * var * hh * h
+        self._b11 = b11 + var * hh
+        self._T += h
+        T, (x0, x1, x2) = self._T, self._x0
+        self.x = [x0 + T * x1 + 0.5 * T * T * x2 + self._U0, x1 + T * x2 + self._U1, x2]
 
     def _priors(self):
         """Steps 1-3 of the module docstring for the cycle so far: ``(c, x0, P0)``."""
-        p = switching(self._elapsed, self.sojourn)
-        mu, xs, Ms = self.mu, self._xs, self._Ps
+        T = self._T
+        T2 = 0.5 * T * T
+        zero = (0.0,) * 6
+        xs, Ms = [], []
+        for x, P in zip(self._xs, self._Ps):  # each posterior predicted over T, without Q
+            xs.append([x[0] + T * x[1] + T2 * x[2] + self._U0, x[1] + T * x[2] + self._U1, x[2]])
+            Ms.append(_propagate(P, T, T2, zero))
+        p = switching(T, self.sojourn)
+        mu = self.mu
         c = [p[0][j] * mu[0] + p[1][j] * mu[1] for j in (0, 1)]
         x0s, P0s = [], []
+        Qc = process_noise(3, T, 1.0, 0.0) if T > 0.0 else [[0.0] * 3] * 3  # Q_c(T)
         for j in (0, 1):
+            q = self.q[j]  # P0 starts as C_j = q_j Q_c(T) + B
+            P0 = [q * Qc[0][0] + self._b00, q * Qc[0][1] + self._b01, q * Qc[0][2],
+                  q * Qc[1][1] + self._b11, q * Qc[1][2], q * Qc[2][2]]  # fmt: skip
             w = [p[i][j] * mu[i] / c[j] for i in (0, 1)]
             x0 = [w[0] * xs[0][k] + w[1] * xs[1][k] for k in range(3)]
-            P0 = list(self._Cs[j])
             for i in (0, 1):
                 d = [xs[i][k] - x0[k] for k in range(3)]
                 M = Ms[i]
@@ -205,9 +214,8 @@ class ManoeuvreIMM:
             column = [P[_AT[k][i]] for k in range(3)]  # P[:, i]
             s = column[i] + r  # S = H P H^T + R
             nu = z - x[i]  # innovation
-            k0, k1, k2 = column[0] / s, column[1] / s, column[2] / s  # K = P H^T / S
-            self._xs[j] = [x[0] + k0 * nu, x[1] + k1 * nu, x[2] + k2 * nu]
-            gain = (k0, k1, k2)
+            gain = (column[0] / s, column[1] / s, column[2] / s)  # K = P H^T / S
+            self._xs[j] = [x[0] + gain[0] * nu, x[1] + gain[1] * nu, x[2] + gain[2] * nu]
             # P <- P - K P[i, :], on the unique entries
             self._Ps[j] = tuple(
                 P[_AT[a][b]] - gain[a] * column[b] for a, b in ((0, 0), (0, 1), (0, 2),
@@ -218,11 +226,9 @@ class ManoeuvreIMM:
         weights = [self.mu[j] * math.exp(logs[j] - top) for j in (0, 1)]
         total = weights[0] + weights[1]
         self.mu = [weights[0] / total, weights[1] / total]
-        self._combine(self.mu)
-
-    def _combine(self, mu) -> None:
         xs = self._xs
-        self.x = [mu[0] * xs[0][k] + mu[1] * xs[1][k] for k in range(3)]
+        self._x0 = [self.mu[0] * xs[0][k] + self.mu[1] * xs[1][k] for k in range(3)]
+        self.x = list(self._x0)
 
     def covariance(self) -> list[list[float]]:
         """The covariance of :attr:`x`: of the mixture of the posteriors after a measurement,
