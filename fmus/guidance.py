@@ -166,8 +166,7 @@ class MissionGuidanceModel(Model):
         self._target = None  # last valid target estimate (x, y, vx, vy)
         self._track_since = 0.0
         require(self.track_nav in (0, 1), "track_nav", "0 or 1", self.track_nav)
-        require_non_negative(self, *nav.NON_NEGATIVE)
-        require_positive(self, *nav.POSITIVE)
+        nav.check(self)
         self._nav = nav.TrackNavigator(self) if self.track_nav == 1 else None
         self._write_reference()
         self._write_feedforward((0.0, 0.0, 0.0), 1.0)

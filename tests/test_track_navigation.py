@@ -10,6 +10,7 @@ import pytest
 
 from fmus.controller import SlidingModeControllerModel
 from fmus.guidance import LOST, SEARCH, TRACK, MissionGuidanceModel
+from fmus.model import ModelError
 from fmus.quadrotor import QuadrotorModel
 from quadtrack import simulate_single
 
@@ -39,11 +40,14 @@ def scripted(garbage_from):
     return inputs
 
 
-def test_through_fmi_garbage_gps_from_the_start_of_track_changes_no_output(fmu):
-    """Garbage GPS from the very step that enters track: every output identical."""
+@pytest.mark.parametrize("model", [0, 1])  # the one filter, the IMM (kf_target_model)
+def test_through_fmi_garbage_gps_from_the_start_of_track_changes_no_output(fmu, model):
+    """Garbage GPS from the very step that enters track: every output identical; the target's
+    estimates (either tracker) those of the scripted target."""
+    start = {**START, "kf_target_model": model}
     runs = [
         simulate_single(
-            fmu("MissionGuidance"), 4.0, inputs=scripted(after), outputs=TRACKED, start_values=START
+            fmu("MissionGuidance"), 4.0, inputs=scripted(after), outputs=TRACKED, start_values=start
         )  # fmt: skip
         for after in (math.inf, 0.999)
     ]
@@ -89,6 +93,35 @@ def _run_no_gps(inputs, seconds, **start):
 def test_pure_model_reads_no_gps_in_track():
     model, _ = _run_no_gps(scripted(math.inf), 3.0)
     assert model.phase == TRACK
+
+
+def test_the_imm_through_fmi_is_the_pure_models_to_the_bit(fmu):
+    """kf_target_model 1: the FMU's outputs are the pure model's (the same floats in the same
+    order), and differ from the one filter's."""
+    start = {**START, "kf_target_model": 1}
+    fmi = simulate_single(fmu("MissionGuidance"), 2.0, inputs=scripted(math.inf),
+                          outputs=TRACKED, start_values=start)  # fmt: skip
+    model = MissionGuidanceModel(**start)
+    inputs = scripted(math.inf)
+    for name, value in inputs(0.0).items():
+        setattr(model, name, value)
+    model.initialize()
+    for k in range(1, fmi.size):
+        t = (k - 1) * 1e-3
+        for name, value in inputs(t).items():
+            setattr(model, name, value)
+        model.step(t, 1e-3)
+        assert all(getattr(model, n) == fmi[n][k] for n in TRACKED), fmi["time"][k]
+    single = simulate_single(fmu("MissionGuidance"), 2.0, inputs=scripted(math.inf),
+                             outputs=TRACKED, start_values=START)  # fmt: skip
+    assert not np.array_equal(single["ddx_d"], fmi["ddx_d"])
+
+
+def test_a_bad_target_filter_is_refused_naming_it():
+    with pytest.raises(ModelError, match="parameter kf_target_model = 2: expected 0 or 1"):
+        MissionGuidanceModel(**{**START, "kf_target_model": 2, "track_nav": 0}).initialize()
+    with pytest.raises(ModelError, match="parameter imm_time_quiet"):
+        MissionGuidanceModel(**{**START, "imm_time_quiet": 0.0}).initialize()
 
 
 def test_pure_model_holds_a_lost_target_without_gps():

@@ -34,7 +34,7 @@ import math
 from estimators.tracking.imm import ManoeuvreIMM
 from estimators.tracking.target_motion import KinematicFilter
 
-from ..model import PARAMETER, Var, require
+from ..model import PARAMETER, Var, require, require_non_negative, require_positive
 
 #: the MissionGuidance's parameters of the GPS-free tracking (track_nav = 1)
 PARAMETERS = (
@@ -74,6 +74,13 @@ POSITIVE = ("g", "kf_pos_noise", "kf_init_acc_std", "kf_alt_noise", "imm_time_qu
             "imm_time_manoeuvre")
 
 
+def check(model) -> None:
+    """The parameters above, whatever ``track_nav`` (a bad one fails initialization)."""
+    require_non_negative(model, *NON_NEGATIVE)
+    require_positive(model, *POSITIVE)
+    require(model.kf_target_model in (0, 1), "kf_target_model", "0 or 1", model.kf_target_model)
+
+
 def clip_norm(x: float, y: float, limit: float) -> tuple[float, float]:
     """``(x, y)`` scaled down, direction kept, to a magnitude of at most ``limit``."""
     h = math.hypot(x, y)
@@ -87,8 +94,6 @@ class TrackNavigator:
 
     def __init__(self, model) -> None:
         self.p = model
-        require(model.kf_target_model in (0, 1), "kf_target_model", "0 or 1",
-                model.kf_target_model)  # fmt: skip
         self.axes = [self._target_filter(model) for _ in "xy"]
         self.altitude = KinematicFilter(2, model.kf_alt_psd, model.kf_acc_noise)
         self.altitude.reset((model.alt, 0.0), (model.kf_alt_noise, 1.0))
