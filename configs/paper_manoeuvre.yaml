@@ -1,0 +1,29 @@
+# The paper's evaluation (paper.yaml) with a target that manoeuvres: stop-and-go (motion 3),
+# and the GPS-free tracking's manoeuvre-adaptive tracker. The Singer turns and the evasive jinks
+# are paper_manoeuvre_singer.yaml and paper_manoeuvre_evasive.yaml (this file with the target's
+# motion swapped). Issue 25's acceptance for them: at most 0.10 m RMS true horizontal error over
+# the whole tracking window after lock (lost time included), no loss longer than 1 s
+# (metrics.json: horizontal_error_rms_after_lock, longest_loss; docs/metrics.md).
+#
+# Target: paper.yaml's walker on its circle (1.2 m/s, 0.2 rad/s) until the forced start of
+# tracking at 55 s (target.t_manoeuvre), so that it is in view when tracking starts as in the
+# paper's evaluation; from then on it stops and goes: 6 s commanded at 1.2 m/s (turning at
+# 0.2 rad/s while it moves), 3 s at rest, the speed changing at +/- 1 m/s^2 (a_max): its
+# acceleration jumps by 1 m/s^2 four times in every 9 s cycle.
+extends: paper.yaml
+
+components:
+  target:
+    parameters:
+      motion: 3
+      t_manoeuvre: 55.0
+      t_go: 6.0
+      t_stop: 3.0
+  guidance:
+    parameters:
+      # The interacting multiple model (IMM) of a quiet and a manoeuvre model instead of the
+      # one Kalman filter of the target's acceleration (docs/guidance.md; its parameters the
+      # MissionGuidance's defaults, tuned in closed loop: results/README.md). The one filter
+      # (kf_jerk_psd 0.05, tuned for a steady turn) follows each jump of the acceleration
+      # with a lag: 0.116 m RMS after lock on this target (0.092 with the IMM's first tuning).
+      kf_target_model: 1
