@@ -200,3 +200,30 @@ def test_a_target_seen_again_is_tracked_again_without_gps():
     assert LOST in [p[0] for p in phases] and model.phase == TRACK
     assert model.x_ref == pytest.approx(8.0 + model.ex, abs=1e-6)
     assert model.y_ref == pytest.approx(7.0 + model.ey, abs=1e-6)
+
+
+def _pure_run(inputs, seconds, **start):
+    model = MissionGuidanceModel(**{**START, **start})
+    for name, value in inputs(0.0).items():
+        setattr(model, name, value)
+    model.initialize()
+    rows = []
+    for k in range(int(seconds * 1000)):
+        for name, value in inputs(k * 1e-3).items():
+            setattr(model, name, value)
+        model.step(k * 1e-3, 1e-3)
+        rows.append(tuple(getattr(model, n) for n in TRACKED))
+    return rows
+
+
+@pytest.mark.parametrize("model", [0, 1])
+def test_the_visual_noise_grows_with_the_height(model):
+    """kf_pos_noise_angle: at the altitude filter's 5 m the filters are updated with the
+    standard deviation hypot(kf_pos_noise, angle 5 m): the same outputs, to the bit, as with
+    that standard deviation given as kf_pos_noise; other outputs than without it."""
+    angle = 0.004
+    scaled = _pure_run(scripted(math.inf), 2.0, kf_target_model=model, kf_pos_noise_angle=angle)
+    given = _pure_run(scripted(math.inf), 2.0, kf_target_model=model,
+                      kf_pos_noise=math.hypot(0.01, angle * 5.0))  # fmt: skip
+    assert scaled == given
+    assert scaled != _pure_run(scripted(math.inf), 2.0, kf_target_model=model)

@@ -13,7 +13,13 @@ gravity removed (z up, docs/conventions.md)::
   accelerates the filter took the lag for a target acceleration, up to 1.9 m/s^2 in
   paper_wind.yaml's first second of tracking) on each new estimate; between frames, and
   during a short loss of the target, the filter predicts (the dead reckoning from the last
-  visual estimate);
+  visual estimate). The filter is one Kalman filter (``kf_target_model`` 0: the target's
+  acceleration a random walk of PSD ``kf_jerk_psd``) or the manoeuvre-adaptive IMM of a quiet
+  and a manoeuvre model (1: :mod:`estimators.tracking.imm`, the ``imm_*`` parameters). The
+  standard deviation of ``e`` is ``kf_pos_noise``, or with ``kf_pos_noise_angle`` > 0
+  ``sqrt(kf_pos_noise^2 + (kf_pos_noise_angle z)^2)`` at the altitude filter's height ``z``
+  (pixel and attitude noise are angles: the error they make on the ground grows with the
+  height, 1.15 mrad x z measured in paper.yaml from 20 m down to 4.4 m);
 * the altitude and its rate ``(z, z')``: ``z'' = a_uav_z``, measured by the altimeter every
   step (it runs in every phase, so that it has converged when tracking starts); in track
   ``dez = -z'`` (a ground target: the relative vertical rate is the UAV's own);
@@ -58,6 +64,10 @@ PARAMETERS = (
     Var("kf_acc_noise", PARAMETER, 0.05,
         "standard deviation of the UAV acceleration from the IMU, per step", "m/s2"),
     Var("kf_pos_noise", PARAMETER, 0.01, "standard deviation of the visual e", "m"),
+    Var("kf_pos_noise_angle", PARAMETER, 0.0,
+        "standard deviation of the visual e per metre of height (pixel and attitude noise), "
+        "added to kf_pos_noise in quadrature (0: e's noise does not grow with the height)",
+        "rad"),
     Var("kf_vel_noise", PARAMETER, 0.0,
         "standard deviation of the visual e' (0: e' not used as a measurement)", "m/s"),
     Var("kf_init_acc_std", PARAMETER, 0.3, "initial standard deviation of a_t", "m/s2"),
@@ -69,7 +79,7 @@ PARAMETERS = (
 )  # fmt: skip
 #: the parameters that must be >= 0 / > 0
 NON_NEGATIVE = ("kf_jerk_psd", "kf_acc_noise", "kf_vel_noise", "kf_alt_psd", "a_ff_max",
-                "imm_jerk_psd_quiet", "imm_jerk_psd_manoeuvre")
+                "imm_jerk_psd_quiet", "imm_jerk_psd_manoeuvre", "kf_pos_noise_angle")
 POSITIVE = ("g", "kf_pos_noise", "kf_init_acc_std", "kf_alt_noise", "imm_time_quiet",
             "imm_time_manoeuvre")
 
@@ -169,15 +179,25 @@ class TrackNavigator:
             return self.started
         self._frame = frame
         p = self.p
+        sigma = self.position_noise()
         for i, axis in enumerate(self.axes):
             if not self.started:
-                axis.reset((e[i], de[i], 0.0), (p.kf_pos_noise, 1.0, p.kf_init_acc_std))
+                axis.reset((e[i], de[i], 0.0), (sigma, 1.0, p.kf_init_acc_std))
                 continue
-            axis.update(0, e[i], p.kf_pos_noise**2)
+            axis.update(0, e[i], sigma**2)
             if p.kf_vel_noise > 0.0:
                 axis.update(1, de[i], p.kf_vel_noise**2)
         self.started = True
         return True
+
+    def position_noise(self) -> float:
+        """The standard deviation of the visual ``e`` at the altitude filter's height ``z``:
+        ``sqrt(kf_pos_noise^2 + (kf_pos_noise_angle z)^2)`` (a pixel or attitude error is an
+        angle: its error on the ground grows with the height)."""
+        p = self.p
+        if p.kf_pos_noise_angle == 0.0:
+            return p.kf_pos_noise
+        return math.hypot(p.kf_pos_noise, p.kf_pos_noise_angle * self.altitude.x[0])
 
     def relative(self, i: int) -> tuple[float, float, float]:
         """The estimate ``(e, e', a_t)`` along axis ``i`` (0 x, 1 y)."""
