@@ -25,5 +25,10 @@ components:
       # one Kalman filter of the target's acceleration (docs/guidance.md; its parameters the
       # MissionGuidance's defaults, tuned in closed loop: results/README.md). The one filter
       # (kf_jerk_psd 0.05, tuned for a steady turn) follows each jump of the acceleration
-      # with a lag: 0.116 m RMS after lock on this target (0.092 with the IMM's first tuning).
+      # with a lag, twice the IMM's error on these targets.
       kf_target_model: 1
+      # The soft start of the horizontal clip at the MissionGuidance's default 1 m/s (paper.yaml
+      # 2 m/s, for a fast lock on its circle): the approach from 20 m winds the integral
+      # sliding surface up less, and the overshoot after the lock is smaller (evasive: 0.29 m
+      # at most after lock instead of 0.35, 0.089 m RMS instead of 0.096; lock 3.6 s, not 2.9).
+      e_h_ramp: 1.0

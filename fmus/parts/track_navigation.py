@@ -59,7 +59,7 @@ PARAMETERS = (
         "IMM: PSD of the target acceleration's random walk, quiet model", "m2/s5"),
     Var("imm_jerk_psd_manoeuvre", PARAMETER, 100.0,
         "IMM: PSD of the target acceleration's random walk, manoeuvre model", "m2/s5"),
-    Var("imm_time_quiet", PARAMETER, 0.5, "IMM: mean time in the quiet model", "s"),
+    Var("imm_time_quiet", PARAMETER, 0.3, "IMM: mean time in the quiet model", "s"),
     Var("imm_time_manoeuvre", PARAMETER, 2.0, "IMM: mean time in the manoeuvre model", "s"),
     Var("kf_acc_noise", PARAMETER, 0.05,
         "standard deviation of the UAV acceleration from the IMU, per step", "m/s2"),
