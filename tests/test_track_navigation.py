@@ -227,3 +227,24 @@ def test_the_visual_noise_grows_with_the_height(model):
                       kf_pos_noise=math.hypot(0.01, angle * 5.0))  # fmt: skip
     assert scaled == given
     assert scaled != _pure_run(scripted(math.inf), 2.0, kf_target_model=model)
+
+
+@pytest.mark.parametrize("model", [0, 1])
+def test_the_low_pass_of_the_rate_and_the_feedforward_is_a_first_order_filter(model):
+    """kf_output_tau: the dex and ddx_d the controller gets are the unfiltered run's (the
+    filters themselves are the same) through scipy's lfilter of the exact first-order
+    low-pass, from the first estimate on; ex is untouched."""
+    from scipy.signal import lfilter
+
+    tau = 0.04
+    raw = np.array(_pure_run(scripted(math.inf), 2.5, kf_target_model=model))
+    low = np.array(_pure_run(scripted(math.inf), 2.5, kf_target_model=model,
+                             kf_output_tau=tau))  # fmt: skip
+    track = raw[:, TRACKED.index("phase")] == TRACK
+    k = -math.expm1(-1e-3 / tau)
+    for name in ("dex", "ddx_d", "dey"):
+        x = raw[track, TRACKED.index(name)]
+        expected, _ = lfilter([k], [1.0, k - 1.0], x[1:], zi=[(1.0 - k) * x[0]])
+        np.testing.assert_allclose(low[track, TRACKED.index(name)][1:], expected, atol=1e-12)
+    assert np.array_equal(low[:, TRACKED.index("ex")], raw[:, TRACKED.index("ex")])
+    assert not np.array_equal(low[:, TRACKED.index("ddx_d")], raw[:, TRACKED.index("ddx_d")])

@@ -74,12 +74,16 @@ PARAMETERS = (
     Var("kf_alt_noise", PARAMETER, 0.02, "standard deviation of the altimeter", "m"),
     Var("kf_alt_psd", PARAMETER, 0.01,
         "PSD of the unmodelled vertical acceleration (altitude filter)", "m2/s3"),
+    Var("kf_output_tau", PARAMETER, 0.0,
+        "time constant of a first-order low-pass on the estimated e' and a_t that the "
+        "controller gets (0: none; they jump at each frame)", "s"),
     Var("a_ff_max", PARAMETER, 2.0,
         "clip of the acceleration feedforward ddx_d, ddy_d (each of ddz_d)", "m/s2"),
 )  # fmt: skip
 #: the parameters that must be >= 0 / > 0
 NON_NEGATIVE = ("kf_jerk_psd", "kf_acc_noise", "kf_vel_noise", "kf_alt_psd", "a_ff_max",
-                "imm_jerk_psd_quiet", "imm_jerk_psd_manoeuvre", "kf_pos_noise_angle")
+                "imm_jerk_psd_quiet", "imm_jerk_psd_manoeuvre", "kf_pos_noise_angle",
+                "kf_output_tau")
 POSITIVE = ("g", "kf_pos_noise", "kf_init_acc_std", "kf_alt_noise", "imm_time_quiet",
             "imm_time_manoeuvre")
 
@@ -112,6 +116,7 @@ class TrackNavigator:
         self.velocity = [0.0, 0.0]
         self.started = False  # the horizontal filters have a first estimate
         self._frame = None
+        self._smooth = None
 
     @staticmethod
     def _target_filter(model):
@@ -145,6 +150,7 @@ class TrackNavigator:
         self.velocity = list(gps_velocity[:2])
         self.started = False
         self._frame = None
+        self._smooth = None  # the low-passed (e', a_t) per axis (kf_output_tau > 0)
 
     def dead_reckon(self, h: float) -> None:
         """One step of the strapdown dead reckoning of the UAV's horizontal position."""
@@ -176,6 +182,7 @@ class TrackNavigator:
             for i, axis in enumerate(self.axes):
                 axis.predict(-self.acc[i], h)
         if not new:
+            self._low_pass(h)
             return self.started
         self._frame = frame
         p = self.p
@@ -188,7 +195,25 @@ class TrackNavigator:
             if p.kf_vel_noise > 0.0:
                 axis.update(1, de[i], p.kf_vel_noise**2)
         self.started = True
+        self._low_pass(h)
         return True
+
+    def _low_pass(self, h: float) -> None:
+        """With ``kf_output_tau`` > 0 the estimated ``e'`` and ``a_t`` through the first-order
+        low-pass ``y <- y + (1 - exp(-h / tau)) (x - y)``, from their first estimate on: the
+        estimate jumps at every frame, and fed to the controller as they are the jumps make the
+        torques chatter."""
+        tau = self.p.kf_output_tau
+        if tau <= 0.0 or not self.started:
+            return
+        xs = [axis.x for axis in self.axes]
+        if self._smooth is None:
+            self._smooth = [[x[1], x[2]] for x in xs]
+            return
+        k = -math.expm1(-h / tau)
+        for y, x in zip(self._smooth, xs):
+            y[0] += k * (x[1] - y[0])
+            y[1] += k * (x[2] - y[1])
 
     def position_noise(self) -> float:
         """The standard deviation of the visual ``e`` at the altitude filter's height ``z``:
@@ -200,10 +225,15 @@ class TrackNavigator:
         return math.hypot(p.kf_pos_noise, p.kf_pos_noise_angle * self.altitude.x[0])
 
     def relative(self, i: int) -> tuple[float, float, float]:
-        """The estimate ``(e, e', a_t)`` along axis ``i`` (0 x, 1 y)."""
+        """The estimate ``(e, e', a_t)`` along axis ``i`` (0 x, 1 y); ``e'`` and ``a_t``
+        low-passed with ``kf_output_tau`` > 0."""
         x = self.axes[i].x
+        if self._smooth is not None:
+            return x[0], self._smooth[i][0], self._smooth[i][1]
         return x[0], x[1], x[2]
 
     def feedforward(self) -> tuple[float, float]:
         """The target acceleration estimate, clipped to ``a_ff_max``: ``(ddx_d, ddy_d)``."""
+        if self._smooth is not None:
+            return clip_norm(self._smooth[0][1], self._smooth[1][1], self.p.a_ff_max)
         return clip_norm(self.axes[0].x[2], self.axes[1].x[2], self.p.a_ff_max)
