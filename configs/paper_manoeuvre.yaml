@@ -32,3 +32,8 @@ components:
       # sliding surface up less, and the overshoot after the lock is smaller (evasive: 0.29 m
       # at most after lock instead of 0.35, 0.089 m RMS instead of 0.096; lock 3.6 s, not 2.9).
       e_h_ramp: 1.0
+      # e' and a_t low-passed (first order, 40 ms, about a frame) before the controller: the
+      # IMM's estimates jump at every frame, and its quick gains made the torques chatter
+      # (chattering index 10.8 N m/s against the one filter's 4.6); with the low-pass 5.1, for
+      # 0.071 m RMS after lock instead of 0.070 (evasive: 5.3 against 10.8, 0.094 m for 0.089).
+      kf_output_tau: 0.04
