@@ -46,7 +46,7 @@ def test_the_target_path_is_the_same_whoever_chases_it(chases):
 
 def test_the_imm_follows_the_jinks_closer_than_the_one_filter(chases):
     """From 6 s of tracking (the lock and the descent over, at 4.4 m), on the same jinks: the
-    IMM's true horizontal error is lower (0.066 m RMS against 0.154 m), the target in view
+    IMM's true horizontal error is lower (0.058 m RMS against 0.123 m), the target in view
     throughout and never lost."""
     late = chases[1]["time"] >= 20.0
     imm, single = _error(chases[1])[late], _error(chases[0])[late]
