@@ -14,7 +14,7 @@ target's acceleration may change (a random walk, white jerk of PSD ``q_j``):
 The model in effect is a two-state Markov chain in continuous time, leaving model 1 at the
 rate ``1 / T_1`` and model 2 at ``1 / T_2`` (``T_j`` the mean sojourn times), so that over a
 measurement cycle of ``dt`` seconds (Blom and Bar-Shalom, 1988; Bar-Shalom, Li, Kirubarajan,
-*Estimation with applications to tracking and navigation*, 2001, section 11.6)::
+*Estimation with applications to tracking and navigation*, 2001, chapter 11)::
 
     a = 1 / T_1,  b = 1 / T_2,  E = exp(-(a + b) dt)
     p_11 = (b + a E) / (a + b),  p_12 = 1 - p_11,  p_22 = (a + b E) / (a + b),  p_21 = 1 - p_22
