@@ -10,7 +10,7 @@ import pytest
 from fmus.model import ModelError
 from fmus.target import CIRCLE, EVASIVE, RANDOM, SINGER, STOP_AND_GO, GroundTargetModel
 from orchestrator.errors import SlaveError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 from tests.test_target import BOUNDS, OUTPUTS, assert_within_bounds, run_fmu, run_model
 
 

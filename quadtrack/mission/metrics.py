@@ -20,7 +20,8 @@ The components of the roles and the settings come from the run's
   ``-z_rel_true'``, and so on).
 - ``altitude_error_rms``: ``z_rel_true - z_d`` (the camera's height) after ``settle`` s of tracking.
 - ``in_view_share``: share of the samples from ``t_lock`` to the end with all four vertices in
-  the image (``in_view_share_settled``: from ``in_view_settle`` seconds of tracking on, 10 s by default), whatever the phase.
+  the image (``in_view_share_settled``: from ``in_view_settle`` seconds of tracking on, 10 s
+  by default), whatever the phase.
 - ``lost_time``: time from ``t_lock`` to the end with the target lost: out of view, or the
   guidance not tracking (lost, or searching again); each sample counts until the next one.
   ``losses``: the number of such episodes; ``longest_loss``: the longest [s].
