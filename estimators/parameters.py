@@ -43,3 +43,26 @@ class CameraIntrinsics:
     @property
     def fn(self) -> float:
         return self.ky * self.f
+
+
+@dataclass(frozen=True)
+class LensDistortion:
+    """Brown-Conrady lens distortion (OpenCV's ``k1, k2, p1, p2, k3``), on normalised image
+    coordinates ``x = (u - u0) / fu``, ``y = (n - n0) / fn``, ``r^2 = x^2 + y^2``:
+
+        x_d = x (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x y + p2 (r^2 + 2 x^2)
+        y_d = y (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y^2) + 2 p2 x y
+
+    All zero (the default): the ideal pinhole of eq 32-33. ``estimators.imaging.lens``
+    applies and inverts it; docs/rendering.md "Lens distortion" gives the typical values.
+    """
+
+    k1: float = parameter(0.0, "radial distortion coefficient of r^2 (< 0: barrel)", "1")
+    k2: float = parameter(0.0, "radial distortion coefficient of r^4", "1")
+    p1: float = parameter(0.0, "tangential (decentring) distortion coefficient p1", "1")
+    p2: float = parameter(0.0, "tangential (decentring) distortion coefficient p2", "1")
+    k3: float = parameter(0.0, "radial distortion coefficient of r^6", "1")
+
+    @property
+    def is_zero(self) -> bool:
+        return self.k1 == self.k2 == self.p1 == self.p2 == self.k3 == 0.0

@@ -94,11 +94,16 @@ def _workspace(height: int, width: int) -> dict:
 # -- ground ------------------------------------------------------------------------------------
 
 
-def ground_image(scene, R_c, O_c, cam: CameraIntrinsics, height: int, width: int, window=None):
+def ground_image(
+    scene, R_c, O_c, cam: CameraIntrinsics, height: int, width: int, window=None, lens_map=None
+):
     """The textured ground and sky: (uint8 image, ground mask or None when all is ground).
 
     ``window = (r0, r1, c0, c1)``: only those rows and columns (the arrays are of the
-    window's shape), each pixel the same value as in the whole image.
+    window's shape), each pixel the same value as in the whole image. ``lens_map``: the ideal
+    pinhole coordinates of every pixel centre (estimators.imaging.lens.ideal_map), through
+    which the rays are traced when the lens distorts (the linear functions below are then
+    evaluated on the mapped coordinates, 4 passes each instead of 1).
 
     The ray through pixel centre (u, n) is ``d = A (u, n, 1)``, ``A = R_c K^-1``; in texels
     ``tx = ox + (-O_z/texel) d_x / d_z`` (``ox`` the camera x in texels), i.e.
@@ -121,11 +126,22 @@ def ground_image(scene, R_c, O_c, cam: CameraIntrinsics, height: int, width: int
 
     work = _workspace(r1 - r0, c1 - c0)
 
-    def linear(c, out):
-        row = (c[0] * u).astype(np.float32)
-        return np.add(row, (c[1] * n + c[2]).astype(np.float32), out=out)
+    if lens_map is None:
 
-    corners = np.array([[0, 0, 1], [width, 0, 1], [0, height, 1], [width, height, 1]], float)
+        def linear(c, out):
+            row = (c[0] * u).astype(np.float32)
+            return np.add(row, (c[1] * n + c[2]).astype(np.float32), out=out)
+
+        corners = np.array([[0, 0, 1], [width, 0, 1], [0, height, 1], [width, height, 1]], float)
+    else:
+        mu, mn = lens_map[0][r0:r1, c0:c1], lens_map[1][r0:r1, c0:c1]
+
+        def linear(c, out):
+            out[...] = c[0] * mu + (c[1] * mn + c[2])
+            return out
+
+        ends = ((0, 0), (0, -1), (-1, 0), (-1, -1))
+        corners = np.array([[lens_map[0][e], lens_map[1][e], 1.0] for e in ends])
     sky_in_view = not bool(np.all(corners @ A[2] < 0.0))
     with np.errstate(all="ignore"):
         dz = linear(A[2], work["dz"])
