@@ -1,40 +1,39 @@
-"""Detection of the square target in a grey camera image, to sub-pixel accuracy (numpy only).
+"""Detection of the square target in a grey camera image, to sub-pixel accuracy (numpy only),
+from what a real UAV knows: the image, the calibrated intrinsics and lens, the attitude
+estimate (``R_vc``), the altimeter (the expected side) and the target's model (its size, its
+polarity, its code when coded). Nothing of the renderer: not its contrast, blur or lighting.
 
 Pixel convention (as estimators.imaging.scene): the image is
 ``img[row, col] = img[n_index, u_index]`` and pixel (col ``i``, row ``j``) covers
 ``u in [i, i+1)``, ``n in [j, j+1)``, centre ``(i + 0.5, j + 0.5)``; the vertices are
-returned in these continuous coordinates, those of the geometric camera (eq 32-33).
+returned in these continuous coordinates as ideal pinhole pixels (the calibrated lens
+removed), those of the geometric camera (eq 32-33).
 
-Steps (docs/rendering.md); the segmentation (2, 3) is :mod:`estimators.imaging.segmentation`, the
-corners (4) :mod:`estimators.imaging.corners`, the model matching and ordering (5, 6) are here:
+Steps (docs/rendering.md "Detector"); the segmentation (2, 3) is
+:mod:`estimators.imaging.segmentation`, the corners (4) :mod:`estimators.imaging.corners`, the
+model matching (5) :mod:`estimators.imaging.matching`; the search and the choice (1, 6) here:
 
-1. **search region**: around the previous detection (its bounding box plus a margin of one
-   target side, at least 16 px) when there is one, else the whole image; the whole image
-   also when the region gives no candidate of confidence >= ROI_CONFIDENCE;
-2. **segmentation**: a local background ``b`` (box mean of a sub-sampled grid of pixels over a
-   window about four target sides wide) and the threshold ``b + contrast / 2``, halfway to the
-   expected target grey: pixels darker (``contrast < 0``) or brighter than it are candidates;
-3. **connected components** (4-connectivity) of the mask from its row runs: runs of adjacent
-   rows that overlap are joined (vectorised search of the overlapping runs, then label
-   propagation with pointer jumping). Components whose area is far from the expected
-   ``side^2`` are dropped; those touching the image border are truncated (not detected);
-4. **corners**: a first quadrilateral from the extreme boundary points (farthest from the
-   centroid, farthest from that one, farthest on each side of their diagonal); then for each
-   side a total-least-squares line through the pixel centres within ``edge_band`` px of it,
-   weighted by the gradient component along the side's outward normal (the first moment of a
-   symmetric edge profile: unbiased for the renderer's anti-aliased edges), iterated twice;
-   the corners are the intersections of consecutive lines;
-5. **model matching**: with the camera's tilt ``R_vc`` the corners are reprojected into the
-   virtual (level) camera (eq 37), where the target is a square of side
-   ``expected_side_px``; the confidence is the product of Gaussian scores of the relative size
-   error, the side inequality, the largest deviation from a right angle and the fill ratio
-   (component area over quadrilateral area, 1 for a square, pi/2 for a disc's inscribed
-   quadrilateral). Without ``R_vc`` the same is done in the real image with wider tolerances;
-6. **ordering**: the vertices run in the direction of the geometric camera's projection of
-   the paper order (negative shoelace area in (u, n) for a camera above the target); the
-   first is the one closest to ``previous`` (the cyclic shift of least squared distance) or,
-   without one, the vertex farthest along ``(+u, -n)`` from the centroid (the geometric
-   camera's vertex 1 when the target's heading is within 45 deg of the camera's).
+1. **search region**: around the previous detection (or a prediction of it) first, else the
+   whole image; the whole image also when the region gives no candidate of confidence
+   >= ROI_CONFIDENCE;
+2. **segmentation**: the local mid-range threshold, halfway between the local background and
+   the darkest thing of the target's size nearby (the contrast is measured, not known); a
+   second, deeper cut when the first finds nothing (a target merged with dark ground);
+3. **connected components** of the mask (4-connectivity); components far from the expected
+   area in the image (tilt and the altimeter's error allowed for) are dropped, those
+   touching the image border mark the target as truncated;
+4. **corners**: a first quadrilateral from the extreme boundary points, then gradient-weighted
+   side lines in bands that follow the blur each side shows, in ideal coordinates;
+5. **model matching** in the levelled image (eq 37, with the attitude estimate): size within
+   the prior's tolerance, equal sides, right angles, area, corner fill, a uniform interior;
+   the code when the target is coded (a wrong code rejects the candidate, an unreadable one
+   falls back to the outline);
+6. **choice and order**: the best candidate, ties broken by the distance to the previous
+   detection (the temporal gate); an outline-only choice between several candidates of a
+   coded target without a previous detection is refused (ambiguous). The vertices run in the
+   direction of the projection of the paper order (negative shoelace area in (u, n)); the
+   first is the one closest to ``previous`` or, without one, the vertex farthest along
+   ``(+u, -n)`` from the centroid.
 """
 
 from __future__ import annotations
@@ -44,8 +43,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..vision.equations import CameraIntrinsics
-from .corners import initial_quad, refine_corners
+from ..parameters import CameraIntrinsics, LensDistortion
+from .corners import REACH, initial_quad, refine_corners
+from .lens import NO_DISTORTION, distort_pixels, undistort_pixels
+from .matching import corner_fill, model_score, read_code, shoelace, virtual
 from .segmentation import candidates
 
 #: The Camera FMU's default intrinsics (640 x 480, fu = fn = 500 px).
@@ -55,8 +56,18 @@ NAN4 = (math.nan,) * 4
 #: Confidence a candidate in the region of interest needs to end the search there (else the
 #: whole image is searched and the best of all is taken).
 ROI_CONFIDENCE = 0.5
-#: Largest eigenvalue ratio of a component's pixel covariance still fitted as a square.
-MAX_ANISOTROPY = 3.0
+#: Largest eigenvalue ratio of a component's pixel covariance still fitted as a square (a
+#: square at 40 deg of tilt near the image's edge reaches about 2.6).
+MAX_ANISOTROPY = 4.0
+#: Image area of a candidate, in expected sides squared times the levelled-to-image area
+#: scale (its extremes over the search region), beyond the size prior's tolerance: the
+#: component's pixels of a blurred or small target, and the scale's change across the region.
+AREA_RANGE = (0.4, 2.0)
+#: Depths of the threshold cuts (segmentation.local_threshold), tried in turn.
+DEPTHS = (0.5, 0.75)
+#: Width of the temporal gate, in sides (at least GATE_MIN_PX): the distance to the previous
+#: detection that halves a candidate's rank.
+GATE_SIDES, GATE_MIN_PX = 2.0, 24.0
 
 
 @dataclass(frozen=True)
@@ -65,7 +76,7 @@ class Detection:
 
     ``detected``: the target was found; ``u``, ``n``: its four vertices [px] in the geometric
     camera's cyclic order (NaN when not detected); ``confidence`` in [0, 1]; ``reason``: why
-    it was not detected ("" when it was).
+    it was not detected ("" when it was); ``code``: the code read (-1: none, or not coded).
     """
 
     detected: bool
@@ -73,6 +84,7 @@ class Detection:
     n: tuple[float, float, float, float] = NAN4
     confidence: float = 0.0
     reason: str = ""
+    code: int = -1
 
 
 def _fail(reason: str, confidence: float = 0.0) -> Detection:
@@ -83,127 +95,16 @@ def level_rotation(R_c, psi: float = 0.0) -> np.ndarray:
     """``R_vc`` for :func:`detect` from the camera axes: ``(Rz(psi) C)^T R_c``, C = diag(1, -1,
     -1), the rotation from the camera to a level camera looking straight down with heading
     ``psi``. With zero mount angles and the UAV heading it is
-    ``estimators.vision.equations.virtual_rotation(phi, theta)`` (eq 37); any ``psi`` gives the same
-    shape test (it only rotates the virtual image)."""
+    ``estimators.vision.equations.virtual_rotation(phi, theta)`` (eq 37); any ``psi`` gives the
+    same shape test (it only rotates the virtual image)."""
     c, s = math.cos(psi), math.sin(psi)
     virtual_axes = np.array([[c, s, 0.0], [s, -c, 0.0], [0.0, 0.0, -1.0]])  # Rz(psi) C
     return virtual_axes.T @ np.asarray(R_c, dtype=float)
 
 
-# -- model matching ----------------------------------------------------------------------------
-
-
-def _shoelace(u, n) -> float:
-    return 0.5 * float(np.sum(u * np.roll(n, -1) - np.roll(u, -1) * n))
-
-
-def _virtual(corners: np.ndarray, R_vc, cam: CameraIntrinsics):
-    """Virtual-camera pixels of image points (eq 37), or None when a ray is not below."""
-    rays = np.column_stack(
-        [(corners[:, 0] - cam.u0) / cam.fu, (corners[:, 1] - cam.n0) / cam.fn, np.ones(4)]
-    )
-    mv = rays @ np.asarray(R_vc, dtype=float).T
-    if not np.all(mv[:, 2] > 1e-9):
-        return None
-    beta = 1.0 / mv[:, 2]  # (eq 37)
-    return np.column_stack([cam.u0 + cam.fu * beta * mv[:, 0], cam.n0 + cam.fn * beta * mv[:, 1]])
-
-
-def _bilinear(img: np.ndarray, u: np.ndarray, n: np.ndarray) -> np.ndarray:
-    """Bilinear samples of ``img`` at continuous (u, n) (pixel centres at +0.5), clamped."""
-    x = np.clip(u - 0.5, 0.0, img.shape[1] - 1.001)
-    y = np.clip(n - 0.5, 0.0, img.shape[0] - 1.001)
-    i, j = y.astype(int), x.astype(int)
-    fy, fx = y - i, x - j
-    top = img[i, j] * (1 - fx) + img[i, j + 1] * fx
-    bottom = img[i + 1, j] * (1 - fx) + img[i + 1, j + 1] * fx
-    return top * (1 - fy) + bottom * fy
-
-
-def corner_fill(sub: np.ndarray, corners: np.ndarray, inner: np.ndarray, depth: float = 1.2):
-    """How filled the four corners are, in [0, 1]: 1 for a square, near 0 for the
-    quadrilateral fitted around a disc (its corners lie outside the disc).
-
-    Grey levels are mapped to ``e = (grey - background) / (level - background)`` (background:
-    median of the sub-image's outer frame; level: median of the ``inner`` pixels). At each
-    corner, ``c_k = e`` at ``depth`` px inside along the direction to the centroid; at each
-    side's midpoint, ``m_k = e`` at ``depth / sqrt(2)`` px inside (the corner point's distance
-    to both sides). A sharp or blurred corner of two straight edges has ``c_k ~ m_{k-1} m_k``
-    (the product of the two edge profiles), so the result is ``mean(c_k / (m_{k-1} m_k))``,
-    clipped: independent of the blur.
-    """
-    frame = np.concatenate([sub[0], sub[-1], sub[1:-1, 0], sub[1:-1, -1]])
-    background = float(np.median(frame))
-    level = float(np.median(sub[inner])) if np.any(inner) else background
-    if abs(level - background) < 1e-6:
-        return 0.0
-    centre = corners.mean(axis=0)
-    d = centre - corners
-    d /= np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
-    mid = 0.5 * (corners + np.roll(corners, -1, axis=0))  # midpoint of side k (k -> k+1)
-    m = centre - mid
-    m /= np.maximum(np.hypot(m[:, 0], m[:, 1]), 1e-9)[:, None]
-    p = np.vstack([corners + depth * d, mid + (depth / math.sqrt(2.0)) * m])
-    e = (_bilinear(sub, p[:, 0], p[:, 1]) - background) / (level - background)
-    c, side = e[:4], np.clip(e[4:], 0.05, 1.0)
-    return float(np.clip(np.mean(c / (np.roll(side, 1) * side)), 0.0, 1.0))
-
-
-def model_score(
-    corners: np.ndarray,
-    area_px: float,
-    expected_side_px: float,
-    R_vc=None,
-    cam: CameraIntrinsics = DEFAULT_CAMERA,
-    fill: float = 1.0,
-) -> float:
-    """Confidence in [0, 1] that the quadrilateral ``corners`` (4, 2) is the target.
-
-    Product of ``exp(-x^2 / 2)`` over: ``ln(mean side / expected) / sigma_size``,
-    ``(max side - min side) / mean side / sigma_sides``, ``max |angle - 90 deg| / sigma_angle``
-    (in the virtual image when ``R_vc`` is given, else in the image, with wider sigmas) and
-    ``(area_px / quad area - 1) / sig_area`` (the area ratio, in the image) and
-    ``(1 - fill) / 0.15`` (``fill``: :func:`corner_fill`); the sigmas of sides, angles and area
-    grow as ``1 / mean side`` (corner errors of a fraction of a pixel).
-    """
-    if R_vc is not None:
-        q = _virtual(corners, R_vc, cam)
-        if q is None:
-            return 0.0
-        sig_size, sig_sides, sig_angle = 0.12, 0.05, 4.0
-    else:
-        q = corners
-        sig_size, sig_sides, sig_angle = 0.3, 0.25, 15.0
-    edges = np.roll(q, -1, axis=0) - q
-    sides = np.hypot(edges[:, 0], edges[:, 1])
-    if not np.all(sides > 0.5):
-        return 0.0
-    mean_side = float(sides.mean())
-    # corner errors of ~0.3 px make the sides differ by ~1 px and the angles by ~80/L deg
-    sig_sides = math.hypot(sig_sides, 1.2 / mean_side)
-    sig_angle = math.hypot(sig_angle, 80.0 / mean_side)
-    sig_area = math.hypot(0.1, 1.5 / mean_side)
-    prev = np.roll(edges, 1, axis=0)
-    cosang = -np.sum(prev * edges, axis=1) / (np.roll(sides, 1) * sides)
-    angle_dev = float(np.max(np.abs(np.degrees(np.arccos(np.clip(cosang, -1, 1))) - 90.0)))
-    quad_area = abs(_shoelace(corners[:, 0], corners[:, 1]))
-    if quad_area <= 0.0:
-        return 0.0
-    x = np.array(
-        [
-            math.log(mean_side / expected_side_px) / sig_size,
-            (sides.max() - sides.min()) / mean_side / sig_sides,
-            angle_dev / sig_angle,
-            (area_px / quad_area - 1.0) / sig_area,
-            (1.0 - fill) / 0.15,
-        ]
-    )
-    return float(np.exp(-0.5 * np.sum(x * x)))
-
-
 def _order(corners: np.ndarray, previous: Detection | None) -> np.ndarray:
     """Cyclic order of the geometric camera (negative shoelace in (u, n)) and start vertex."""
-    if _shoelace(corners[:, 0], corners[:, 1]) > 0:
+    if shoelace(corners[:, 0], corners[:, 1]) > 0:
         corners = corners[::-1]
     shifts = [np.roll(corners, -k, axis=0) for k in range(4)]
     if previous is not None and previous.detected and np.all(np.isfinite(previous.u)):
@@ -215,24 +116,21 @@ def _order(corners: np.ndarray, previous: Detection | None) -> np.ndarray:
     return shifts[k]
 
 
-# -- the detector ------------------------------------------------------------------------------
+def _analyse(img, cand, side, R_vc, cam, lens, code_id, size_tolerance):
+    """(confidence, corners (4, 2) ideal pixels, code status) of one component, or None.
 
-
-def _analyse(img, comp, r0, c0, side, contrast, band, R_vc, cam):
-    """(confidence, corners (4, 2) in image pixels) of one component, or None.
-
-    First a cheap test on the second moments of its pixels: a square's covariance is
-    isotropic (eigenvalues L^2/12), and stays within a ratio of ~2.1 at 20 deg of tilt; an
-    elongated component (ratio > MAX_ANISOTROPY = 3; a rectangle of aspect a has a^2) is not
-    fitted.
+    Status: "plain" (not a coded target), "match" (the code read is the target's), "other"
+    (another code: not the target) or "unread". First a cheap test on the second moments of
+    the pixels (a square's covariance is isotropic, a rectangle of aspect a has a^2).
     """
+    comp, r0, c0, _, filled, _, _ = cand
     all_r, all_c = np.nonzero(comp)
     cov = np.cov(np.vstack([all_c, all_r]).astype(float))
     lo, hi = np.linalg.eigvalsh(cov)
     if not lo > 0 or hi / lo > MAX_ANISOTROPY:
         return None
     h, w = img.shape
-    margin = int(math.ceil(band)) + 2
+    margin = read_margin(side)  # room for blurred sides' bands
     a0, a1 = max(r0 - margin, 0), min(r0 + comp.shape[0] + margin, h)
     b0, b1 = max(c0 - margin, 0), min(c0 + comp.shape[1] + margin, w)
     sub = img[a0:a1, b0:b1].astype(np.float64)
@@ -241,39 +139,118 @@ def _analyse(img, comp, r0, c0, side, contrast, band, R_vc, cam):
         comp[1:-1, 1:-1] & comp[:-2, 1:-1] & comp[2:, 1:-1] & comp[1:-1, :-2] & comp[1:-1, 2:]
     )
     rows, cols = np.nonzero(comp & ~inner)
-    if len(rows) < 8:
+    if len(rows) < 6:
         return None
-    # boundary points and centroid in sub-image coordinates (pixel centres)
     off = np.array([c0 - b0, r0 - a0], dtype=float) + 0.5
     pts = np.column_stack([cols, rows]).astype(float) + off
     centre = np.array([all_c.mean(), all_r.mean()]) + off
     quad = initial_quad(pts, centre)
-    if quad is None:
+    if quad is None or not _plausible(quad, filled, side, R_vc, cam):
         return None
-    corners = refine_corners(sub, quad, contrast < 0, band)
-    if corners is None or not np.all(np.isfinite(corners)):
+
+    def to_ideal(u, n):  # sub-image pixel centres -> ideal pinhole, sub-image frame
+        iu, inn = undistort_pixels(u + b0, n + a0, cam, lens)
+        return iu - b0, inn - a0
+
+    ideal = None if lens.is_zero else to_ideal
+    if ideal is not None:
+        quad = np.column_stack(to_ideal(quad[:, 0], quad[:, 1]))
+    fit = refine_corners(sub, quad, True, ideal)
+    if fit is None or not np.all(np.isfinite(fit[0])):
         return None
-    # the refined corners must stay near the initial ones (else the fit diverged)
-    if np.max(np.hypot(*(corners - quad).T)) > 0.35 * side + 2.0:
-        return None
-    inner_sub = np.zeros(sub.shape, dtype=bool)
-    ir, ic = np.nonzero(inner)
-    inner_sub[ir + r0 - a0, ic + c0 - b0] = True
-    fill = corner_fill(sub, corners, inner_sub)
+    corners = fit[0]
+    if np.max(np.hypot(*(corners - quad).T)) > 0.35 * side + 2.0 + 2.0 * float(fit[1].max()):
+        return None  # the fit ran away from the component
+    frame = np.concatenate([sub[0], sub[-1], sub[1:-1, 0], sub[1:-1, -1]])
+    background = float(np.median(frame))
+    inside = sub[np.nonzero(inner)[0] + r0 - a0, np.nonzero(inner)[1] + c0 - b0]
+    level = float(np.median(inside)) if len(inside) else background
+    raw = corners if ideal is None else np.column_stack(
+        distort_pixels(corners[:, 0] + b0, corners[:, 1] + a0, cam, lens)) - (b0, a0)  # fmt: skip
+    fill = corner_fill(sub, raw, level, background)
     corners = corners + np.array([b0, a0], dtype=float)
-    return model_score(corners, len(all_r), side, R_vc, cam, fill), corners
+    status, uniformity = "plain", 0.0
+    if code_id >= 0:
+        oriented = corners if shoelace(corners[:, 0], corners[:, 1]) < 0 else corners[::-1]
+        reading = read_code(img, oriented, background, cam, lens)
+        if reading is None:
+            status = "unread"
+        else:
+            status = "match" if reading[0] == code_id else "other"
+    elif len(inside) >= 4:
+        q25, q75 = np.percentile(inside, [25.0, 75.0])
+        uniformity = float(q75 - q25) / 1.35 / max(background - level, 1.0)
+    levelled = None if R_vc is None else virtual(corners, R_vc, cam)
+    mag = 1.0 if levelled is None else _magnification(corners, levelled)
+    score = model_score(corners, filled, side, R_vc, cam, fill, size_tolerance, uniformity, mag)
+    return score, corners, status
+
+
+def area_scale(R_vc, cam: CameraIntrinsics, box) -> tuple[float, float]:
+    """Smallest and largest image area of a unit area of the levelled image over ``box``
+    (at its corners, edge midpoints and centre): the image-to-levelled map is the homography
+    ``G = K R_vc K^-1`` (eq 37), whose local area scale at ``p`` is ``det G / (g3 . p)^3``
+    (``g3`` its third row); the inverse for levelled to image. (1, 1) without ``R_vc``."""
+    if R_vc is None:
+        return 1.0, 1.0
+    K = np.array([[cam.fu, 0.0, cam.u0], [0.0, cam.fn, cam.n0], [0.0, 0.0, 1.0]])
+    G = K @ np.asarray(R_vc, dtype=float) @ np.linalg.inv(K)
+    r0, r1, c0, c1 = box
+    pts = np.array([(u, n, 1.0) for u in (c0, 0.5 * (c0 + c1), c1) for n in (r0, 0.5 * (r0 + r1), r1)])
+    w = pts @ G[2]
+    if not np.all(w > 1e-9):
+        return 1e-3, 1e3
+    scale = np.abs(w**3 / np.linalg.det(G))  # image area per levelled area
+    return float(scale.min()), float(scale.max())
+
+
+def _magnification(quad: np.ndarray, levelled: np.ndarray) -> float:
+    """sqrt(levelled area / image area) of a quadrilateral: how much the levelling stretches
+    its pixel errors."""
+    a = abs(shoelace(quad[:, 0], quad[:, 1]))
+    b = abs(shoelace(levelled[:, 0], levelled[:, 1]))
+    return math.sqrt(b / a) if a > 0.0 and b > 0.0 else 1.0
+
+
+def _plausible(quad: np.ndarray, filled: float, side: float, R_vc, cam) -> bool:
+    """A cheap look at the first quadrilateral before the fit (most texture blobs end here):
+    in the levelled image (without ``R_vc``: the image) sides within a ratio of 2 and of 0.5
+    to 2 expected sides (the prior's error and the first quadrilateral's pixel error), no
+    angle off by more than 35 deg; the filled area 0.6 to ``1.15 (1 + 1.5 / side)^2`` of the
+    quadrilateral's (the first quadrilateral joins boundary pixel centres, about a pixel
+    inside the sides; a disc's or a round blob's is inscribed, pi / 2 of it)."""
+    q = quad if R_vc is None else virtual(quad, R_vc, cam)
+    if q is None:
+        return False
+    edges = np.roll(q, -1, axis=0) - q
+    sides = np.hypot(edges[:, 0], edges[:, 1])
+    # a pixel at each end of a short side, as the levelling stretches it
+    slack = 2.0 * _magnification(quad, q) / max(side, 1.0)
+    if sides.min() <= 0.0 or sides.max() / sides.min() > 2.0 + 4.0 * slack:
+        return False
+    mean = float(sides.mean())
+    if not (0.5 - slack) * side <= mean <= (2.0 + slack) * side:
+        return False
+    cosang = -np.sum(np.roll(edges, 1, axis=0) * edges, axis=1) / (np.roll(sides, 1) * sides)
+    if np.max(np.abs(cosang)) > math.sin(math.radians(35.0)) + 2.0 * slack:
+        return False
+    area = abs(shoelace(quad[:, 0], quad[:, 1]))
+    image_side = math.sqrt(area) if area > 0.0 else 1.0
+    return area > 0.0 and 0.6 <= filled / area <= 1.15 * (1.0 + 1.5 / image_side) ** 2
 
 
 def detect(
     image,
     expected_side_px: float,
     *,
-    contrast: float = -70.0,
+    polarity: int = -1,
     intrinsics: CameraIntrinsics = DEFAULT_CAMERA,
+    distortion: LensDistortion = NO_DISTORTION,
     R_vc=None,
     previous: Detection | None = None,
     min_confidence: float = 0.1,
-    edge_band: float = 2.0,
+    code_id: int = -1,
+    size_tolerance: float = 0.3,
     full_search: bool = True,
 ) -> Detection:
     """Find the square target in ``image`` and its four vertices to sub-pixel accuracy.
@@ -283,28 +260,29 @@ def detect(
     image : ndarray of uint8, shape (height, width)
         ``img[n_index, u_index]`` (estimators.imaging.scene's convention).
     expected_side_px : float
-        The target's side in the virtual (level) image, ``fu * 2 s / height`` with the
-        camera's height above the target plane.
-    contrast : float
-        Expected target grey minus its surroundings (sign: dark < 0 < bright); the threshold is
-        halfway, ``background + contrast / 2``.
-    intrinsics : CameraIntrinsics
+        The prior on the target's side in the levelled image, ``fu 2 s / h`` with the
+        altimeter's height ``h`` of the camera above the target's plane; trusted to within
+        ``size_tolerance`` (relative).
+    polarity : int
+        -1: the target is darker than the ground around it, +1: brighter (the model's
+        sign; its grey is not needed).
+    intrinsics, distortion :
+        The calibrated camera: pinhole (eq 33) and lens (Brown-Conrady).
     R_vc : array_like (3, 3), optional
-        Real-to-virtual camera rotation
-        (``estimators.vision.equations.virtual_rotation(phi, theta)``):
-        the shape is then matched in the virtual image (tight tolerances); without it, in the
-        real image (for a camera close to level).
+        Real-to-virtual camera rotation from the attitude estimate
+        (``estimators.vision.equations.virtual_rotation(phi, theta)``): the shape is then
+        matched in the levelled image (tight tolerances); without it, in the image (for a
+        camera close to level).
     previous : Detection, optional
-        The last detection: search around it first, and start the cyclic order at the vertex
-        closest to its first.
+        The last detection, or a prediction of it: searched around first, the temporal gate
+        between candidates, and the start of the cyclic order.
     min_confidence : float
         Below this confidence the best candidate is rejected.
-    edge_band : float
-        Half width [px] of the band of pixels each side's line is fitted to (grow it with blur,
-        about 2 + 2.5 blur sigma).
+    code_id : int
+        -1: the plain square; >= 0: the coded target ``fiducial.FAMILY[code_id]``.
     full_search : bool
         False: search only the region around ``previous`` (:func:`search_box`), never the
-        whole image, and read no pixel outside that region plus ``edge_band + 3`` px (for an
+        whole image, and read no pixel outside that region plus ``side / 2 + 3`` px (for an
         image rendered only there; the caller searches the whole image when this fails).
 
     Returns
@@ -312,17 +290,9 @@ def detect(
     Detection; never raises for bad input (``detected = False`` and a reason).
     """
     try:
-        return _detect(
-            image,
-            expected_side_px,
-            contrast,
-            intrinsics,
-            R_vc,
-            previous,
-            min_confidence,
-            edge_band,
-            full_search,
-        )
+        return _detect(image, float(expected_side_px), int(polarity), intrinsics, distortion,
+                       R_vc, previous, min_confidence, int(code_id), float(size_tolerance),
+                       full_search)  # fmt: skip
     except (ValueError, TypeError, FloatingPointError, IndexError, np.linalg.LinAlgError) as exc:
         return _fail(f"error: {exc}")
 
@@ -347,23 +317,37 @@ def search_box(previous: Detection | None, side: float, shape):
     return box if box[1] - box[0] >= 8 and box[3] - box[2] >= 8 else None
 
 
-def _detect(
-    image, side, contrast, cam, R_vc, previous, min_confidence, band, full_search=True
-) -> Detection:
+def read_margin(side: float) -> int:
+    """Pixels the detector reads beyond a component [px] (the sides' widest bands)."""
+    return int(math.ceil(min(0.5 * side, REACH))) + 3
+
+
+def _gate(corners: np.ndarray, previous: Detection | None, side: float) -> float:
+    """Rank factor of the temporal gate: ``1 / (1 + (d / g)^2)``, ``d`` the distance between
+    the candidate's centroid and the previous detection's, ``g`` the gate width."""
+    if previous is None or not previous.detected or not np.all(np.isfinite(previous.u)):
+        return 1.0
+    d = math.hypot(corners[:, 0].mean() - np.mean(previous.u),
+                   corners[:, 1].mean() - np.mean(previous.n))  # fmt: skip
+    g = max(GATE_SIDES * side, GATE_MIN_PX)
+    return 1.0 / (1.0 + (d / g) ** 2)
+
+
+def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, code_id,
+            size_tolerance, full_search=True) -> Detection:  # fmt: skip
     img = np.asarray(image)
     if img.ndim != 2 or img.dtype != np.uint8 or min(img.shape) < 8:
         return _fail("image must be a 2-D uint8 array of at least 8 x 8 pixels")
-    side = float(side)
     if not (math.isfinite(side) and side > 0.0):
         return _fail("expected_side_px is not a finite positive number")
-    if not (math.isfinite(contrast) and contrast != 0.0):
-        return _fail("contrast must be finite and non-zero")
+    if polarity not in (-1, 1):
+        return _fail("polarity must be -1 (dark target) or +1 (bright target)")
     if R_vc is not None and not np.all(np.isfinite(np.asarray(R_vc, dtype=float))):
         return _fail("R_vc is not finite")
-    if side < 4.0:
-        return _fail(f"expected side {side:.1f} px is too small (< 4 px)")
+    if side < 3.0:
+        return _fail(f"expected side {side:.1f} px is too small (< 3 px)")
+    work = img if polarity < 0 else 255 - img
     h, w = img.shape
-    area_range = (0.3 * side**2, 3.5 * side**2)
     box = search_box(previous, side, (h, w))
     if box is None and not full_search:
         return _fail("no search region around the previous detection")
@@ -375,22 +359,37 @@ def _detect(
         full = box == (0, h, 0, w)
         # a weak match near the previous detection may be a decoy: search the whole image
         accept = min_confidence if full else max(min_confidence, ROI_CONFIDENCE)
-        best = None
-        truncated = False
-        for comp, r0, c0, area, at_image, at_box in candidates(
-            img, box, side, contrast, area_range
-        ):
-            if at_image:
-                truncated = True
+        found, truncated, rejected = [], False, 0
+        lo, hi = area_scale(R_vc, cam, box)
+        tol = (1.0 + size_tolerance) ** 2
+        area_range = (AREA_RANGE[0] * lo * side**2 / tol, AREA_RANGE[1] * hi * side**2 * tol)
+        for depth in DEPTHS:
+            for cand in candidates(work, box, side, area_range, depth):
+                comp, r0, c0, area, _, at_image, at_box = cand
+                if at_image:
+                    truncated = True
+                    continue
+                if area < area_range[0] or (at_box and not full):
+                    continue
+                result = _analyse(work, cand, side, R_vc, cam, lens, code_id, size_tolerance)
+                if result is None:
+                    continue
+                if result[2] == "other":
+                    rejected += 1  # another object's code: never the target
+                    continue
+                found.append(result)
+            if any(r[0] >= accept for r in found):
+                break
+        good = [r for r in found if r[0] >= accept]
+        if good:
+            matched = [r for r in good if r[2] == "match"]
+            pool = matched or good
+            if code_id >= 0 and not matched and len(_distinct(pool, side)) > 1 and (
+                previous is None or not previous.detected
+            ):
+                reason = "several outline candidates and the code is too small to read"
                 continue
-            if area < area_range[0]:
-                continue
-            if at_box and not full:
-                continue
-            result = _analyse(img, comp, r0, c0, side, contrast, band, R_vc, cam)
-            if result is not None and (best is None or result[0] > best[0]):
-                best = result
-        if best is not None and best[0] >= accept:
+            best = max(pool, key=lambda r: r[0] * _gate(r[1], previous, side))
             corners = _order(best[1], previous)
             return Detection(
                 True,
@@ -398,9 +397,24 @@ def _detect(
                 tuple(float(v) for v in corners[:, 1]),
                 float(best[0]),
                 "",
+                code_id if best[2] == "match" else -1,
             )
-        if best is not None:
-            reason = f"no candidate matches the target model (best confidence {best[0]:.2f})"
-        if truncated and (best is None or best[0] < min_confidence):
+        if found:
+            best = max(r[0] for r in found)
+            reason = f"no candidate matches the target model (best confidence {best:.2f})"
+        elif rejected:
+            reason = "the only candidates carry another code"
+        if truncated and not good:
             reason = "a candidate touches the image border (target truncated?)"
     return _fail(reason)
+
+
+def _distinct(results, side: float):
+    """The results whose centroids are more than half a side apart (the same object found by
+    both threshold cuts counts once)."""
+    kept = []
+    for r in results:
+        c = r[1].mean(axis=0)
+        if all(math.hypot(*(c - k[1].mean(axis=0))) > 0.5 * side for k in kept):
+            kept.append(r)
+    return kept

@@ -1,8 +1,10 @@
 """Segmentation of a grey image into candidate target regions (numpy only): the local
-threshold, the row runs of the mask and their connected components (4-connectivity).
+mid-range threshold, the row runs of the mask and their connected components
+(4-connectivity).
 
-Steps 2 and 3 of :func:`estimators.imaging.detector.detect` (docs/rendering.md "Detector"). Pixel
-convention as estimators.imaging.scene: ``img[n_index, u_index]``.
+Steps 2 and 3 of :func:`estimators.imaging.detector.detect` (docs/rendering.md "Detector").
+Pixel convention as estimators.imaging.scene: ``img[n_index, u_index]``. The target is dark
+on its surroundings (a bright one is searched in ``255 - img``); its grey is not known.
 """
 
 from __future__ import annotations
@@ -11,39 +13,79 @@ import math
 
 import numpy as np
 
+#: Smallest darkening below the local background that can make a candidate [grey levels]
+#: (about 5 standard deviations of a sensor's noise): flat ground gives no candidate.
+MIN_CONTRAST = 12.0
+#: A dark level less than this many local standard deviations below the local mean is the
+#: ground's own texture: the threshold is then put that far down (Niblack's guard), so that
+#: texture alone seldom makes a component of the target's size.
+TEXTURE_SIGMAS = 3.0
+#: Largest number of components analysed per search region (closest to the expected area).
+MAX_CANDIDATES = 16
 
-def local_threshold(region: np.ndarray, side: float, contrast: float) -> np.ndarray:
-    """Threshold image (uint8, shape of ``region``): local background + contrast / 2.
 
-    The background is the mean of a grid of pixels every ``step`` px, averaged over a square
-    window of about four target sides (cumulative sums, normalised by the count at the
-    borders), then repeated to full resolution by blocks of ``step`` px.
+def _box_filter(grid: np.ndarray, half: int, reduce: str) -> np.ndarray:
+    """Mean (``reduce = "mean"``, cumulative sums, normalised by the count at the borders) or
+    minimum (separable running minimum) of ``grid`` over a square window of ``2 half + 1``
+    cells."""
+    if reduce == "min":
+        p = np.pad(grid, half, mode="edge")
+        h, w = grid.shape
+        rows = p[: h, :].copy()
+        for k in range(1, 2 * half + 1):
+            np.minimum(rows, p[k : k + h, :], out=rows)
+        out = rows[:, : w].copy()
+        for k in range(1, 2 * half + 1):
+            np.minimum(out, rows[:, k : k + w], out=out)
+        return out
+    cs = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1))
+    cs[1:, 1:] = grid.cumsum(0).cumsum(1)
+    r = np.arange(grid.shape[0])
+    c = np.arange(grid.shape[1])
+    r0, r1 = np.clip(r - half, 0, grid.shape[0]), np.clip(r + half + 1, 0, grid.shape[0])
+    c0, c1 = np.clip(c - half, 0, grid.shape[1]), np.clip(c + half + 1, 0, grid.shape[1])
+    total = cs[r1][:, c1] - cs[r0][:, c1] - cs[r1][:, c0] + cs[r0][:, c0]
+    return total / ((r1 - r0)[:, None] * (c1 - c0)[None, :])
+
+
+def sample_step(side: float) -> int:
+    """Spacing of the threshold's sample grid [px]: about a third of the expected side (so
+    that a target, even foreshortened, holds a sample well inside it), 2 to 8 px."""
+    return int(min(8, max(2, round(side / 2.5))))
+
+
+def local_threshold(region: np.ndarray, side: float, depth: float = 0.5):
+    """(threshold image uint8, background grid, step): ``b - max(MIN_CONTRAST, depth (b - m))``
+    where a dark object stands out (``b - m >= TEXTURE_SIGMAS sigma``), else
+    ``b - max(MIN_CONTRAST, TEXTURE_SIGMAS sigma)``.
+
+    ``b``: the local background, the mean of a grid of pixels every ``step`` px over a window
+    of about four target sides; ``m``: the local dark level, the minimum of the same grid over
+    a window of about one side (the target's grey where a target is). ``depth = 1/2`` is the
+    mid-range (Bernsen-like) threshold, halfway between the background and the darkest thing
+    of target size nearby, whatever the target's contrast and the lighting; larger depths cut
+    closer to the dark level (they split a target merged with dark ground). ``sigma``: the
+    median over the region of the grid's standard deviation in the background's windows (the
+    ground's texture and noise; a target raises only the windows around it). The threshold is repeated to full resolution by blocks of ``step`` px.
     """
     h, w = region.shape
-    step = int(min(8, max(2, round(side / 2.0))))
+    step = sample_step(side)
     sub = region[step // 2 :: step, step // 2 :: step].astype(np.float64)
     half = max(1, int(math.ceil(2.0 * side / step)))
-    cs = np.zeros((sub.shape[0] + 1, sub.shape[1] + 1))
-    cs[1:, 1:] = sub.cumsum(0).cumsum(1)
-    ones = np.zeros_like(cs)
-    ones[1:, 1:] = np.ones_like(sub).cumsum(0).cumsum(1)
-    r = np.arange(sub.shape[0])
-    c = np.arange(sub.shape[1])
-    r0, r1 = np.clip(r - half, 0, sub.shape[0]), np.clip(r + half + 1, 0, sub.shape[0])
-    c0, c1 = np.clip(c - half, 0, sub.shape[1]), np.clip(c + half + 1, 0, sub.shape[1])
-
-    def box(s):
-        return s[r1][:, c1] - s[r0][:, c1] - s[r1][:, c0] + s[r0][:, c0]
-
-    background = box(cs) / box(ones)
-    thr = np.clip(np.rint(background + 0.5 * contrast), 0, 255).astype(np.uint8)
+    background = _box_filter(sub, half, "mean")
+    local = np.sqrt(np.maximum(_box_filter(sub * sub, half, "mean") - background**2, 0.0))
+    spread = float(np.median(local))  # the ground's: a target inflates only its own windows
+    dark = _box_filter(sub, max(1, int(math.ceil(0.6 * side / step))), "min")
+    floor = TEXTURE_SIGMAS * spread
+    depth_here = background - dark
+    drop = np.maximum(MIN_CONTRAST, np.where(depth_here >= floor, depth * depth_here, floor))
+    thr = np.clip(np.rint(background - drop), 0, 255).astype(np.uint8)
     thr = np.repeat(np.repeat(thr, step, axis=0), step, axis=1)
-    # rows/cols before the first sample belong to block 0 already; pad the far ends
     if thr.shape[0] < h or thr.shape[1] < w:
         thr = np.pad(
             thr, ((0, max(0, h - thr.shape[0])), (0, max(0, w - thr.shape[1]))), mode="edge"
         )
-    return thr[:h, :w]
+    return thr[:h, :w], background, step
 
 
 def mask_runs(mask: np.ndarray):
@@ -90,13 +132,15 @@ def label_runs(row, start, end, width: int) -> np.ndarray:
     return labels
 
 
-def candidates(img, box, side, contrast, area_range):
-    """Components of the thresholded ``box`` of ``img``: list of (mask, r0, c0, area,
-    touches_image_border, touches_box_border), sorted by |ln(area / side^2)|."""
+def candidates(img, box, side, area_range, depth: float = 0.5):
+    """Dark components of the thresholded ``box`` of ``img`` (:func:`local_threshold`): list
+    of (mask, r0, c0, area, filled area, touches_image_border, touches_box_border), sorted by
+    ``|ln(area / side^2)|``; the filled area counts each row from its first to its last pixel
+    (holes included: the light cells of a coded target)."""
     r0, r1, c0, c1 = box
     region = img[r0:r1, c0:c1]
-    thr = local_threshold(region, side, contrast)
-    mask = region < thr if contrast < 0 else region > thr
+    thr, _, _ = local_threshold(region, side, depth)
+    mask = region < thr
     row, start, end = mask_runs(mask)
     if len(row) == 0:
         return []
@@ -108,7 +152,7 @@ def candidates(img, box, side, contrast, area_range):
     good = np.flatnonzero((area >= min(lo, 0.1 * side**2)) & (area <= hi))
     if len(good) == 0:
         return []
-    good = good[np.argsort(np.abs(np.log(area[good] / side**2)))][:24]
+    good = good[np.argsort(np.abs(np.log(area[good] / side**2)))][:MAX_CANDIDATES]
     out = []
     order = np.argsort(labels, kind="stable")
     bounds = np.searchsorted(labels[order], np.arange(k + 1))
@@ -121,8 +165,10 @@ def candidates(img, box, side, contrast, area_range):
         comp = np.zeros((br1 - br0, bc1 - bc0), dtype=bool)
         for r, s, e in zip(rr - br0, ss - bc0, ee - bc0):
             comp[r, s:e] = True
+        filled = float(np.sum(comp.shape[1] - np.argmax(comp[:, ::-1], axis=1)
+                              - np.argmax(comp, axis=1)))  # fmt: skip
         gr0, gc0 = r0 + br0, c0 + bc0
         at_image = gr0 == 0 or gc0 == 0 or gr0 + comp.shape[0] == h or gc0 + comp.shape[1] == w
         at_box = br0 == 0 or bc0 == 0 or br1 == r1 - r0 or bc1 == c1 - c0
-        out.append((comp, gr0, gc0, float(area[lab]), at_image, at_box))
+        out.append((comp, gr0, gc0, float(area[lab]), filled, at_image, at_box))
     return out
