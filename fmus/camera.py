@@ -70,7 +70,9 @@ from estimators.geometry import (
     rotation_zyx,
     target_vertices,
 )
-from estimators.parameters import CameraIntrinsics
+from estimators.imaging.detector import level_rotation
+from estimators.imaging.lens import distort_pixels, undistort_pixels
+from estimators.parameters import CameraIntrinsics, LensDistortion
 
 from .model import (
     OUTPUT,
@@ -86,6 +88,7 @@ from .model import (
     table_values,
 )
 from .parts.image_sensor import (
+    Calibration,
     ImageSensor,
     RenderParameters,
     check_parameters,
@@ -100,13 +103,21 @@ Z_MIN = 1e-6
 INTRINSICS = parameter_vars(CameraIntrinsics)
 #: The rendered image and the detector (fmus.parts.image_sensor), used with render = 1.
 RENDERING = parameter_vars(RenderParameters)
+#: The true lens (Brown-Conrady) and the optics the estimating side believes.
+LENS = parameter_vars(LensDistortion)
+CALIBRATION = parameter_vars(Calibration)
 
 VARIABLES = (
     *inputs("UAV true position (inertial)", "x y z", "m"),
     *inputs("UAV true attitude (ZYX Euler angles)", "phi theta psi", "rad"),
     *inputs("target position (inertial)", "xt yt zt", "m"),
     Var("psit", "input", 0.0, "target heading", "rad"),
+    Var("alt_prior", "input", 0.0, "altimeter: UAV height above the ground (prior_source 1)", "m"),
+    Var("phi_prior", "input", 0.0, "attitude estimate: roll (prior_source 1)", "rad"),
+    Var("theta_prior", "input", 0.0, "attitude estimate: pitch (prior_source 1)", "rad"),
     *INTRINSICS,
+    *LENS,
+    *CALIBRATION,
     Var("cam_x", PARAMETER, CAMERA_MOUNT[0], "camera offset x in the body frame", "m"),
     Var("cam_y", PARAMETER, CAMERA_MOUNT[1], "camera offset y in the body frame", "m"),
     Var("cam_z", PARAMETER, CAMERA_MOUNT[2], "camera offset z in the body frame (below the CoM)",
@@ -168,6 +179,17 @@ class CameraModel(Model):
         )
         for name, expected, value in check_parameters(table_values(RenderParameters, self)):
             require(False, name, expected, value)
+        for name in ("k1", "k2", "p1", "p2", "k3", "cal_k1", "cal_k2", "cal_p1", "cal_p2",
+                     "cal_k3", "cal_u0", "cal_n0"):  # fmt: skip
+            value = getattr(self, name)
+            require(math.isfinite(value), name, "a finite number", value)
+        require_positive(self, "cal_f", "cal_kx", "cal_ky")
+        require(self.calibrated in (0, 1), "calibrated", "0 or 1", self.calibrated)
+        self._cam = table_values(CameraIntrinsics, self)
+        self._lens = table_values(LensDistortion, self)
+        self._optics = table_values(Calibration, self).optics(self._cam, self._lens)
+        self._exact = self._lens.is_zero and self._optics == (self._cam, self._lens)
+        self._state = self._past = None
         self._pixels = [(self.u0, self.n0)] * 4
         self._frame = 0
         self._t0 = None
@@ -176,7 +198,7 @@ class CameraModel(Model):
             params = table_values(RenderParameters, self)
             # no decoys in image 0: they are placed at the first step (place_decoys)
             scene = scene_of(without_decoys(params), (0.0, 0.0, 0.0), self.half_size)
-            self._sensor = ImageSensor(params, table_values(CameraIntrinsics, self), scene)
+            self._sensor = ImageSensor(params, self._cam, scene, self._lens, self._optics)
         self.capture()
 
     def place_decoys(self) -> None:
@@ -231,6 +253,8 @@ class CameraModel(Model):
             if Z > Z_MIN:
                 u = fu * X / Z + self.u0 + du  # (eq 32-33) u = kx f X / Z + u0
                 n = fn * Y / Z + self.n0 + dn  # (eq 32-33) n = ky f Y / Z + n0
+                if not self._exact:
+                    u, n = self._through_lens(u - du, n - dn, du, dn)
                 if self.round_pixels:
                     u, n = float(round(u)), float(round(n))
                 self._pixels[i] = (u, n)
@@ -244,11 +268,52 @@ class CameraModel(Model):
         self.visible = self.detected = all(flags)
         self.detection_confidence = 1.0 if self.visible else 0.0
 
+    def _through_lens(self, u: float, n: float, du: float, dn: float):
+        """An ideal pixel seen through the true lens (distorted), with the pixel noise added
+        there, and corrected by the calibrated lens (undistorted into the calibrated camera's
+        ideal pixels): what the estimating side gets (docs/rendering.md "Lens distortion")."""
+        ru, rn = distort_pixels(u, n, self._cam, self._lens)
+        cam, lens = self._optics
+        iu, inn = undistort_pixels(float(ru) + du, float(rn) + dn, cam, lens)
+        return float(iu), float(inn)
+
+    def _priors(self, rc, oc):
+        """(height of the camera above the target's plane, R_vc) the detector is told: with
+        prior_source 1 from the altimeter and the attitude estimate (the camera's offset
+        turned by the estimated attitude, the target on the ground), else the true pose."""
+        if not self.prior_source:
+            return oc[2] - self.zt, level_rotation(np.asarray(rc))
+        r = rotation_zyx(self.phi_prior, self.theta_prior, 0.0)
+        height = self.alt_prior + apply(r, (self.cam_x, self.cam_y, self.cam_z))[2]
+        return height, level_rotation(np.asarray(matmul(r, self._mount)))
+
+    def _motion(self):
+        """The image displacement of the target's centre during the exposure [px]: its
+        projection from the pose now and from the pose ``exposure`` seconds earlier (the
+        UAV's pose extrapolated back from the last step's change)."""
+        if self.exposure <= 0.0 or self._past is None:
+            return (0.0, 0.0)
+        (prev, dt), now = self._past, self._state
+        back = self.exposure / dt if dt > 0.0 else 0.0
+        earlier = [v - (v - p) * back for v, p in zip(now, prev)]
+        centre = (self.xt, self.yt, self.zt)
+        pixels = []
+        for x, y, z, phi, theta, psi in (now, earlier):
+            r = rotation_zyx(phi, theta, psi)
+            rc = matmul(r, self._mount)
+            off = apply(r, (self.cam_x, self.cam_y, self.cam_z))
+            X, Y, Z = self.project(rc, (x + off[0], y + off[1], z + off[2]), centre)
+            if Z <= Z_MIN:
+                return (0.0, 0.0)
+            pixels.append((self._cam.fu * X / Z, self._cam.fn * Y / Z))
+        return (pixels[0][0] - pixels[1][0], pixels[0][1] - pixels[1][1])
+
     def _detect(self, rc, oc) -> None:
         """render = 1: render the image and detect the target's vertices in it; a vertex is
         visible when the target is detected and the vertex lies in the image."""
         target = (self.xt, self.yt, self.zt, self.psit)
-        found = self._sensor.capture(rc, oc, target, self._frame)
+        found = self._sensor.capture(rc, oc, target, self._frame, self._priors(rc, oc),
+                                     self._motion())  # fmt: skip
         flags = [False] * 4
         if found.detected:
             self._pixels = list(zip(found.u, found.n))
@@ -328,6 +393,10 @@ class CameraModel(Model):
     # -- stepping ------------------------------------------------------------------------------
 
     def step(self, t: float, dt: float) -> None:
+        state = (self.x, self.y, self.z, self.phi, self.theta, self.psi)
+        if self._state is not None and state != self._state:
+            self._past = (self._state, dt)  # the pose one step ago, for the motion blur
+        self._state = state
         if self._t0 is None:
             self._t0 = t
             self.place_decoys()

@@ -196,7 +196,8 @@ def area_scale(R_vc, cam: CameraIntrinsics, box) -> tuple[float, float]:
     K = np.array([[cam.fu, 0.0, cam.u0], [0.0, cam.fn, cam.n0], [0.0, 0.0, 1.0]])
     G = K @ np.asarray(R_vc, dtype=float) @ np.linalg.inv(K)
     r0, r1, c0, c1 = box
-    pts = np.array([(u, n, 1.0) for u in (c0, 0.5 * (c0 + c1), c1) for n in (r0, 0.5 * (r0 + r1), r1)])
+    us, ns = (c0, 0.5 * (c0 + c1), c1), (r0, 0.5 * (r0 + r1), r1)
+    pts = np.array([(u, n, 1.0) for u in us for n in ns])
     w = pts @ G[2]
     if not np.all(w > 1e-9):
         return 1e-3, 1e3
@@ -364,7 +365,7 @@ def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, co
         tol = (1.0 + size_tolerance) ** 2
         area_range = (AREA_RANGE[0] * lo * side**2 / tol, AREA_RANGE[1] * hi * side**2 * tol)
         for depth in DEPTHS:
-            for cand in candidates(work, box, side, area_range, depth):
+            for cand in candidates(work, box, side, area_range, depth, guard=full):
                 comp, r0, c0, area, _, at_image, at_box = cand
                 if at_image:
                     truncated = True
@@ -404,7 +405,7 @@ def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, co
             reason = f"no candidate matches the target model (best confidence {best:.2f})"
         elif rejected:
             reason = "the only candidates carry another code"
-        if truncated and not good:
+        if truncated and not found:
             reason = "a candidate touches the image border (target truncated?)"
     return _fail(reason)
 

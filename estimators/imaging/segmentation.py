@@ -31,10 +31,10 @@ def _box_filter(grid: np.ndarray, half: int, reduce: str) -> np.ndarray:
     if reduce == "min":
         p = np.pad(grid, half, mode="edge")
         h, w = grid.shape
-        rows = p[: h, :].copy()
+        rows = p[:h, :].copy()
         for k in range(1, 2 * half + 1):
             np.minimum(rows, p[k : k + h, :], out=rows)
-        out = rows[:, : w].copy()
+        out = rows[:, :w].copy()
         for k in range(1, 2 * half + 1):
             np.minimum(out, rows[:, k : k + w], out=out)
         return out
@@ -54,7 +54,7 @@ def sample_step(side: float) -> int:
     return int(min(8, max(2, round(side / 2.5))))
 
 
-def local_threshold(region: np.ndarray, side: float, depth: float = 0.5):
+def local_threshold(region: np.ndarray, side: float, depth: float = 0.5, guard: bool = True):
     """(threshold image uint8, background grid, step): ``b - max(MIN_CONTRAST, depth (b - m))``
     where a dark object stands out (``b - m >= TEXTURE_SIGMAS sigma``), else
     ``b - max(MIN_CONTRAST, TEXTURE_SIGMAS sigma)``.
@@ -66,15 +66,21 @@ def local_threshold(region: np.ndarray, side: float, depth: float = 0.5):
     of target size nearby, whatever the target's contrast and the lighting; larger depths cut
     closer to the dark level (they split a target merged with dark ground). ``sigma``: the
     median over the region of the grid's standard deviation in the background's windows (the
-    ground's texture and noise; a target raises only the windows around it). The threshold is repeated to full resolution by blocks of ``step`` px.
+    ground's texture and noise; a target raises only the windows around it); ``guard =
+    False`` (a small region around the last detection, where every window holds the target)
+    leaves it out. The threshold
+    is repeated to full resolution by blocks of ``step`` px.
     """
     h, w = region.shape
     step = sample_step(side)
     sub = region[step // 2 :: step, step // 2 :: step].astype(np.float64)
     half = max(1, int(math.ceil(2.0 * side / step)))
     background = _box_filter(sub, half, "mean")
-    local = np.sqrt(np.maximum(_box_filter(sub * sub, half, "mean") - background**2, 0.0))
-    spread = float(np.median(local))  # the ground's: a target inflates only its own windows
+    if guard:
+        local = np.sqrt(np.maximum(_box_filter(sub * sub, half, "mean") - background**2, 0.0))
+        spread = float(np.median(local))  # the ground's: a target inflates only its windows
+    else:
+        spread = 0.0
     dark = _box_filter(sub, max(1, int(math.ceil(0.6 * side / step))), "min")
     floor = TEXTURE_SIGMAS * spread
     depth_here = background - dark
@@ -132,14 +138,14 @@ def label_runs(row, start, end, width: int) -> np.ndarray:
     return labels
 
 
-def candidates(img, box, side, area_range, depth: float = 0.5):
+def candidates(img, box, side, area_range, depth: float = 0.5, guard: bool = True):
     """Dark components of the thresholded ``box`` of ``img`` (:func:`local_threshold`): list
     of (mask, r0, c0, area, filled area, touches_image_border, touches_box_border), sorted by
     ``|ln(area / side^2)|``; the filled area counts each row from its first to its last pixel
     (holes included: the light cells of a coded target)."""
     r0, r1, c0, c1 = box
     region = img[r0:r1, c0:c1]
-    thr, _, _ = local_threshold(region, side, depth)
+    thr, _, _ = local_threshold(region, side, depth, guard)
     mask = region < thr
     row, start, end = mask_runs(mask)
     if len(row) == 0:
