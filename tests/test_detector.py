@@ -61,7 +61,7 @@ def sweep(scene_of, frames, seed, **kwargs):
         det = detect(
             img,
             expected_side(O_c),
-            contrast=scene.contrast,
+            polarity=-1 if scene.contrast < 0 else 1,
             R_vc=virtual_rotation(phi, theta),
             **kwargs,
         )
@@ -133,8 +133,8 @@ def test_long_sweeps(noise):
 
 
 def test_bright_target_blur_and_no_tilt_information():
-    """A bright target under a 0.8 px blur (edge band widened to 4 px): RMS <= 0.4 px, at
-    most 2 misses in 40 (heavy blur costs small targets; docs/rendering.md)."""
+    """A bright target under a 0.8 px blur (the detector measures the blur, it is not told):
+    RMS <= 0.4 px, at most 2 misses in 40 (heavy blur costs small targets)."""
     rng = np.random.default_rng(4)
     errors, misses = [], 0
     for k in range(40):
@@ -144,9 +144,8 @@ def test_bright_target_blur_and_no_tilt_information():
         det = detect(
             img,
             expected_side(O_c),
-            contrast=60.0,
+            polarity=1,
             R_vc=virtual_rotation(phi, theta),
-            edge_band=2.0 + 2.5 * 0.8,
         )
         if det.detected:
             errors.append(cyclic_error(det, uu, nn)[0])
