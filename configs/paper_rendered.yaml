@@ -4,6 +4,10 @@
 # outputs keep their names and meaning, so the VisionEstimator and everything downstream are
 # unchanged. The geometric camera's pixel noise (pixel_noise) is not used with render: 1:
 # the image noise and the detector's sub-pixel fit take its place.
+#
+# The detector knows only what the UAV knows (docs/rendering.md "Detector"): its size prior
+# from the altimeter (uav.alt) and its levelling from the attitude the IMU reports
+# (uav.imu_phi, uav.imu_theta), prior_source 1; neither the target's contrast nor the blur.
 extends: paper.yaml
 
 components:
@@ -14,6 +18,13 @@ components:
       contrast: -70.0     # [grey levels] a dark target on a ground of mean 140
       image_noise: 2.0    # [grey levels]
       blur: 0.0           # [px]
+      prior_source: 1     # the altimeter and the attitude estimate, not the true pose
+
+connections:
+  add:
+    - uav.alt -> camera.alt_prior
+    - uav.imu_phi -> camera.phi_prior
+    - uav.imu_theta -> camera.theta_prior
 
 record:
   interval: 0.01
