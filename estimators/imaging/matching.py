@@ -115,6 +115,60 @@ def read_code(img, corners, background: float, cam: CameraIntrinsics, lens: Lens
     return identify(reading)
 
 
+def area_scale(R_vc, cam: CameraIntrinsics, box) -> tuple[float, float]:
+    """Smallest and largest image area of a unit area of the levelled image over ``box``
+    (at its corners, edge midpoints and centre): the image-to-levelled map is the homography
+    ``G = K R_vc K^-1`` (eq 37), whose local area scale at ``p`` is ``det G / (g3 . p)^3``
+    (``g3`` its third row); the inverse for levelled to image. (1, 1) without ``R_vc``."""
+    if R_vc is None:
+        return 1.0, 1.0
+    K = np.array([[cam.fu, 0.0, cam.u0], [0.0, cam.fn, cam.n0], [0.0, 0.0, 1.0]])
+    G = K @ np.asarray(R_vc, dtype=float) @ np.linalg.inv(K)
+    r0, r1, c0, c1 = box
+    us, ns = (c0, 0.5 * (c0 + c1), c1), (r0, 0.5 * (r0 + r1), r1)
+    pts = np.array([(u, n, 1.0) for u in us for n in ns])
+    w = pts @ G[2]
+    if not np.all(w > 1e-9):
+        return 1e-3, 1e3
+    scale = np.abs(w**3 / np.linalg.det(G))  # image area per levelled area
+    return float(scale.min()), float(scale.max())
+
+
+def magnification(quad: np.ndarray, levelled: np.ndarray) -> float:
+    """sqrt(levelled area / image area) of a quadrilateral: how much the levelling stretches
+    its pixel errors."""
+    a = abs(shoelace(quad[:, 0], quad[:, 1]))
+    b = abs(shoelace(levelled[:, 0], levelled[:, 1]))
+    return math.sqrt(b / a) if a > 0.0 and b > 0.0 else 1.0
+
+
+def plausible(quad: np.ndarray, filled: float, side: float, R_vc, cam) -> bool:
+    """A cheap look at the first quadrilateral before the fit (most texture blobs end here):
+    in the levelled image (without ``R_vc``: the image) sides within a ratio of 2 and of 0.5
+    to 2 expected sides (the prior's error and the first quadrilateral's pixel error), no
+    angle off by more than 35 deg; the filled area 0.6 to ``1.15 (1 + 1.5 / side)^2`` of the
+    quadrilateral's (the first quadrilateral joins boundary pixel centres, about a pixel
+    inside the sides; a disc's or a round blob's is inscribed, pi / 2 of it)."""
+    q = quad if R_vc is None else virtual(quad, R_vc, cam)
+    if q is None:
+        return False
+    edges = np.roll(q, -1, axis=0) - q
+    sides = np.hypot(edges[:, 0], edges[:, 1])
+    # a pixel at each end of a short side, as the levelling stretches it
+    slack = 2.0 * magnification(quad, q) / max(side, 1.0)
+    if sides.min() <= 0.0 or sides.max() / sides.min() > 2.0 + 4.0 * slack:
+        return False
+    mean = float(sides.mean())
+    if not (0.5 - slack) * side <= mean <= (2.0 + slack) * side:
+        return False
+    cosang = -np.sum(np.roll(edges, 1, axis=0) * edges, axis=1) / (np.roll(sides, 1) * sides)
+    if np.max(np.abs(cosang)) > math.sin(math.radians(35.0)) + 2.0 * slack:
+        return False
+    area = abs(shoelace(quad[:, 0], quad[:, 1]))
+    image_side = math.sqrt(area) if area > 0.0 else 1.0
+    return area > 0.0 and 0.6 <= filled / area <= 1.15 * (1.0 + 1.5 / image_side) ** 2
+
+
 def model_score(
     corners: np.ndarray,
     area_px: float,
