@@ -134,6 +134,8 @@ def _analyse(img, cand, side, R_vc, cam, lens, code_id, size_tolerance):
     """
     comp, r0, c0, _, filled, _, _ = cand
     all_r, all_c = np.nonzero(comp)
+    if len(all_r) < 6:
+        return None
     cov = np.cov(np.vstack([all_c, all_r]).astype(float))
     lo, hi = np.linalg.eigvalsh(cov)
     if not lo > 0 or hi / lo > MAX_ANISOTROPY:
