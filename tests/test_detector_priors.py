@@ -17,7 +17,7 @@ from estimators.imaging.scene import Scene, check_scene, random_view, render
 from estimators.parameters import CameraIntrinsics
 from fmus.camera import CameraModel
 from fmus.model import ModelError
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 CAM = CameraIntrinsics()
 

@@ -17,7 +17,7 @@ from estimators.imaging.lens import (
 from estimators.imaging.scene import Scene, camera_pose, render
 from estimators.parameters import CameraIntrinsics, LensDistortion
 from fmus.camera import CameraModel
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 cv2 = pytest.importorskip("cv2")
 
