@@ -22,8 +22,10 @@ from __future__ import annotations
 import argparse
 import math
 import platform
+import re
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -163,7 +165,7 @@ def cv_render(cv2, scene: Scene, R_c, O_c, target, motion, seed: int) -> np.ndar
 def measure(case: str, frames: int, renderer: str, seed: int, cv2=None):
     rng = np.random.default_rng([seed, sum(map(ord, case))])
     hits = wrong = fp = 0
-    errors, t_render, t_detect = [], [], []
+    errors, t_render, t_detect, reasons = [], [], [], Counter()
     for k in range(frames):
         scene, R_c, O_c, target, uu, nn, side, motion, code, present = frame(rng, case, k)
         c0 = time.process_time()
@@ -180,19 +182,26 @@ def measure(case: str, frames: int, renderer: str, seed: int, cv2=None):
             fp += det.detected
             continue
         if not det.detected:
+            reasons[_reason_kind(det.reason)] += 1
             continue
         du, dn = np.array(det.u), np.array(det.n)
         err = min(math.sqrt(np.mean((np.roll(du, -j) - uu) ** 2 + (np.roll(dn, -j) - nn) ** 2))
                   for j in range(4))  # fmt: skip
         if err > 3.0:
             wrong += 1
+            reasons["wrong object"] += 1
         else:
             hits += 1
             errors.append(err)
     rms = math.sqrt(np.mean(np.square(errors))) if errors else math.nan
     return dict(frames=frames, hits=hits, wrong=wrong, fp=fp, rms=rms,
                 render=1e3 * np.median(t_render), detect=1e3 * np.median(t_detect),
-                present=present)  # fmt: skip
+                present=present, reasons=reasons)  # fmt: skip
+
+
+def _reason_kind(reason: str) -> str:
+    """A detector's reason without its numbers (so that misses can be counted by kind)."""
+    return re.sub(r"\(best confidence [0-9.]+\)|[0-9]+\.[0-9]+ px", "", reason).strip()
 
 
 def costs(frames: int, seed: int):
@@ -240,6 +249,8 @@ def main(argv=None) -> int:
     ap.add_argument("--renderer", choices=["project", "opencv", "both"], default="both")
     ap.add_argument("--seed", type=int, default=26)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "RESULTS_detection.md"))
+    ap.add_argument("--cases", default="", help="only the cases whose name contains this")
+    ap.add_argument("--no-costs", action="store_true", help="skip the cost table")
     args = ap.parse_args(argv)
     renderers = ["project", "opencv"] if args.renderer == "both" else [args.renderer]
     cv2 = None
@@ -262,7 +273,8 @@ def main(argv=None) -> int:
         "| render [ms] | detect [ms] |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    for case in CASES:
+    misses = []
+    for case in [c for c in CASES if args.cases in c]:
         for r in renderers:
             m = measure(case, args.frames, r, args.seed, cv2)
             n = m["frames"]
@@ -274,6 +286,18 @@ def main(argv=None) -> int:
                    f"{m['render']:.2f} | {m['detect']:.2f} |")  # fmt: skip
             print(row, flush=True)
             lines.append(row)
+            if m["reasons"]:
+                top = ", ".join(f"{k} {v}" for k, v in m["reasons"].most_common(4))
+                print(f"    misses: {top}", flush=True)
+                misses.append(f"| {case} | {r} | {top} |")
+    if misses:
+        lines += ["", "Misses by the detector's reason (the four most frequent):", "",
+                  "| case | renderer | reasons (frames) |", "|---|---|---|", *misses]
+    if args.no_costs:
+        print("\n".join(lines[-len(misses) - 2:]))
+        if args.out != "-":
+            Path(args.out).write_text("\n".join(lines) + "\n")
+        return 0
     fr, fd, rr, rd, count = costs(args.frames, args.seed)
     lines += [
         "",
