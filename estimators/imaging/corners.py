@@ -3,7 +3,9 @@ extreme boundary points, then gradient-weighted line fits of its sides, in bands
 the blur each side shows, and their intersections.
 
 Step 4 of :func:`estimators.imaging.detector.detect` (docs/rendering.md "Detector"); coordinates are
-continuous ``(u, n)`` with pixel centres at ``+0.5``.
+continuous ``(u, n)`` with pixel centres at ``+0.5``. The four sides are fitted at once, as
+arrays of (pixels x sides), so that a fit costs a fixed few dozen numpy calls whatever the
+target's size.
 """
 
 from __future__ import annotations
@@ -12,8 +14,12 @@ import math
 
 import numpy as np
 
+#: Index of the next and of the previous vertex of a quadrilateral (cyclic).
+NEXT = np.array([1, 2, 3, 0])
+PREV = np.array([3, 0, 1, 2])
 
-def initial_quad(points: np.ndarray, centre: np.ndarray):
+
+def initial_quad(points: np.ndarray, centre):
     """Four corners (4, 2) from boundary points, or None: the farthest point from the centre,
     the farthest from it, and the farthest on each side of their diagonal."""
     p1 = points[np.argmax(np.sum((points - centre) ** 2, axis=1))]
@@ -23,20 +29,10 @@ def initial_quad(points: np.ndarray, centre: np.ndarray):
     if length < 2.0:
         return None
     side = ((points[:, 0] - p1[0]) * diag[1] - (points[:, 1] - p1[1]) * diag[0]) / length
-    p2 = points[np.argmax(side)]
-    p4 = points[np.argmin(side)]
-    if side.max() < 1.0 or side.min() > -1.0:
+    k2, k4 = int(np.argmax(side)), int(np.argmin(side))
+    if side[k2] < 1.0 or side[k4] > -1.0:
         return None
-    return np.array([p1, p2, p3, p4])
-
-
-def _intersect(l1, l2):
-    (p, d), (q, e) = l1, l2
-    den = d[0] * e[1] - d[1] * e[0]
-    if abs(den) < 1e-9:
-        return None
-    t = ((q[0] - p[0]) * e[1] - (q[1] - p[1]) * e[0]) / den
-    return p + t * d
+    return np.array([p1, points[k2], p3, points[k4]])
 
 
 #: Passes of the side fits; the first band's half width [px] (a sharp edge's gradient profile
@@ -46,6 +42,54 @@ FIRST_BAND = 2.5
 BAND_SPREADS = 3.0
 #: Largest band [px]: a motion blur of ~20 px across a side (a spread of ~6 px).
 REACH = 12.0
+
+
+def _frames(corners):
+    """Per side k -> k+1 of a convex quadrilateral (a (4, 2) array or a list of four (u, n)):
+    unit direction ``t``, length and outward normal, as lists of Python floats (four sides
+    are cheaper in plain arithmetic than in numpy calls)."""
+    pts = [(float(u), float(n)) for u, n in corners]
+    cu = sum(p[0] for p in pts) / 4.0
+    cn = sum(p[1] for p in pts) / 4.0
+    t, length, normal = [], [], []
+    for k in range(4):
+        (u0, n0), (u1, n1) = pts[k], pts[(k + 1) % 4]
+        du, dn = u1 - u0, n1 - n0
+        d = math.hypot(du, dn)
+        tu, tn = (du / d, dn / d) if d > 0.0 else (1.0, 0.0)
+        nu, nn = tn, -tu
+        if nu * (u0 - cu) + nn * (n0 - cn) < 0.0:  # outward: away from the centroid
+            nu, nn = -nu, -nn
+        t.append((tu, tn))
+        length.append(d)
+        normal.append((nu, nn))
+    return t, length, normal
+
+
+def gradient_pixels(sub: np.ndarray, quad: np.ndarray, dark: bool):
+    """Pixel centres (P, 2) and gradients (P, 2) of ``sub`` near the sides of ``quad``:
+    central differences at interior pixels whose magnitude is above 10 % of the largest,
+    within reach of a band (:data:`REACH`, at most 0.45 of the longest side) of a side; None
+    when a side is under 2 px."""
+    gu = np.zeros_like(sub)
+    gn = np.zeros_like(sub)
+    np.subtract(sub[:, 2:], sub[:, :-2], out=gu[:, 1:-1])
+    np.subtract(sub[2:, :], sub[:-2, :], out=gn[1:-1, :])
+    mag = np.abs(gu) + np.abs(gn)
+    rows, cols = np.nonzero(mag > 0.1 * mag.max())
+    t, length, normal = _frames(quad)
+    if min(length) < 2.0:
+        return None
+    reach = min(REACH, 0.45 * max(length)) + 1.0
+    xy = np.column_stack([cols + 0.5, rows + 0.5])
+    # (P, 8): distances to the four sides' lines, then positions along them
+    axes = np.array(normal + t).T
+    proj = xy @ axes - np.einsum("ij,ij->i", np.vstack([quad, quad]), axes.T)
+    near = np.any((np.abs(proj[:, :4]) <= reach) & (proj[:, 4:] >= -reach)
+                  & (proj[:, 4:] <= np.array(length) + reach), axis=1)  # fmt: skip
+    rows, cols = rows[near], cols[near]
+    sign = 0.5 if dark else -0.5  # central differences; the gradient toward the ground
+    return xy[near], sign * np.column_stack([gu[rows, cols], gn[rows, cols]])
 
 
 def refine_corners(sub: np.ndarray, quad: np.ndarray, dark: bool, to_ideal=None):
@@ -58,80 +102,73 @@ def refine_corners(sub: np.ndarray, quad: np.ndarray, dark: bool, to_ideal=None)
     first moment of a symmetric edge profile is the edge, for a sharp, blurred or
     motion-blurred edge alike), and a weighted least-squares line ``dist = c + slope along``
     in the side's frame (a regression on the along-side coordinate, not a free TLS direction:
-    short sides, a few pixels long and a band as wide, keep their orientation). The four
-    sides are fitted at once (arrays of pixels x sides). The band starts at FIRST_BAND px and
-    then follows each side's spread ``sigma`` (the weighted standard deviation of the
-    distances about its line: the width of the edge's gradient profile): ``1 + 3 sigma`` (a
-    Gaussian blur of ``b`` px gives ``sigma ~ b``, a motion of ``M`` px across the side
-    ``sigma ~ M / sqrt(12)``), at most 0.45 of the side and REACH. ``to_ideal(u, n)`` maps pixel
-    centres to ideal pinhole coordinates (a lens's undistortion): the lines are fitted there,
-    where the sides are straight, and ``quad`` and the result are ideal coordinates.
+    short sides, a few pixels long and a band as wide, keep their orientation). The band starts
+    at FIRST_BAND px and then follows each side's spread ``sigma`` (the weighted standard
+    deviation of the distances about its line: the width of the edge's gradient profile):
+    ``1 + 3 sigma`` (a Gaussian blur of ``b`` px gives ``sigma ~ b``, a motion of ``M`` px
+    across the side ``sigma ~ M / sqrt(12)``), at most 0.45 of the side and REACH.
+    ``to_ideal(u, n)`` maps pixel centres to ideal pinhole coordinates (a lens's
+    undistortion): the lines are fitted there, where the sides are straight, and ``quad`` and
+    the result are ideal coordinates.
     """
-    gu = np.zeros_like(sub)
-    gn = np.zeros_like(sub)
-    gu[:, 1:-1] = 0.5 * (sub[:, 2:] - sub[:, :-2])
-    gn[1:-1, :] = 0.5 * (sub[2:, :] - sub[:-2, :])
-    if not dark:
-        gu, gn = -gu, -gn
-    # only pixels with a gradient above 10 % of the largest can weigh in a fit
-    mag = np.abs(gu) + np.abs(gn)
-    rows, cols = np.nonzero(mag > 0.1 * mag.max())
-    uu, nn = cols + 0.5, rows + 0.5
-    # only pixels within reach of a band (REACH) of the first quadrilateral's sides
-    a, t = quad, np.roll(quad, -1, axis=0) - quad
-    length = np.hypot(t[:, 0], t[:, 1])
-    if not np.all(length >= 2.0):
+    found = gradient_pixels(sub, quad, dark)
+    if found is None:
         return None
-    t = t / length[:, None]
-    reach = min(REACH, 0.45 * float(length.max())) + 1.0
-    du, dn = uu[:, None] - a[:, 0], nn[:, None] - a[:, 1]
-    dist = np.abs(du * t[:, 1] - dn * t[:, 0])
-    along = du * t[:, 0] + dn * t[:, 1]
-    near = np.any((dist <= reach) & (along >= -reach) & (along <= length + reach), axis=1)
-    rows, cols, uu, nn = rows[near], cols[near], uu[near], nn[near]
+    xy, g = found
     if to_ideal is not None:
-        uu, nn = to_ideal(uu, nn)
-    gu, gn = gu[rows, cols][:, None], gn[rows, cols][:, None]
-    uu, nn = uu[:, None], nn[:, None]
-    corners = quad.astype(float)
-    bands = np.full(4, FIRST_BAND)
-    spreads = np.zeros(4)
+        xy = np.column_stack(to_ideal(xy[:, 0], xy[:, 1]))
+    xy_t, g_t = np.ascontiguousarray(xy.T), np.ascontiguousarray(g.T)  # (2, P): rows per side
+    corners = [(float(u), float(n)) for u, n in quad]
+    bands = [FIRST_BAND] * 4
+    spreads = [0.0] * 4
+    moments = np.empty((6, 4, xy.shape[0]))
     for sweep in range(PASSES):
-        a = corners
-        t = np.roll(corners, -1, axis=0) - a
-        length = np.hypot(t[:, 0], t[:, 1])
-        if not np.all(length >= 2.0):
+        t, length, normal = _frames(corners)
+        if min(length) < 2.0:
             return None
-        t = t / length[:, None]
-        normal = np.column_stack([t[:, 1], -t[:, 0]])
-        outward = np.sum(normal * (a - corners.mean(axis=0)), axis=1) < 0
-        normal[outward] *= -1.0
-        du, dn = uu - a[:, 0], nn - a[:, 1]  # (pixels, sides)
-        dist = du * normal[:, 0] + dn * normal[:, 1]
-        along = du * t[:, 0] + dn * t[:, 1]
-        trim = np.minimum(1.5, 0.2 * length) if sweep == 0 else np.minimum(1.0, 0.15 * length)
-        w = gu * normal[:, 0] + gn * normal[:, 1]
-        sel = (np.abs(dist) <= bands) & (along >= trim) & (along <= length - trim) & (w > 0)
-        w = np.where(sel, w, 0.0)
-        total = w.sum(axis=0)
-        if not np.all(total > 0) or np.any(sel.sum(axis=0) < 3):
-            return None
-        sm = (w * along).sum(axis=0) / total
-        dm = (w * dist).sum(axis=0) / total
-        da, dd = along - sm, dist - dm
-        var = (w * da * da).sum(axis=0) / total
-        if not np.all(var > 1e-6):
-            return None
-        slope = (w * da * dd).sum(axis=0) / total / var
-        off = dd - slope * da
-        spreads = np.sqrt(np.maximum((w * off * off).sum(axis=0) / total, 0.0))
-        bands = np.minimum(np.maximum(1.5, 1.0 + BAND_SPREADS * spreads),
-                           np.maximum(1.5, np.minimum(REACH, 0.45 * length)))  # fmt: skip
-        point = a + sm[:, None] * t + dm[:, None] * normal
-        direction = t + slope[:, None] * normal
-        lines = [(point[k], direction[k]) for k in range(4)]
-        new = [_intersect(lines[k - 1], lines[k]) for k in range(4)]
-        if any(c is None for c in new):
-            return None
-        corners = np.array(new)
-    return corners, spreads
+        offsets = [normal[k][0] * corners[k][0] + normal[k][1] * corners[k][1] for k in range(4)]
+        offsets += [t[k][0] * corners[k][0] + t[k][1] * corners[k][1] for k in range(4)]
+        proj = np.array(normal + t) @ xy_t - np.array(offsets)[:, None]  # (8, P)
+        dist, along = proj[:4], proj[4:]
+        trim = [min(1.5, 0.2 * v) if sweep == 0 else min(1.0, 0.15 * v) for v in length]
+        half = [0.5 * v for v in length]
+        limits = np.array([bands, half, [h - m for h, m in zip(half, trim)]])[:, :, None]
+        w = np.array(normal) @ g_t  # the gradient along each side's outward normal
+        sel = (np.abs(dist) <= limits[0]) & (np.abs(along - limits[1]) <= limits[2]) & (w > 0)
+        # the weighted moments of each side: 1, a, d, a a, a d, d d
+        w0, wa, wd = moments[0], moments[1], moments[2]
+        np.multiply(w, sel, out=w0)
+        np.multiply(w0, along, out=wa)
+        np.multiply(w0, dist, out=wd)
+        np.multiply(wa, along, out=moments[3])
+        np.multiply(wa, dist, out=moments[4])
+        np.multiply(wd, dist, out=moments[5])
+        m = moments.sum(axis=2).tolist()
+        count = sel.sum(axis=1).tolist()
+        lines = []
+        for k in range(4):
+            s0 = m[0][k]
+            if not s0 > 0.0 or count[k] < 3:
+                return None
+            sm, dm = m[1][k] / s0, m[2][k] / s0
+            var = m[3][k] / s0 - sm * sm
+            if not var > 1e-6:
+                return None
+            cov = m[4][k] / s0 - sm * dm
+            slope = cov / var
+            spreads[k] = math.sqrt(max(m[5][k] / s0 - dm * dm - slope * cov, 0.0))
+            bands[k] = min(max(1.5, 1.0 + BAND_SPREADS * spreads[k]),
+                           max(1.5, min(REACH, 0.45 * length[k])))  # fmt: skip
+            (tu, tn), (nu, nn) = t[k], normal[k]
+            point = (corners[k][0] + sm * tu + dm * nu, corners[k][1] + sm * tn + dm * nn)
+            lines.append((point, (tu + slope * nu, tn + slope * nn)))
+        new = []
+        for k in range(4):  # corner k: the lines of sides k-1 and k
+            (p, d), (q, e) = lines[k - 1], lines[k]
+            den = d[0] * e[1] - d[1] * e[0]
+            if abs(den) < 1e-9:
+                return None
+            s = ((q[0] - p[0]) * e[1] - (q[1] - p[1]) * e[0]) / den
+            new.append((p[0] + s * d[0], p[1] + s * d[1]))
+        corners = new
+    return np.array(corners), np.array(spreads)

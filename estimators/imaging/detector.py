@@ -9,19 +9,23 @@ Pixel convention (as estimators.imaging.scene): the image is
 returned in these continuous coordinates as ideal pinhole pixels (the calibrated lens
 removed), those of the geometric camera (eq 32-33).
 
-Steps (docs/rendering.md "Detector"); the segmentation (2, 3) is
-:mod:`estimators.imaging.segmentation`, the corners (4) :mod:`estimators.imaging.corners`, the
-model matching (5) :mod:`estimators.imaging.matching`; the search and the choice (1, 6) here:
+Steps (docs/rendering.md "Detector"); one search region (2 to 5) is
+:mod:`estimators.imaging.candidates` (the seeds and components
+:mod:`estimators.imaging.segmentation`, the corners :mod:`estimators.imaging.corners`, the
+model matching :mod:`estimators.imaging.matching`); the search and the choice (1, 6) here:
 
 1. **search region**: around the previous detection (or a prediction of it) first, else the
    whole image; the whole image also when the region gives no candidate of confidence
    >= ROI_CONFIDENCE;
-2. **segmentation**: the local mid-range threshold, halfway between the local background and
-   the darkest thing of the target's size nearby (the contrast is measured, not known); a
-   second, deeper cut when the first finds nothing (a target merged with dark ground);
-3. **connected components** of the mask (4-connectivity); components far from the expected
-   area in the image (tilt and the altimeter's error allowed for) are dropped, those
-   touching the image border mark the target as truncated;
+2. **seeds**: dark spots of the target's size on a grid of block means, ranked by their
+   contrast to the ground just around them (measured, not known) and the flatness of their
+   floor; spots no deeper than the ground's own texture (a multiple of its measured spread)
+   are not seeds;
+3. **components**: around each seed, the row-run component of the cut halfway between the
+   seed's dark level and its ground, or, when that one is larger than a target can be or
+   not plausible, the cut closer to the dark level (a target merged with dark ground);
+   components far from the expected area in the image (tilt and the altimeter's error
+   allowed for) are dropped, those touching the image border mark the target as truncated;
 4. **corners**: a first quadrilateral from the extreme boundary points, then gradient-weighted
    side lines in bands that follow the blur each side shows, in ideal coordinates;
 5. **model matching** in the levelled image (eq 37, with the attitude estimate): size within
@@ -44,19 +48,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..parameters import CameraIntrinsics, LensDistortion
-from .corners import REACH, initial_quad, refine_corners
-from .lens import NO_DISTORTION, distort_pixels, undistort_pixels
-from .matching import (
-    area_scale,
-    corner_fill,
-    magnification,
-    model_score,
-    plausible,
-    read_code,
-    shoelace,
-    virtual,
-)
-from .segmentation import candidates
+from .candidates import read_margin, search_region
+from .lens import NO_DISTORTION
+from .matching import shoelace
+
+__all__ = ["DEFAULT_CAMERA", "Detection", "detect", "level_rotation", "read_margin", "search_box"]
 
 #: The Camera FMU's default intrinsics (640 x 480, fu = fn = 500 px).
 DEFAULT_CAMERA = CameraIntrinsics()
@@ -65,15 +61,6 @@ NAN4 = (math.nan,) * 4
 #: Confidence a candidate in the region of interest needs to end the search there (else the
 #: whole image is searched and the best of all is taken).
 ROI_CONFIDENCE = 0.5
-#: Largest eigenvalue ratio of a component's pixel covariance still fitted as a square (a
-#: square at 40 deg of tilt near the image's edge reaches about 2.6).
-MAX_ANISOTROPY = 4.0
-#: Image area of a candidate, in expected sides squared times the levelled-to-image area
-#: scale (its extremes over the search region), beyond the size prior's tolerance: the
-#: component's pixels of a blurred or small target, and the scale's change across the region.
-AREA_RANGE = (0.4, 2.0)
-#: Depths of the threshold cuts (segmentation.local_threshold), tried in turn.
-DEPTHS = (0.5, 0.75)
 #: Width of the temporal gate, in sides (at least GATE_MIN_PX): the distance to the previous
 #: detection that halves a candidate's rank.
 GATE_SIDES, GATE_MIN_PX = 2.0, 24.0
@@ -115,7 +102,7 @@ def _order(corners: np.ndarray, previous: Detection | None) -> np.ndarray:
     """Cyclic order of the geometric camera (negative shoelace in (u, n)) and start vertex."""
     if shoelace(corners[:, 0], corners[:, 1]) > 0:
         corners = corners[::-1]
-    shifts = [np.roll(corners, -k, axis=0) for k in range(4)]
+    shifts = [corners[[(k + j) % 4 for j in range(4)]] for k in range(4)]
     if previous is not None and previous.detected and np.all(np.isfinite(previous.u)):
         prev = np.column_stack([previous.u, previous.n])
         k = int(np.argmin([np.sum((s - prev) ** 2) for s in shifts]))
@@ -123,78 +110,6 @@ def _order(corners: np.ndarray, previous: Detection | None) -> np.ndarray:
         rel = corners - corners.mean(axis=0)
         k = int(np.argmax(rel[:, 0] - rel[:, 1]))
     return shifts[k]
-
-
-def _analyse(img, cand, side, R_vc, cam, lens, code_id, size_tolerance):
-    """(confidence, corners (4, 2) ideal pixels, code status) of one component, or None.
-
-    Status: "plain" (not a coded target), "match" (the code read is the target's), "other"
-    (another code: not the target) or "unread". First a cheap test on the second moments of
-    the pixels (a square's covariance is isotropic, a rectangle of aspect a has a^2).
-    """
-    comp, r0, c0, _, filled, _, _ = cand
-    all_r, all_c = np.nonzero(comp)
-    if len(all_r) < 6:
-        return None
-    cov = np.cov(np.vstack([all_c, all_r]).astype(float))
-    lo, hi = np.linalg.eigvalsh(cov)
-    if not lo > 0 or hi / lo > MAX_ANISOTROPY:
-        return None
-    h, w = img.shape
-    margin = read_margin(side)  # room for blurred sides' bands
-    a0, a1 = max(r0 - margin, 0), min(r0 + comp.shape[0] + margin, h)
-    b0, b1 = max(c0 - margin, 0), min(c0 + comp.shape[1] + margin, w)
-    sub = img[a0:a1, b0:b1].astype(np.float64)
-    inner = np.zeros_like(comp)
-    inner[1:-1, 1:-1] = (
-        comp[1:-1, 1:-1] & comp[:-2, 1:-1] & comp[2:, 1:-1] & comp[1:-1, :-2] & comp[1:-1, 2:]
-    )
-    rows, cols = np.nonzero(comp & ~inner)
-    if len(rows) < 6:
-        return None
-    off = np.array([c0 - b0, r0 - a0], dtype=float) + 0.5
-    pts = np.column_stack([cols, rows]).astype(float) + off
-    centre = np.array([all_c.mean(), all_r.mean()]) + off
-    quad = initial_quad(pts, centre)
-    if quad is None or not plausible(quad, filled, side, R_vc, cam):
-        return None
-
-    def to_ideal(u, n):  # sub-image pixel centres -> ideal pinhole, sub-image frame
-        iu, inn = undistort_pixels(u + b0, n + a0, cam, lens)
-        return iu - b0, inn - a0
-
-    ideal = None if lens.is_zero else to_ideal
-    if ideal is not None:
-        quad = np.column_stack(to_ideal(quad[:, 0], quad[:, 1]))
-    fit = refine_corners(sub, quad, True, ideal)
-    if fit is None or not np.all(np.isfinite(fit[0])):
-        return None
-    corners = fit[0]
-    if np.max(np.hypot(*(corners - quad).T)) > 0.35 * side + 2.0 + 2.0 * float(fit[1].max()):
-        return None  # the fit ran away from the component
-    frame = np.concatenate([sub[0], sub[-1], sub[1:-1, 0], sub[1:-1, -1]])
-    background = float(np.median(frame))
-    inside = sub[np.nonzero(inner)[0] + r0 - a0, np.nonzero(inner)[1] + c0 - b0]
-    level = float(np.median(inside)) if len(inside) else background
-    raw = corners if ideal is None else np.column_stack(
-        distort_pixels(corners[:, 0] + b0, corners[:, 1] + a0, cam, lens)) - (b0, a0)  # fmt: skip
-    fill = corner_fill(sub, raw, level, background)
-    corners = corners + np.array([b0, a0], dtype=float)
-    status, uniformity = "plain", 0.0
-    if code_id >= 0:
-        oriented = corners if shoelace(corners[:, 0], corners[:, 1]) < 0 else corners[::-1]
-        reading = read_code(img, oriented, background, cam, lens)
-        if reading is None:
-            status = "unread"
-        else:
-            status = "match" if reading[0] == code_id else "other"
-    elif len(inside) >= 4:
-        q25, q75 = np.percentile(inside, [25.0, 75.0])
-        uniformity = float(q75 - q25) / 1.35 / max(background - level, 1.0)
-    levelled = None if R_vc is None else virtual(corners, R_vc, cam)
-    mag = 1.0 if levelled is None else magnification(corners, levelled)
-    score = model_score(corners, filled, side, R_vc, cam, fill, size_tolerance, uniformity, mag)
-    return score, corners, status
 
 
 def detect(
@@ -206,10 +121,11 @@ def detect(
     distortion: LensDistortion = NO_DISTORTION,
     R_vc=None,
     previous: Detection | None = None,
-    min_confidence: float = 0.1,
+    min_confidence: float = 0.3,
     code_id: int = -1,
     size_tolerance: float = 0.3,
     full_search: bool = True,
+    trace: list | None = None,
 ) -> Detection:
     """Find the square target in ``image`` and its four vertices to sub-pixel accuracy.
 
@@ -242,6 +158,9 @@ def detect(
         False: search only the region around ``previous`` (:func:`search_box`), never the
         whole image, and read no pixel outside that region plus ``side / 2 + 3`` px (for an
         image rendered only there; the caller searches the whole image when this fails).
+    trace : list, optional
+        Receives a dict per component examined: where it was dropped (``stage``) or its
+        score and the score's terms (a diagnosis; benchmarks/bench_detection.py).
 
     Returns
     -------
@@ -250,7 +169,7 @@ def detect(
     try:
         return _detect(image, float(expected_side_px), int(polarity), intrinsics, distortion,
                        R_vc, previous, min_confidence, int(code_id), float(size_tolerance),
-                       full_search)  # fmt: skip
+                       full_search, trace)  # fmt: skip
     except (ValueError, TypeError, FloatingPointError, IndexError, np.linalg.LinAlgError) as exc:
         return _fail(f"error: {exc}")
 
@@ -275,11 +194,6 @@ def search_box(previous: Detection | None, side: float, shape):
     return box if box[1] - box[0] >= 8 and box[3] - box[2] >= 8 else None
 
 
-def read_margin(side: float) -> int:
-    """Pixels the detector reads beyond a component [px] (the sides' widest bands)."""
-    return int(math.ceil(min(0.5 * side, REACH))) + 3
-
-
 def _gate(corners: np.ndarray, previous: Detection | None, side: float) -> float:
     """Rank factor of the temporal gate: ``1 / (1 + (d / g)^2)``, ``d`` the distance between
     the candidate's centroid and the previous detection's, ``g`` the gate width."""
@@ -292,7 +206,7 @@ def _gate(corners: np.ndarray, previous: Detection | None, side: float) -> float
 
 
 def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, code_id,
-            size_tolerance, full_search=True) -> Detection:  # fmt: skip
+            size_tolerance, full_search=True, trace=None) -> Detection:  # fmt: skip
     img = np.asarray(image)
     if img.ndim != 2 or img.dtype != np.uint8 or min(img.shape) < 8:
         return _fail("image must be a 2-D uint8 array of at least 8 x 8 pixels")
@@ -317,27 +231,8 @@ def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, co
         full = box == (0, h, 0, w)
         # a weak match near the previous detection may be a decoy: search the whole image
         accept = min_confidence if full else max(min_confidence, ROI_CONFIDENCE)
-        found, truncated, rejected = [], False, 0
-        lo, hi = area_scale(R_vc, cam, box)
-        tol = (1.0 + size_tolerance) ** 2
-        area_range = (AREA_RANGE[0] * lo * side**2 / tol, AREA_RANGE[1] * hi * side**2 * tol)
-        for depth in DEPTHS:
-            for cand in candidates(work, box, side, area_range, depth, guard=full):
-                comp, r0, c0, area, _, at_image, at_box = cand
-                if at_image:
-                    truncated = True
-                    continue
-                if area < area_range[0] or (at_box and not full):
-                    continue
-                result = _analyse(work, cand, side, R_vc, cam, lens, code_id, size_tolerance)
-                if result is None:
-                    continue
-                if result[2] == "other":
-                    rejected += 1  # another object's code: never the target
-                    continue
-                found.append(result)
-            if any(r[0] >= accept for r in found):
-                break
+        found, truncated, rejected = search_region(work, box, full, side, R_vc, cam, lens,
+                                                   code_id, size_tolerance, accept, trace)
         good = [r for r in found if r[0] >= accept]
         if good:
             matched = [r for r in good if r[2] == "match"]
@@ -362,7 +257,7 @@ def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, co
             reason = f"no candidate matches the target model (best confidence {best:.2f})"
         elif rejected:
             reason = "the only candidates carry another code"
-        if truncated and not found:
+        if truncated and max((r[0] for r in found), default=0.0) < 0.05:
             reason = "a candidate touches the image border (target truncated?)"
     return _fail(reason)
 

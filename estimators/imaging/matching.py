@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from ..parameters import CameraIntrinsics, LensDistortion
+from .corners import NEXT
 from .fiducial import GRID, cell_centres, identify, ring_centres
 from .lens import distort_pixels
 from .projection import VERTEX_SIGNS
@@ -22,23 +23,53 @@ from .projection import VERTEX_SIGNS
 MIN_CELL_PX = 1.5
 #: Largest uncertain share of the grey range at a code cell (else the reading is refused).
 CELL_MARGIN = 0.15
+#: Contrast [grey levels] above which the shape tolerances do not grow: below it the corners'
+#: errors (and so the tolerances' pixel terms) grow as the image noise over the contrast.
+REFERENCE_CONTRAST = 50.0
+#: Mean spread of the sides' edge profiles [px] up to which an edge is sharp (an optical blur
+#: of 1.5 px, a motion of 5 px across a side: 1.4 px); a dip of the ground's texture has
+#: edges several pixels wide.
+SHARP_SPREAD = 2.0
 
 
 def shoelace(u, n) -> float:
-    return 0.5 * float(np.sum(u * np.roll(n, -1) - np.roll(u, -1) * n))
+    """Signed area of a polygon of vertices ``(u, n)`` (positive counter-clockwise in a
+    right-handed frame)."""
+    u, n = np.asarray(u, dtype=float), np.asarray(n, dtype=float)
+    return 0.5 * float(u @ np.r_[n[1:], n[:1]] - n @ np.r_[u[1:], u[:1]])
 
 
-def virtual(corners: np.ndarray, R_vc, cam: CameraIntrinsics):
-    """Virtual-camera pixels of ideal image points (eq 37), or None when a ray is not below."""
-    rays = np.column_stack(
-        [(corners[:, 0] - cam.u0) / cam.fu, (corners[:, 1] - cam.n0) / cam.fn,
-         np.ones(len(corners))]
-    )  # fmt: skip
-    mv = rays @ np.asarray(R_vc, dtype=float).T
-    if not np.all(mv[:, 2] > 1e-9):
-        return None
-    beta = 1.0 / mv[:, 2]  # (eq 37)
-    return np.column_stack([cam.u0 + cam.fu * beta * mv[:, 0], cam.n0 + cam.fn * beta * mv[:, 1]])
+def quad_shape(q):
+    """``(sides, cosines, area)`` of a quadrilateral (a (4, 2) array or four (u, n)): side k
+    from vertex k to k + 1, the cosine of the interior angle at each vertex, the signed
+    (shoelace) area; plain Python floats (four vertices cost less in plain arithmetic than
+    in numpy calls)."""
+    pts = [(float(u), float(n)) for u, n in q]
+    edges = [(pts[(k + 1) % 4][0] - pts[k][0], pts[(k + 1) % 4][1] - pts[k][1]) for k in range(4)]
+    sides = [math.hypot(*e) for e in edges]
+    cosines = []
+    for k in range(4):
+        (a, b), (c, d) = edges[k - 1], edges[k]
+        den = sides[k - 1] * sides[k]
+        cosines.append(-(a * c + b * d) / den if den > 0.0 else 1.0)
+    area = 0.5 * sum(pts[k][0] * pts[(k + 1) % 4][1] - pts[(k + 1) % 4][0] * pts[k][1]
+                     for k in range(4))  # fmt: skip
+    return sides, cosines, area
+
+
+def virtual(corners, R_vc, cam: CameraIntrinsics):
+    """Virtual-camera pixels (k, 2) of ideal image points (k, 2) (eq 37), or None when a ray
+    is not below the virtual camera."""
+    R = R_vc.tolist() if isinstance(R_vc, np.ndarray) else [list(r) for r in R_vc]
+    out = []
+    for u, n in corners:
+        x, y = (float(u) - cam.u0) / cam.fu, (float(n) - cam.n0) / cam.fn
+        m = [r[0] * x + r[1] * y + r[2] for r in R]
+        if not m[2] > 1e-9:
+            return None
+        beta = 1.0 / m[2]  # (eq 37)
+        out.append((cam.u0 + cam.fu * beta * m[0], cam.n0 + cam.fn * beta * m[1]))
+    return np.array(out)
 
 
 def bilinear(img: np.ndarray, u: np.ndarray, n: np.ndarray) -> np.ndarray:
@@ -65,16 +96,24 @@ def corner_fill(sub, corners, level: float, background: float, depth: float = 1.
     """
     if abs(level - background) < 1e-6:
         return 0.0
-    centre = corners.mean(axis=0)
-    d = centre - corners
-    d /= np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
-    mid = 0.5 * (corners + np.roll(corners, -1, axis=0))  # midpoint of side k (k -> k+1)
-    m = centre - mid
-    m /= np.maximum(np.hypot(m[:, 0], m[:, 1]), 1e-9)[:, None]
-    p = np.vstack([corners + depth * d, mid + (depth / math.sqrt(2.0)) * m])
-    e = (bilinear(sub, p[:, 0], p[:, 1]) - background) / (level - background)
-    c, side = e[:4], np.clip(e[4:], 0.05, 1.0)
-    return float(np.clip(np.mean(c / (np.roll(side, 1) * side)), 0.0, 1.0))
+    pts = [(float(u), float(n)) for u, n in corners]
+    cu, cn = sum(p[0] for p in pts) / 4.0, sum(p[1] for p in pts) / 4.0
+    samples = []
+    for k in range(4):  # corners, then side midpoints, each moved inside toward the centroid
+        samples.append((pts[k], depth))
+    for k in range(4):
+        a, b = pts[k], pts[(k + 1) % 4]
+        samples.append((((a[0] + b[0]) / 2.0, (a[1] + b[1]) / 2.0), depth / math.sqrt(2.0)))
+    u, n = [], []
+    for (pu, pn), dist in samples:
+        du, dn = cu - pu, cn - pn
+        r = max(math.hypot(du, dn), 1e-9)
+        u.append(pu + dist * du / r)
+        n.append(pn + dist * dn / r)
+    e = ((bilinear(sub, np.array(u), np.array(n)) - background) / (level - background)).tolist()
+    mid = [min(max(v, 0.05), 1.0) for v in e[4:]]
+    ratio = sum(e[k] / (mid[k - 1] * mid[k]) for k in range(4)) / 4.0
+    return min(max(ratio, 0.0), 1.0)
 
 
 def homography(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
@@ -88,31 +127,32 @@ def homography(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
 
 
 def read_code(img, corners, background: float, cam: CameraIntrinsics, lens: LensDistortion):
-    """``(code_id, quarter_turns, distance)`` of the code read inside the quadrilateral
-    ``corners`` (ideal pixels, any start, the projection's orientation), or None when it
-    cannot be read: cells under MIN_CELL_PX, or a cell within CELL_MARGIN of the threshold.
+    """``((code_id, quarter_turns, distance) or None, dark)`` of the code read inside the
+    quadrilateral ``corners`` (ideal pixels, any start, the projection's orientation): None
+    when it cannot be read (cells under MIN_CELL_PX, or a cell within CELL_MARGIN of the
+    threshold); ``dark`` the border's grey (NaN when the cells are under MIN_CELL_PX).
 
     The cell centres (estimators.imaging.fiducial) are mapped by the homography of the unit
     square onto the corners, then through the calibrated lens into the raw image; the dark
     reference is the median of the 16 border cells, the threshold halfway to the background.
     """
-    sides = np.hypot(*(np.roll(corners, -1, axis=0) - corners).T)
+    sides = np.hypot(*(corners[NEXT] - corners).T)
     if sides.min() / GRID < MIN_CELL_PX:
-        return None
+        return None, math.nan
     H = homography(np.array(VERTEX_SIGNS, dtype=float), corners)
     pts = np.vstack([cell_centres(1.0), ring_centres(1.0)])
     p = np.column_stack([pts, np.ones(len(pts))]) @ H.T
     u, n = distort_pixels(p[:, 0] / p[:, 2], p[:, 1] / p[:, 2], cam, lens)
     grey = bilinear(img, u, n)
-    dark = float(np.median(grey[9:]))
+    dark = float(np.sort(grey[9:])[7:9].mean())  # the median of the 16 border cells
     span = background - dark
     if not span > 0.0:
-        return None
+        return None, dark
     e = (grey[:9] - dark) / span
     if np.any(np.abs(e - 0.5) < CELL_MARGIN):
-        return None
+        return None, dark
     reading = int(sum(1 << k for k in range(9) if e[k] > 0.5))
-    return identify(reading)
+    return identify(reading), dark
 
 
 def area_scale(R_vc, cam: CameraIntrinsics, box) -> tuple[float, float]:
@@ -134,15 +174,14 @@ def area_scale(R_vc, cam: CameraIntrinsics, box) -> tuple[float, float]:
     return float(scale.min()), float(scale.max())
 
 
-def magnification(quad: np.ndarray, levelled: np.ndarray) -> float:
+def magnification(quad, levelled) -> float:
     """sqrt(levelled area / image area) of a quadrilateral: how much the levelling stretches
     its pixel errors."""
-    a = abs(shoelace(quad[:, 0], quad[:, 1]))
-    b = abs(shoelace(levelled[:, 0], levelled[:, 1]))
+    a, b = abs(quad_shape(quad)[2]), abs(quad_shape(levelled)[2])
     return math.sqrt(b / a) if a > 0.0 and b > 0.0 else 1.0
 
 
-def plausible(quad: np.ndarray, filled: float, side: float, R_vc, cam) -> bool:
+def plausible(quad, filled: float, side: float, R_vc, cam) -> bool:
     """A cheap look at the first quadrilateral before the fit (most texture blobs end here):
     in the levelled image (without ``R_vc``: the image) sides within a ratio of 2 and of 0.5
     to 2 expected sides (the prior's error and the first quadrilateral's pixel error), no
@@ -152,21 +191,20 @@ def plausible(quad: np.ndarray, filled: float, side: float, R_vc, cam) -> bool:
     q = quad if R_vc is None else virtual(quad, R_vc, cam)
     if q is None:
         return False
-    edges = np.roll(q, -1, axis=0) - q
-    sides = np.hypot(edges[:, 0], edges[:, 1])
-    # a pixel at each end of a short side, as the levelling stretches it
-    slack = 2.0 * magnification(quad, q) / max(side, 1.0)
-    if sides.min() <= 0.0 or sides.max() / sides.min() > 2.0 + 4.0 * slack:
+    sides, cosines, level_area = quad_shape(q)
+    area = abs(quad_shape(quad)[2])
+    if not area > 0.0 or min(sides) <= 0.0:
         return False
-    mean = float(sides.mean())
+    # a pixel at each end of a short side, as the levelling stretches it
+    slack = 2.0 * math.sqrt(abs(level_area) / area) / max(side, 1.0)
+    if max(sides) / min(sides) > 2.0 + 4.0 * slack:
+        return False
+    mean = sum(sides) / 4.0
     if not (0.5 - slack) * side <= mean <= (2.0 + slack) * side:
         return False
-    cosang = -np.sum(np.roll(edges, 1, axis=0) * edges, axis=1) / (np.roll(sides, 1) * sides)
-    if np.max(np.abs(cosang)) > math.sin(math.radians(35.0)) + 2.0 * slack:
+    if max(abs(c) for c in cosines) > math.sin(math.radians(35.0)) + 2.0 * slack:
         return False
-    area = abs(shoelace(quad[:, 0], quad[:, 1]))
-    image_side = math.sqrt(area) if area > 0.0 else 1.0
-    return area > 0.0 and 0.6 <= filled / area <= 1.15 * (1.0 + 1.5 / image_side) ** 2
+    return 0.6 <= filled / area <= 1.15 * (1.0 + 1.5 / math.sqrt(area)) ** 2
 
 
 def model_score(
@@ -179,6 +217,9 @@ def model_score(
     size_tolerance: float = 0.3,
     uniformity: float = 0.0,
     magnification: float = 1.0,
+    terms: dict | None = None,
+    contrast: float = REFERENCE_CONTRAST,
+    edge_spread: float = 0.0,
 ) -> float:
     """Confidence in [0, 1] that the quadrilateral ``corners`` (4, 2; ideal pixels) is the
     target.
@@ -194,6 +235,10 @@ def model_score(
     over the contrast: a uniform target against textured ground). The sigmas of sides, angles
     and area grow as ``1 / mean side`` (corner errors of a fraction of a pixel), the side in
     the image: the levelled side over ``magnification`` (how much the levelling stretches).
+    ``terms``, when given, receives each ``x`` by name (a diagnosis of a rejection). The pixel
+    terms of the sigmas and the fill's grow as ``REFERENCE_CONTRAST / contrast`` (at most 3x)
+    for a target fainter than REFERENCE_CONTRAST (its measured contrast). The edges' sharpness:
+    ``max(0, edge_spread - SHARP_SPREAD) / 0.5`` (the mean measured spread of the sides).
     """
     cam = cam if cam is not None else CameraIntrinsics()
     if R_vc is not None:
@@ -204,31 +249,32 @@ def model_score(
     else:
         q = corners
         sig_sides, sig_angle = 0.25, 15.0
-    edges = np.roll(q, -1, axis=0) - q
-    sides = np.hypot(edges[:, 0], edges[:, 1])
-    if not np.all(sides > 0.5):
+    sides, cosines, _ = quad_shape(q)
+    if not min(sides) > 0.5:
         return 0.0
-    mean_side = float(sides.mean())
+    mean_side = sum(sides) / 4.0
     image_side = mean_side / max(magnification, 1e-3)
     # corner errors of ~0.3 px make the sides differ by ~1 px and the angles by ~80/L deg
-    sig_sides = math.hypot(sig_sides, 1.2 / image_side)
-    sig_angle = math.hypot(sig_angle, 80.0 / image_side)
-    sig_area = math.hypot(0.1, 1.5 / image_side)
-    prev = np.roll(edges, 1, axis=0)
-    cosang = -np.sum(prev * edges, axis=1) / (np.roll(sides, 1) * sides)
-    angle_dev = float(np.max(np.abs(np.degrees(np.arccos(np.clip(cosang, -1, 1))) - 90.0)))
-    quad_area = abs(shoelace(corners[:, 0], corners[:, 1]))
+    # ... and as the noise over the contrast: a faint target's edges are noisier
+    faint = min(max(1.0, REFERENCE_CONTRAST / max(abs(contrast), 1.0)), 2.5)
+    sig_sides = math.hypot(sig_sides, 1.2 * faint / image_side)
+    sig_angle = math.hypot(sig_angle, 80.0 * faint / image_side)
+    sig_area = math.hypot(0.1, 1.5 * faint / image_side)
+    angle_dev = max(abs(math.degrees(math.acos(min(max(c, -1.0), 1.0))) - 90.0)
+                    for c in cosines)  # fmt: skip
+    quad_area = abs(quad_shape(corners)[2])
     if quad_area <= 0.0:
         return 0.0
     size_tol = math.log(1.0 + size_tolerance) if R_vc is not None else math.log(1.6)
-    x = np.array(
-        [
-            max(0.0, abs(math.log(mean_side / expected_side_px)) - size_tol) / 0.08,
-            (sides.max() - sides.min()) / mean_side / sig_sides,
-            angle_dev / sig_angle,
-            (area_px / quad_area - 1.0) / sig_area,
-            (1.0 - fill) / 0.15,
-            max(0.0, uniformity - 0.15) / 0.08,
-        ]
-    )
-    return float(np.exp(-0.5 * np.sum(x * x)))
+    x = [
+        max(0.0, abs(math.log(mean_side / expected_side_px)) - size_tol) / 0.08,
+        (max(sides) - min(sides)) / mean_side / sig_sides,
+        angle_dev / sig_angle,
+        (area_px / quad_area - 1.0) / sig_area,
+        (1.0 - fill) / (0.15 * faint),
+        max(0.0, uniformity - 0.15) / 0.08,
+        max(0.0, edge_spread - SHARP_SPREAD) / 0.5,
+    ]
+    if terms is not None:
+        terms.update(zip(("size", "sides", "angles", "area", "fill", "uniformity", "edges"), x))
+    return math.exp(-0.5 * sum(v * v for v in x))

@@ -1,10 +1,16 @@
-"""Segmentation of a grey image into candidate target regions (numpy only): the local
-mid-range threshold, the row runs of the mask and their connected components
-(4-connectivity).
+"""Candidate regions of the target in a grey image, coarse to fine (numpy only): a matched
+filter on block means finds dark spots of the target's size (the seeds), and a window around
+each seed is cut at a threshold between the levels measured there, its component found by
+row runs (4-connectivity).
 
 Steps 2 and 3 of :func:`estimators.imaging.detector.detect` (docs/rendering.md "Detector").
 Pixel convention as estimators.imaging.scene: ``img[n_index, u_index]``. The target is dark
-on its surroundings (a bright one is searched in ``255 - img``); its grey is not known.
+on its surroundings (a bright one is searched in ``255 - img``); its grey is not known, nor
+the ground's texture: both are measured.
+
+Why coarse to fine: a whole-image pass costs about as much as a hundred small numpy calls,
+so the whole image is read once (the block means), and everything after that works on the
+grid of blocks (a few thousand values) or in windows of a few target sides.
 """
 
 from __future__ import annotations
@@ -13,85 +19,239 @@ import math
 
 import numpy as np
 
-#: Smallest darkening below the local background that can make a candidate [grey levels]
-#: (about 5 standard deviations of a sensor's noise): flat ground gives no candidate.
-MIN_CONTRAST = 12.0
-#: A dark level less than this many local standard deviations below the local mean is the
-#: ground's own texture: the threshold is then put that far down (Niblack's guard), so that
-#: texture alone seldom makes a component of the target's size.
-TEXTURE_SIGMAS = 3.0
-#: Largest number of components analysed per search region (closest to the expected area).
-MAX_CANDIDATES = 16
+#: Smallest depth of a seed below its background [grey levels] (about 5 standard deviations
+#: of a sensor's noise): flat ground gives no seed.
+MIN_DEPTH = 10.0
+#: A seed's depth must also reach this many robust standard deviations of the depth map over
+#: the searched region (the ground's texture at the target's scale, measured: a constant
+#: false-alarm rate, whatever the texture's strength).
+DEPTH_SIGMAS = 2.0
+#: Largest number of seeds examined per search region (the most contrasted first), and of
+#: the local maxima of the depth that are ranked (the deepest).
+MAX_SEEDS = 12
+MAX_CANDIDATES = 64
+#: Cells of a grid above which the ground's ring is computed at half resolution.
+LARGE_GRID = 20000
+#: Smallest area of a seed's dark spot (its blocks darker than halfway to the ground), in
+#: smallest expected image sides squared.
+MIN_AREA_SHARE = 0.3
+#: Largest share of the blocks inside the ring a seed's dark spot may fill.
+FULL_SHARE = 0.85
 
 
-def _box_filter(grid: np.ndarray, half: int, reduce: str) -> np.ndarray:
-    """Mean (``reduce = "mean"``, cumulative sums, normalised by the count at the borders) or
-    minimum (separable running minimum) of ``grid`` over a square window of ``2 half + 1``
-    cells."""
-    if reduce == "min":
-        p = np.pad(grid, half, mode="edge")
-        h, w = grid.shape
-        rows = p[:h, :].copy()
-        for k in range(1, 2 * half + 1):
-            np.minimum(rows, p[k : k + h, :], out=rows)
-        out = rows[:, :w].copy()
-        for k in range(1, 2 * half + 1):
-            np.minimum(out, rows[:, k : k + w], out=out)
-        return out
-    cs = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1))
-    cs[1:, 1:] = grid.cumsum(0).cumsum(1)
-    r = np.arange(grid.shape[0])
-    c = np.arange(grid.shape[1])
-    r0, r1 = np.clip(r - half, 0, grid.shape[0]), np.clip(r + half + 1, 0, grid.shape[0])
-    c0, c1 = np.clip(c - half, 0, grid.shape[1]), np.clip(c + half + 1, 0, grid.shape[1])
-    total = cs[r1][:, c1] - cs[r0][:, c1] - cs[r1][:, c0] + cs[r0][:, c0]
-    return total / ((r1 - r0)[:, None] * (c1 - c0)[None, :])
+def block_step(side_px: float) -> int:
+    """Side of the blocks [px], 2 to 8: about ``side / 2.5``, so that a target of image side
+    ``side_px`` (its smallest plausible one) covers at least one block whatever its position
+    and rotation."""
+    return int(min(8, max(2, math.floor(side_px / 2.5))))
 
 
-def sample_step(side: float) -> int:
-    """Spacing of the threshold's sample grid [px]: about a third of the expected side (so
-    that a target, even foreshortened, holds a sample well inside it), 2 to 8 px."""
-    return int(min(8, max(2, round(side / 2.5))))
-
-
-def local_threshold(region: np.ndarray, side: float, depth: float = 0.5, guard: bool = True):
-    """(threshold image uint8, background grid, step): ``b - max(MIN_CONTRAST, depth (b - m))``
-    where a dark object stands out (``b - m >= TEXTURE_SIGMAS sigma``), else
-    ``b - max(MIN_CONTRAST, TEXTURE_SIGMAS sigma)``.
-
-    ``b``: the local background, the mean of a grid of pixels every ``step`` px over a window
-    of about four target sides; ``m``: the local dark level, the minimum of the same grid over
-    a window of about one side (the target's grey where a target is). ``depth = 1/2`` is the
-    mid-range (Bernsen-like) threshold, halfway between the background and the darkest thing
-    of target size nearby, whatever the target's contrast and the lighting; larger depths cut
-    closer to the dark level (they split a target merged with dark ground). ``sigma``: the
-    median over the region of the grid's standard deviation in the background's windows (the
-    ground's texture and noise; a target raises only the windows around it); ``guard =
-    False`` (a small region around the last detection, where every window holds the target)
-    leaves it out. The threshold
-    is repeated to full resolution by blocks of ``step`` px.
-    """
+def block_means(region: np.ndarray, step: int) -> np.ndarray:
+    """Means (float32, ``(h // step, w // step)``) of the ``step`` x ``step`` blocks of a
+    uint8 (or float32) region: sums of strided slices (``2 step`` numpy calls, one pass over
+    the region; uint16 sums for uint8, exact)."""
     h, w = region.shape
-    step = sample_step(side)
-    sub = region[step // 2 :: step, step // 2 :: step].astype(np.float64)
-    half = max(1, int(math.ceil(2.0 * side / step)))
-    background = _box_filter(sub, half, "mean")
+    hh, ww = h // step, w // step
+    r = region[: hh * step, : ww * step]
+    cols = r[:, 0::step].astype(np.uint16 if region.dtype == np.uint8 else np.float32)
+    for k in range(1, step):
+        cols += r[:, k::step]
+    out = cols[0::step].copy()
+    for k in range(1, step):
+        out += cols[k::step]
+    return out.astype(np.float32) * np.float32(1.0 / (step * step))
+
+
+def sample_means(region: np.ndarray, step: int) -> np.ndarray:
+    """Means (float32, ``(h // step, w // step)``) of the 2 x 2 pixels at the centre of each
+    ``step`` x ``step`` block of a uint8 region (the block mean for ``step = 2``): four
+    strided reads instead of a pass over the whole region, and the pixel noise halved."""
+    h, w = region.shape
+    hh, ww = h // step, w // step
+    a, b = (step - 1) // 2, (step - 1) // 2 + hh * step
+    c, d = (step - 1) // 2, (step - 1) // 2 + ww * step
+    out = region[a:b:step, c:d:step].astype(np.uint16)
+    out += region[a + 1 : b + 1 : step, c:d:step]
+    out += region[a:b:step, c + 1 : d + 1 : step]
+    out += region[a + 1 : b + 1 : step, c + 1 : d + 1 : step]
+    return out.astype(np.float32) * np.float32(0.25)
+
+
+def box_mean(grid: np.ndarray, half: int) -> np.ndarray:
+    """Mean of ``grid`` over a square window of ``2 half + 1`` cells (separable cumulative
+    sums, float32; at the borders over the cells that exist)."""
+    h, w = grid.shape
+    c = np.cumsum(grid, axis=1, dtype=np.float32)
+    r = min(half, w - 1)
+    rows = np.empty_like(c)
+    rows[:, : w - r] = c[:, r:]  # the sum up to j + r ...
+    rows[:, w - r :] = c[:, w - 1 :]
+    rows[:, r + 1 :] -= c[:, : w - r - 1]  # ... minus the sum up to j - r - 1
+    k = np.arange(w)
+    rows *= (1.0 / (np.minimum(k + r, w - 1) - np.maximum(k - r - 1, -1))).astype(np.float32)
+    c = np.cumsum(rows, axis=0)
+    r = min(half, h - 1)
+    out = np.empty_like(c)
+    out[: h - r] = c[r:]
+    out[h - r :] = c[h - 1 :]
+    out[r + 1 :] -= c[: h - r - 1]
+    k = np.arange(h)
+    out *= (1.0 / (np.minimum(k + r, h - 1) - np.maximum(k - r - 1, -1))).astype(np.float32)[
+        :, None
+    ]
+    return out
+
+
+def smooth_background(grid: np.ndarray, half: float) -> np.ndarray:
+    """The mean of ``grid`` over about ``2 half + 1`` cells around each cell: a box mean of
+    the means of super-blocks of ``f = max(1, round(half / 2))`` cells, over 5 x 5 of them,
+    repeated back to the cells (a background that changes over several target sides needs
+    no finer sampling, and the box filter then runs on ``f^2`` times fewer values)."""
+    f = max(1, int(round(half / 2.0)))
+    h, w = grid.shape
+    if f == 1:
+        return box_mean(grid, max(1, int(round(half))))
+    bg = box_mean(block_means(grid, f), 2)  # the last partial super-blocks are left out
+    rows = np.minimum(np.arange(h) // f, bg.shape[0] - 1)
+    cols = np.minimum(np.arange(w) // f, bg.shape[1] - 1)
+    return bg[rows][:, cols]
+
+
+def ring_mean(grid: np.ndarray, radius: int) -> np.ndarray:
+    """Mean of ``grid`` on the square ring of cells at Chebyshev distance ``radius`` (the
+    box of ``radius`` minus the box of ``radius - 1``; at the borders an approximation)."""
+    outer, inner = (2 * radius + 1) ** 2, (2 * radius - 1) ** 2
+    return (box_mean(grid, radius) * outer - box_mean(grid, radius - 1) * inner) / (outer - inner)
+
+
+def ring_around(grid: np.ndarray, radius: int) -> np.ndarray:
+    """:func:`ring_mean` of ``grid``; on a large grid (over LARGE_GRID cells) computed on the
+    means of its 2 x 2 cells with half the radius and repeated back (the ring is an average
+    of dozens of cells: it changes slowly, and this costs a quarter)."""
+    h, w = grid.shape
+    if h * w <= LARGE_GRID or min(h, w) < 8:
+        return ring_mean(grid, radius)
+    half = (grid[0 : h - 1 : 2, 0 : w - 1 : 2] + grid[1::2, 0 : w - 1 : 2]
+            + grid[0 : h - 1 : 2, 1::2] + grid[1::2, 1::2]) * np.float32(0.25)  # fmt: skip
+    ring = ring_mean(half, max(1, int(round(radius / 2.0))))
+    ring = np.repeat(np.repeat(ring, 2, axis=0), 2, axis=1)
+    if ring.shape != grid.shape:  # an odd side: its last row or column repeats
+        ring = np.pad(ring, ((0, h - ring.shape[0]), (0, w - ring.shape[1])), mode="edge")
+    return ring
+
+
+def local_maxima(values: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """The flat indices among ``cells`` whose value is at least that of their 8 neighbours
+    (out-of-grid neighbours ignored)."""
+    h, w = values.shape
+    p = np.full((h + 2, w + 2), -np.inf, np.float32)
+    p[1:-1, 1:-1] = values
+    p = p.ravel()
+    i, j = np.divmod(cells, w)
+    at = (i + 1) * (w + 2) + (j + 1)
+    offsets = np.array([-w - 3, -w - 2, -w - 1, -1, 1, w + 1, w + 2, w + 3])
+    neighbours = p[at[:, None] + offsets[None, :]].max(axis=1)
+    return cells[p[at] >= neighbours]
+
+
+def robust_sigma(values: np.ndarray) -> float:
+    """1.4826 times the median absolute deviation (a standard deviation that outliers, such
+    as the target itself, barely move)."""
+    v = values.ravel()
+    if len(v) > 4096:
+        v = v[:: len(v) // 2048]
+    med = np.partition(v, len(v) // 2)[len(v) // 2]
+    dev = np.abs(v - med)
+    return 1.4826 * float(np.partition(dev, len(dev) // 2)[len(dev) // 2])
+
+
+def ring_offsets(radius: int) -> np.ndarray:
+    """Cell offsets (8 radius, 2) of the square ring at Chebyshev distance ``radius``."""
+    k = np.arange(-radius, radius)
+    r = np.full_like(k, radius)
+    return np.vstack([np.column_stack([-r, k]), np.column_stack([k, r]),
+                      np.column_stack([r, -k]), np.column_stack([-k, -r])])  # fmt: skip
+
+
+def _square(radius: int) -> np.ndarray:
+    """Cell offsets ((2 radius + 1)^2, 2) of the square of Chebyshev radius ``radius``."""
+    k = np.arange(-radius, radius + 1)
+    return np.column_stack([np.repeat(k, len(k)), np.tile(k, len(k))])
+
+
+def _cells(grid: np.ndarray, i, j, offsets) -> np.ndarray:
+    """Values (len(i), len(offsets)) of ``grid`` at the cells ``(i, j) + offsets``, clipped
+    to the grid."""
+    h, w = grid.shape
+    return grid[np.clip(i[:, None] + offsets[None, :, 0], 0, h - 1),
+                np.clip(j[:, None] + offsets[None, :, 1], 0, w - 1)]  # fmt: skip
+
+
+def seeds(region: np.ndarray, side_px: float, side_min: float, side_max: float,
+          guard: bool = True):
+    """Dark spots of the target's size in ``region`` (uint8): ``(step, seeds)``, each seed
+    ``(row, col, dark, ground, contrast)`` in region pixels and grey levels, the most
+    contrasted first.
+
+    Means ``B`` of blocks at step :func:`block_step` of ``side_min`` (the smallest image side
+    the target may have); the background ``b``, the mean of ``B`` over about four largest
+    sides (``side_max``); the depth ``D = b - B``, a matched filter of a dark object larger
+    than a block. Candidates are the local maxima of ``D`` with ``D`` at least MIN_DEPTH and,
+    with ``guard``, DEPTH_SIGMAS robust standard deviations of ``D`` over the region (the
+    texture's own depths; a small region around the last detection, where the target is a
+    large share of the cells, leaves this out). For each, ``dark`` is the lowest block mean
+    next to it (the target's grey, a block wholly inside it) and ``ground`` the median of the
+    blocks on the square ring just beyond half a largest side (the ground around the
+    target); the seeds are ranked by their local contrast ``ground - dark``: a dip of the
+    ground's texture wider than the target has its ring still inside the dip, the target has
+    ground all around it.
+    """
+    step = block_step(side_px)
+    if min(region.shape) < 2 * step + 2:
+        return step, []
+    grid = sample_means(region, step)
+    if min(grid.shape) < 3:
+        return step, []
+    radius = int(math.ceil(0.5 * side_max / step)) + 1
+    depth = ring_around(grid, radius) - grid
+    floor = MIN_DEPTH
     if guard:
-        local = np.sqrt(np.maximum(_box_filter(sub * sub, half, "mean") - background**2, 0.0))
-        spread = float(np.median(local))  # the ground's: a target inflates only its windows
-    else:
-        spread = 0.0
-    dark = _box_filter(sub, max(1, int(math.ceil(0.6 * side / step))), "min")
-    floor = TEXTURE_SIGMAS * spread
-    depth_here = background - dark
-    drop = np.maximum(MIN_CONTRAST, np.where(depth_here >= floor, depth * depth_here, floor))
-    thr = np.clip(np.rint(background - drop), 0, 255).astype(np.uint8)
-    thr = np.repeat(np.repeat(thr, step, axis=0), step, axis=1)
-    if thr.shape[0] < h or thr.shape[1] < w:
-        thr = np.pad(
-            thr, ((0, max(0, h - thr.shape[0])), (0, max(0, w - thr.shape[1]))), mode="edge"
-        )
-    return thr[:h, :w], background, step
+        floor = max(floor, DEPTH_SIGMAS * robust_sigma(depth))
+    hit = local_maxima(depth, np.flatnonzero(depth >= floor))
+    if len(hit) == 0:
+        return step, []
+    hit = hit[np.argsort(-depth.ravel()[hit], kind="stable")][:MAX_CANDIDATES]
+    h, w = grid.shape
+    i, j = np.divmod(hit, w)
+    ground = np.median(_cells(grid, i, j, ring_offsets(radius)), axis=1)
+    dark = _cells(grid, i, j, _square(1)).min(axis=1)
+    contrast = ground - dark
+    # the blocks darker than halfway inside the ring: the spot's area (texture dips are
+    # either wider than the ring, so of low contrast, or smaller than the target)
+    inside = _cells(grid, i, j, _square(radius - 1))
+    half_count = (inside < (0.5 * (dark + ground))[:, None]).sum(axis=1)
+    flat = (inside < (0.75 * dark + 0.25 * ground)[:, None]).sum(axis=1) / np.maximum(half_count, 1)
+    rank = contrast * flat
+    # too small for the target, or filling the ring's inside (larger than any target: a
+    # decoy or dark ground)
+    small = half_count * float(step * step) < MIN_AREA_SHARE * side_min**2
+    rank[small | (half_count > FULL_SHARE * inside.shape[1]) | (contrast < MIN_DEPTH)] = -1.0
+    order = np.argsort(-rank, kind="stable")
+    out = []
+    taken: list[tuple[int, int, float]] = []
+    centre = (step - 1) // 2 + 1  # the sampled 2 x 2 pixels' lower right one
+    for k in order.tolist():
+        if rank[k] < 0.0:
+            break
+        a, b = int(i[k]), int(j[k])
+        if any(abs(a - p) <= d and abs(b - q) <= d for p, q, d in taken):
+            continue  # in the dark spot of a seed already taken
+        taken.append((a, b, max(radius - 1.0, 0.8 * math.sqrt(float(half_count[k])))))
+        out.append((a * step + centre, b * step + centre, float(dark[k]), float(ground[k]),
+                    float(contrast[k])))  # fmt: skip
+        if len(out) >= MAX_SEEDS:
+            break
+    return step, out
 
 
 def mask_runs(mask: np.ndarray):
@@ -134,47 +294,70 @@ def label_runs(row, start, end, width: int) -> np.ndarray:
             if np.array_equal(nxt, labels):
                 break
             labels = nxt
-    _, labels = np.unique(labels, return_inverse=True)
     return labels
 
 
-def candidates(img, box, side, area_range, depth: float = 0.5, guard: bool = True):
-    """Dark components of the thresholded ``box`` of ``img`` (:func:`local_threshold`): list
-    of (mask, r0, c0, area, filled area, touches_image_border, touches_box_border), sorted by
-    ``|ln(area / side^2)|``; the filled area counts each row from its first to its last pixel
-    (holes included: the light cells of a coded target)."""
-    r0, r1, c0, c1 = box
-    region = img[r0:r1, c0:c1]
-    thr, _, _ = local_threshold(region, side, depth, guard)
-    mask = region < thr
+def seed_component(img, seed_rc, radius: int, threshold: float, bounds):
+    """The component of ``img < threshold`` that holds the darkest pixel next to ``seed_rc``
+    (its 3 x 3 pixels), within the window of half side ``radius`` around it clipped to
+    ``bounds = (r0, r1, c0, c1)``: ``(rows, starts, ends, touches_window)`` of its runs in
+    image coordinates (``touches_window``: it reaches a window side that ``bounds`` did not
+    clip, i.e. it is larger than the window), or None (the seed pixel is not dark)."""
+    r, c = seed_rc
+    b0, b1, b2, b3 = bounds
+    a0, a1 = max(r - radius, b0), min(r + radius + 1, b1)
+    c0, c1 = max(c - radius, b2), min(c + radius + 1, b3)
+    if a1 - a0 < 3 or c1 - c0 < 3:
+        return None
+    win = img[a0:a1, c0:c1]
+    mask = win < threshold
+    rr, cc = min(max(r - a0, 1), a1 - a0 - 2), min(max(c - c0, 1), c1 - c0 - 2)
+    near = win[rr - 1 : rr + 2, cc - 1 : cc + 2]
+    k = int(np.argmin(near))
+    sr, sc = rr - 1 + k // 3, cc - 1 + k % 3
+    if not mask[sr, sc]:
+        return None
     row, start, end = mask_runs(mask)
-    if len(row) == 0:
-        return []
-    labels = label_runs(row, start, end, region.shape[1])
-    k = int(labels.max()) + 1
-    area = np.bincount(labels, weights=end - start, minlength=k)
-    lo, hi = area_range
-    # smaller pieces are kept too: cut by the image border, they flag a truncated target
-    good = np.flatnonzero((area >= min(lo, 0.1 * side**2)) & (area <= hi))
-    if len(good) == 0:
-        return []
-    good = good[np.argsort(np.abs(np.log(area[good] / side**2)))][:MAX_CANDIDATES]
-    out = []
-    order = np.argsort(labels, kind="stable")
-    bounds = np.searchsorted(labels[order], np.arange(k + 1))
-    h, w = img.shape
-    for lab in good:
-        idx = order[bounds[lab] : bounds[lab + 1]]
-        rr, ss, ee = row[idx], start[idx], end[idx]
-        br0, br1 = int(rr.min()), int(rr.max()) + 1
-        bc0, bc1 = int(ss.min()), int(ee.max())
-        comp = np.zeros((br1 - br0, bc1 - bc0), dtype=bool)
-        for r, s, e in zip(rr - br0, ss - bc0, ee - bc0):
-            comp[r, s:e] = True
-        filled = float(np.sum(comp.shape[1] - np.argmax(comp[:, ::-1], axis=1)
-                              - np.argmax(comp, axis=1)))  # fmt: skip
-        gr0, gc0 = r0 + br0, c0 + bc0
-        at_image = gr0 == 0 or gc0 == 0 or gr0 + comp.shape[0] == h or gc0 + comp.shape[1] == w
-        at_box = br0 == 0 or bc0 == 0 or br1 == r1 - r0 or bc1 == c1 - c0
-        out.append((comp, gr0, gc0, float(area[lab]), filled, at_image, at_box))
-    return out
+    labels = label_runs(row, start, end, c1 - c0)
+    hit = np.flatnonzero((row == sr) & (start <= sc) & (end > sc))
+    sel = labels == labels[hit[0]]
+    row, start, end = row[sel], start[sel], end[sel]
+    touches = bool(
+        (row[0] == 0 and a0 > b0) or (row[-1] == a1 - a0 - 1 and a1 < b1)
+        or (start.min() == 0 and c0 > b2) or (end.max() == c1 - c0 and c1 < b3)
+    )  # fmt: skip
+    return row + a0, start + c0, end + c0, touches
+
+
+def run_moments(row, start, end):
+    """Area, centroid (u, n) and covariance (2 x 2, (u, n)) of the pixels of row runs
+    (pixel centres at +0.5), in closed form per run: a run of ``k`` pixels from ``s`` has
+    ``sum u = k (s + e) / 2`` and ``sum u^2 = k ((s + e) / 2)^2 + k (k^2 - 1) / 12``."""
+    k = (end - start).astype(float)
+    area = float(k.sum())
+    mu = 0.5 * (start + end)  # mean u of each run's pixel centres
+    yn = row + 0.5
+    su, sn = float(k @ mu), float(k @ yn)
+    cu, cn = su / area, sn / area
+    suu = float(k @ (mu * mu) + (k * (k * k - 1.0)).sum() / 12.0)
+    snn, sun = float(k @ (yn * yn)), float(k @ (mu * yn))
+    cov = np.array([[suu / area - cu * cu, sun / area - cu * cn],
+                    [sun / area - cu * cn, snn / area - cn * cn]])  # fmt: skip
+    return area, (cu, cn), cov
+
+
+def filled_area(row, start, end) -> float:
+    """Pixels from each row's first to its last pixel (holes included: the light cells of a
+    coded target); the runs are in raster order."""
+    first = np.flatnonzero(np.r_[True, row[1:] != row[:-1]])
+    lo = np.minimum.reduceat(start, first)
+    hi = np.maximum.reduceat(end, first)
+    return float((hi - lo).sum())
+
+
+def run_ends(row, start, end) -> np.ndarray:
+    """Pixel centres (m, 2) of the first and last pixel of every run: the extreme points of
+    the component in any direction are among them (a convex function on a row segment is
+    largest at one of its ends)."""
+    n = row + 0.5
+    return np.column_stack([np.r_[start + 0.5, end - 0.5], np.r_[n, n]])

@@ -1,0 +1,194 @@
+"""One search region of the detector: its seeds, their components, the corner fits and the
+model scores (steps 2 to 5 of :func:`estimators.imaging.detector.detect`, docs/rendering.md
+"Detector"; numpy only). The segmentation is :mod:`estimators.imaging.segmentation`, the
+corners :mod:`estimators.imaging.corners`, the model :mod:`estimators.imaging.matching`.
+
+A result is ``(confidence, corners (4, 2) ideal pixels, code status)``; the status is "plain"
+(not a coded target), "match" (the code read is the target's), "other" (another code: not
+the target) or "unread".
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .corners import NEXT, REACH, initial_quad, refine_corners
+from .lens import distort_pixels, undistort_pixels
+from .matching import (
+    area_scale,
+    bilinear,
+    corner_fill,
+    magnification,
+    model_score,
+    plausible,
+    read_code,
+    shoelace,
+    virtual,
+)
+from .segmentation import filled_area, run_ends, run_moments, seed_component, seeds
+
+#: Largest eigenvalue ratio of a component's pixel covariance still fitted as a square (a
+#: square at 40 deg of tilt near the image's edge reaches about 2.6).
+MAX_ANISOTROPY = 4.0
+#: Image area of a candidate, in expected sides squared times the levelled-to-image area
+#: scale (its extremes over the search region), beyond the size prior's tolerance: the
+#: component's pixels of a blurred or small target, and the scale's change across the region.
+AREA_RANGE = (0.4, 2.0)
+#: Cuts between a seed's dark level (0) and its background (1), tried in turn: the
+#: mid-range, then closer to the dark level (it splits a target merged with dark ground).
+CUTS = (0.5, 0.25)
+def read_margin(side: float) -> int:
+    """Pixels the detector reads beyond a component [px] (the sides' widest bands)."""
+    return int(math.ceil(min(0.5 * side, REACH))) + 3
+
+
+def _interior(sub, corners, fractions=(0.25, 0.42, 0.58, 0.75)):
+    """Bilinear samples (16,) of ``sub`` on a 4 x 4 grid inside the quadrilateral
+    ``corners`` (bilinear interpolation of the corners at ``fractions`` of the sides)."""
+    f = np.asarray(fractions)
+    a, b = np.meshgrid(f, f)
+    a, b = a.ravel()[:, None], b.ravel()[:, None]
+    c = corners
+    p = (1 - a) * (1 - b) * c[0] + a * (1 - b) * c[1] + a * b * c[2] + (1 - a) * b * c[3]
+    return bilinear(sub, p[:, 0], p[:, 1])
+
+
+def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, background,
+             trace=None):  # fmt: skip
+    """(confidence, corners (4, 2) ideal pixels, code status) of one component given by its
+    row runs (image coordinates), or None.
+
+    Status: "plain" (not a coded target), "match" (the code read is the target's), "other"
+    (another code: not the target) or "unread". First cheap tests on the runs: the second
+    moments (a square's covariance is isotropic, a rectangle of aspect a has a^2) and the
+    first quadrilateral's plausibility; only then the corner fit.
+    """
+    row, start, end = runs
+    area, centre, cov = run_moments(row, start, end)
+    if area < 6:
+        return None
+    half_trace, dev = 0.5 * (cov[0, 0] + cov[1, 1]), math.hypot(0.5 * (cov[0, 0] - cov[1, 1]),
+                                                                  cov[0, 1])  # fmt: skip
+    if not half_trace - dev > 0 or (half_trace + dev) / (half_trace - dev) > MAX_ANISOTROPY:
+        return _note(trace, f"anisotropic {(half_trace + dev) / max(half_trace - dev, 1e-9):.1f}"
+                     f" area {area:.0f}", centre)
+    filled = filled_area(row, start, end)
+    quad = initial_quad(run_ends(row, start, end), np.array(centre))
+    if quad is None or not plausible(quad, filled, side, R_vc, cam):
+        return _note(trace, "first quadrilateral", centre)
+    h, w = img.shape
+    margin = read_margin(side)  # room for blurred sides' bands
+    a0, a1 = max(int(row[0]) - margin, 0), min(int(row[-1]) + 1 + margin, h)
+    b0, b1 = max(int(start.min()) - margin, 0), min(int(end.max()) + margin, w)
+    sub = img[a0:a1, b0:b1].astype(np.float32)
+    quad = quad - (b0, a0)
+
+    def to_ideal(u, n):  # sub-image pixel centres -> ideal pinhole, sub-image frame
+        iu, inn = undistort_pixels(u + b0, n + a0, cam, lens)
+        return iu - b0, inn - a0
+
+    ideal = None if lens.is_zero else to_ideal
+    if ideal is not None:
+        quad = np.column_stack(to_ideal(quad[:, 0], quad[:, 1]))
+    fit = refine_corners(sub, quad, True, ideal)
+    if fit is None or not np.all(np.isfinite(fit[0])):
+        return _note(trace, "corner fit", centre)
+    corners = fit[0]
+    if np.max(np.hypot(*(corners - quad).T)) > 0.35 * side + 2.0 + 2.0 * float(fit[1].max()):
+        return _note(trace, "fit ran away", centre)
+    raw = corners if ideal is None else np.column_stack(
+        distort_pixels(corners[:, 0] + b0, corners[:, 1] + a0, cam, lens)) - (b0, a0)  # fmt: skip
+    inside = np.sort(_interior(sub, raw))
+    level = float(0.5 * (inside[7] + inside[8]))
+    status, uniformity = "plain", 0.0
+    corners = corners + np.array([b0, a0], dtype=float)
+    if code_id >= 0:
+        oriented = corners if shoelace(corners[:, 0], corners[:, 1]) < 0 else corners[::-1]
+        reading, dark = read_code(img, oriented, background, cam, lens)
+        level = dark if math.isfinite(dark) else float(inside[3])
+        if reading is None:
+            status = "unread"
+        else:
+            status = "match" if reading[0] == code_id else "other"
+    elif min(np.hypot(*(raw[NEXT] - raw).T)) >= 6.0:
+        # the interior's robust spread (interquartile range / 1.35) over the contrast
+        uniformity = float(inside[12] - inside[3]) / 1.35 / max(background - level, 1.0)
+    fill = corner_fill(sub, raw, level, background)
+    levelled = None if R_vc is None else virtual(corners, R_vc, cam)
+    mag = 1.0 if levelled is None else magnification(corners, levelled)
+    terms = None if trace is None else {}
+    score = model_score(corners, filled, side, R_vc, cam, fill, size_tolerance, uniformity,
+                        mag, terms, background - level, float(fit[1].mean()))  # fmt: skip
+    if trace is not None:
+        trace.append(dict(stage="scored", centre=centre, score=score, status=status,
+                          spreads=fit[1].round(2).tolist(), contrast=background - level,
+                          spread_inside=uniformity, **terms))  # fmt: skip
+    return score, corners, status
+
+
+def _note(trace, stage, centre):
+    """Record why a component was dropped (when tracing); None."""
+    if trace is not None:
+        trace.append(dict(stage=stage, centre=centre))
+    return None
+
+
+def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_tolerance, accept, trace):
+    """The candidates of one search region: (results, truncated, rejected by their code).
+
+    Seeds (segmentation.seeds) in the region, deepest first; around each, the component of
+    the cut at CUTS[0] between the seed's dark level and its background, and the deeper cut
+    CUTS[1] when that one is larger than a target can be or its first quadrilateral is not
+    plausible (a target merged with dark ground or a neighbour). The search ends at the first
+    candidate of confidence ``accept``."""
+    h, w = work.shape
+    r0, r1, c0, c1 = box
+    lo, hi = area_scale(R_vc, cam, box)
+    tol = 1.0 + size_tolerance
+    area_range = (AREA_RANGE[0] * lo * side**2 / tol**2, AREA_RANGE[1] * hi * side**2 * tol**2)
+    side_min, side_max = side * math.sqrt(lo) / tol, side * math.sqrt(hi) * tol
+    _, spots = seeds(work[r0:r1, c0:c1], side * math.sqrt(lo), side_min, side_max, guard=full)
+    radius = int(math.ceil(0.9 * side_max)) + 3  # a rotated square's half diagonal, and more
+    found, truncated, rejected, done = [], False, 0, []
+    for sr, sc, dark, background, _ in spots:
+        sr, sc = sr + r0, sc + c0
+        if any(b[0] <= sr < b[1] and b[2] <= sc < b[3] for b in done):
+            continue  # inside a component already examined
+        for cut in CUTS:
+            comp = seed_component(work, (sr, sc), radius, dark + cut * (background - dark), box)
+            if comp is None:
+                _note(trace, "seed not dark", (sc, sr))
+                break
+            rows, starts, ends, too_large = comp
+            bounds = (int(rows[0]), int(rows[-1]) + 1, int(starts.min()), int(ends.max()))
+            if too_large:
+                _note(trace, f"larger than the window at cut {cut}", (sc, sr))
+                continue
+            if bounds[0] == 0 or bounds[2] == 0 or bounds[1] == h or bounds[3] == w:
+                _note(trace, "at the image border", (sc, sr))
+                truncated = True
+                break
+            if not full and (bounds[0] == r0 or bounds[2] == c0 or bounds[1] == r1
+                             or bounds[3] == c1):  # fmt: skip
+                break
+            area = float((ends - starts).sum())
+            if not area_range[0] <= area <= area_range[1]:
+                _note(trace, f"area {area:.0f} px", (sc, sr))
+                if area > area_range[1]:
+                    continue
+                break
+            result = analyse(work, (rows, starts, ends), side, R_vc, cam, lens, code_id,
+                              size_tolerance, background, trace)  # fmt: skip
+            if result is None:
+                continue
+            done.append(bounds)
+            if result[2] == "other":
+                rejected += 1  # another object's code: never the target
+            else:
+                found.append(result)
+            break
+        if any(r[0] >= accept for r in found):
+            break
+    return found, truncated, rejected
