@@ -27,7 +27,14 @@ from .matching import (
     shoelace,
     virtual,
 )
-from .segmentation import filled_area, run_ends, run_moments, seed_component, seeds
+from .segmentation import (
+    despeckle,
+    filled_area,
+    run_ends,
+    run_moments,
+    seed_component,
+    seeds,
+)
 
 #: Largest eigenvalue ratio of a component's pixel covariance still fitted as a square (a
 #: square at 40 deg of tilt near the image's edge reaches about 2.6).
@@ -36,6 +43,9 @@ MAX_ANISOTROPY = 4.0
 #: scale (its extremes over the search region), beyond the size prior's tolerance: the
 #: component's pixels of a blurred or small target, and the scale's change across the region.
 AREA_RANGE = (0.4, 2.0)
+#: The code's cells (3 of the 5 per side) as a share of the square's side: painted over
+#: before a coded target's second corner fit.
+CODE_AREA = 0.62
 #: Cuts between a seed's dark level (0) and its background (1), tried in turn: the
 #: mid-range, then closer to the dark level (it splits a target merged with dark ground).
 CUTS = (0.5, 0.25)
@@ -55,8 +65,35 @@ def _interior(sub, corners, fractions=(0.25, 0.42, 0.58, 0.75)):
     return bilinear(sub, p[:, 0], p[:, 1])
 
 
+def _inside(shape, corners: np.ndarray, scale: float) -> np.ndarray:
+    """Pixels (boolean, ``shape``) whose centres lie inside the quadrilateral ``corners``
+    shrunk about its centroid by ``scale`` (the inner side of each of its four edges)."""
+    centre = corners.mean(axis=0)
+    q = centre + scale * (corners - centre)
+    u = np.arange(shape[1]) + 0.5
+    n = (np.arange(shape[0]) + 0.5)[:, None]
+    sign = 1.0 if shoelace(q[:, 0], q[:, 1]) >= 0.0 else -1.0
+    inside = np.ones(shape, dtype=bool)
+    for k in range(4):
+        (u0, n0), (u1, n1) = q[k], q[(k + 1) % 4]
+        inside &= sign * ((u1 - u0) * (n - n0) - (n1 - n0) * (u - u0)) >= 0.0
+    return inside
+
+
+def paint_inside(sub: np.ndarray, corners: np.ndarray, scale: float) -> np.ndarray:
+    """A copy of ``sub`` with the pixels inside ``corners`` shrunk by ``scale`` (a coded
+    target's code area) painted the grey of its border: the median of the pixels between
+    that area and the quadrilateral shrunk by ``(1 + scale) / 2``."""
+    code = _inside(sub.shape, corners, scale)
+    border = _inside(sub.shape, corners, 0.5 * (1.0 + scale)) & ~code
+    out = sub.copy()
+    if border.any():
+        out[code] = float(np.median(sub[border]))
+    return out
+
+
 def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, background,
-             trace=None):  # fmt: skip
+            texture=0.0, trace=None):  # fmt: skip
     """(confidence, corners (4, 2) ideal pixels, code status) of one component given by its
     row runs (image coordinates), or None.
 
@@ -82,7 +119,7 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     margin = read_margin(side)  # room for blurred sides' bands
     a0, a1 = max(int(row[0]) - margin, 0), min(int(row[-1]) + 1 + margin, h)
     b0, b1 = max(int(start.min()) - margin, 0), min(int(end.max()) + margin, w)
-    sub = img[a0:a1, b0:b1].astype(np.float32)
+    sub = despeckle(img[a0:a1, b0:b1]).astype(np.float32)
     quad = quad - (b0, a0)
 
     def to_ideal(u, n):  # sub-image pixel centres -> ideal pinhole, sub-image frame
@@ -93,6 +130,12 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     if ideal is not None:
         quad = np.column_stack(to_ideal(quad[:, 0], quad[:, 1]))
     fit = refine_corners(sub, quad, True, ideal)
+    if fit is not None and code_id >= 0 and np.all(np.isfinite(fit[0])):
+        # the code's light cells, a cell inside the border, cut the inner half of the border's
+        # edge profiles: fitted again with the code area painted the border's grey
+        raw_fit = fit[0] if ideal is None else np.column_stack(
+            distort_pixels(fit[0][:, 0] + b0, fit[0][:, 1] + a0, cam, lens)) - (b0, a0)  # fmt: skip
+        fit = refine_corners(paint_inside(sub, raw_fit, CODE_AREA), fit[0], True, ideal)
     if fit is None or not np.all(np.isfinite(fit[0])):
         return _note(trace, "corner fit", centre)
     corners = fit[0]
@@ -109,7 +152,7 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
         reading, dark = read_code(img, oriented, background, cam, lens)
         level = dark if math.isfinite(dark) else float(inside[3])
         if reading is None:
-            status = "unread"
+            status = "unread" if math.isfinite(dark) else "small"  # too small to be read
         else:
             status = "match" if reading[0] == code_id else "other"
     elif min(np.hypot(*(raw[NEXT] - raw).T)) >= 6.0:
@@ -120,10 +163,11 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     mag = 1.0 if levelled is None else magnification(corners, levelled)
     terms = None if trace is None else {}
     score = model_score(corners, filled, side, R_vc, cam, fill, size_tolerance, uniformity,
-                        mag, terms, background - level, float(fit[1].mean()))  # fmt: skip
+                        mag, terms, background - level, float(fit[1].mean()), texture)  # fmt: skip
     if trace is not None:
         trace.append(dict(stage="scored", centre=centre, score=score, status=status,
                           spreads=fit[1].round(2).tolist(), contrast=background - level,
+                          ground_texture=texture,
                           spread_inside=uniformity, **terms))  # fmt: skip
     return score, corners, status
 
@@ -149,7 +193,8 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
     tol = 1.0 + size_tolerance
     area_range = (AREA_RANGE[0] * lo * side**2 / tol**2, AREA_RANGE[1] * hi * side**2 * tol**2)
     side_min, side_max = side * math.sqrt(lo) / tol, side * math.sqrt(hi) * tol
-    _, spots = seeds(work[r0:r1, c0:c1], side * math.sqrt(lo), side_min, side_max, guard=full)
+    texture, spots = seeds(work[r0:r1, c0:c1], side * math.sqrt(lo), side_min, side_max,
+                           guard=full)  # fmt: skip
     radius = int(math.ceil(0.9 * side_max)) + 3  # a rotated square's half diagonal, and more
     found, truncated, rejected, done = [], False, 0, []
     for sr, sc, dark, background, _ in spots:
@@ -180,7 +225,7 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
                     continue
                 break
             result = analyse(work, (rows, starts, ends), side, R_vc, cam, lens, code_id,
-                              size_tolerance, background, trace)  # fmt: skip
+                              size_tolerance, background, texture, trace)  # fmt: skip
             if result is None:
                 continue
             done.append(bounds)
@@ -189,6 +234,6 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
             else:
                 found.append(result)
             break
-        if any(r[0] >= accept for r in found):
-            break
+        if any(r[0] >= accept and (code_id < 0 or r[2] == "match") for r in found):
+            break  # an answer (a coded target's only where its code reads as the target's)
     return found, truncated, rejected

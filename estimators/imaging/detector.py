@@ -33,8 +33,9 @@ model matching :mod:`estimators.imaging.matching`); the search and the choice (1
    the code when the target is coded (a wrong code rejects the candidate, an unreadable one
    falls back to the outline);
 6. **choice and order**: the best candidate, ties broken by the distance to the previous
-   detection (the temporal gate); an outline-only choice between several candidates of a
-   coded target without a previous detection is refused (ambiguous). The vertices run in the
+   detection (the temporal gate); a coded target only where its code reads as the target's,
+   or, while tracking, where the code cannot be read within the gate's width of the previous
+   detection (never an outline alone at a first acquisition). The vertices run in the
    direction of the projection of the paper order (negative shoelace area in (u, n)); the
    first is the one closest to ``previous`` or, without one, the vertex farthest along
    ``(+u, -n)`` from the centroid.
@@ -234,14 +235,12 @@ def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, co
         found, truncated, rejected = search_region(work, box, full, side, R_vc, cam, lens,
                                                    code_id, size_tolerance, accept, trace)
         good = [r for r in found if r[0] >= accept]
-        if good:
-            matched = [r for r in good if r[2] == "match"]
-            pool = matched or good
-            if code_id >= 0 and not matched and len(_distinct(pool, side)) > 1 and (
-                previous is None or not previous.detected
-            ):
-                reason = "several outline candidates and the code is too small to read"
-                continue
+        pool = good if code_id < 0 else _identified(good, previous, side)
+        if good and not pool:
+            reason = ("the code is not read as the target's (no previous detection to follow: "
+                      "no guess)")  # fmt: skip
+            continue
+        if pool:
             best = max(pool, key=lambda r: r[0] * _gate(r[1], previous, side))
             corners = _order(best[1], previous)
             return Detection(
@@ -262,12 +261,16 @@ def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, co
     return _fail(reason)
 
 
-def _distinct(results, side: float):
-    """The results whose centroids are more than half a side apart (the same object found by
-    both threshold cuts counts once)."""
-    kept = []
-    for r in results:
-        c = r[1].mean(axis=0)
-        if all(math.hypot(*(c - k[1].mean(axis=0))) > 0.5 * side for k in kept):
-            kept.append(r)
-    return kept
+def _identified(results, previous: Detection | None, side: float):
+    """The candidates of a coded target that may be it: those whose code reads as the
+    target's; when none does, and only while tracking (a previous detection), those whose
+    code could not be read ("unread" at a range where it is readable, "small" below it)
+    within the temporal gate's width of the previous detection. At a first acquisition an
+    outline alone is never taken (a decoy identical in outline would be a guess)."""
+    matched = [r for r in results if r[2] == "match"]
+    if matched or previous is None or not previous.detected:
+        return matched
+    g = max(GATE_SIDES * side, GATE_MIN_PX)
+    pu, pn = float(np.mean(previous.u)), float(np.mean(previous.n))
+    return [r for r in results if r[2] in ("unread", "small")
+            and math.hypot(r[1][:, 0].mean() - pu, r[1][:, 1].mean() - pn) <= g]  # fmt: skip

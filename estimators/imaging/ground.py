@@ -60,9 +60,46 @@ def _noise_tile(seed: int, noise: float, height: int, width: int) -> np.ndarray:
     return tile
 
 
+@lru_cache(maxsize=8)
+def _noise_tile_u8(seed: int, noise: float, height: int, width: int):
+    """The noise tile as uint8 (two's complement of int8) and its (min, max), or None when it
+    does not fit in int8: added to a uint8 image with wrap-around, it gives the exact sum
+    wherever the sum stays within 0..255."""
+    tile = _noise_tile(seed, noise, height, width)
+    lo, hi = int(tile.min()), int(tile.max())
+    if lo < -128 or hi > 127:
+        return None
+    u8 = tile.astype(np.int8).view(np.uint8)
+    u8.setflags(write=False)
+    return u8, lo, hi
+
+
+def add_noise(img: np.ndarray, scene, frame_index: int, height: int, width: int,
+              window) -> np.ndarray:  # fmt: skip
+    """``img`` (uint8, the pixels of ``window`` of a (height, width) image) plus this frame's
+    noise (:func:`frame_noise`), rounded and clipped to 0..255. When no sum can leave 0..255
+    (the image's extremes plus the tile's) the uint8 addition with wrap-around is exact: one
+    pass instead of four (widen, add, clip, narrow)."""
+    r0, r1, c0, c1 = window
+    packed = _noise_tile_u8(scene.seed, float(scene.noise), height, width)
+    if packed is not None and img.size:
+        u8, lo, hi = packed
+        if int(img.min()) + lo >= 0 and int(img.max()) + hi <= 255:
+            noise = _frame_window(u8, scene, frame_index, height, width)[r0:r1, c0:c1]
+            return np.add(img, noise, out=img if img.flags.writeable else None)
+    noisy = img.astype(np.int16)
+    noisy += frame_noise(scene, frame_index, height, width)[r0:r1, c0:c1]
+    return np.clip(noisy, 0, 255, out=noisy).astype(np.uint8)
+
+
 def frame_noise(scene, frame_index: int, height: int, width: int) -> np.ndarray:
     """This frame's noise: a window of the noise tile at a seeded offset and flip (a view)."""
     tile = _noise_tile(scene.seed, float(scene.noise), height, width)
+    return _frame_window(tile, scene, frame_index, height, width)
+
+
+def _frame_window(tile, scene, frame_index: int, height: int, width: int) -> np.ndarray:
+    """The (height, width) window of a noise tile at the frame's seeded offset and flip."""
     rng = np.random.default_rng([int(scene.seed), 3, int(frame_index) & 0xFFFFFFFF])
     i, j, flip = rng.integers(0, _NOISE_MARGIN, 2).tolist() + [int(rng.integers(0, 4))]
     window = tile[i : i + height, j : j + width]

@@ -30,6 +30,10 @@ REFERENCE_CONTRAST = 50.0
 #: of 1.5 px, a motion of 5 px across a side: 1.4 px); a dip of the ground's texture has
 #: edges several pixels wide.
 SHARP_SPREAD = 2.0
+#: A candidate's contrast below this many spreads of the ground's texture (the depth of its
+#: own dips, measured over the search region) is doubtful: a texture guard that scales with
+#: the texture, one sigma of doubt per spread short of it.
+TEXTURE_SIGMAS = 3.0
 
 
 def shoelace(u, n) -> float:
@@ -132,18 +136,23 @@ def read_code(img, corners, background: float, cam: CameraIntrinsics, lens: Lens
     when it cannot be read (cells under MIN_CELL_PX, or a cell within CELL_MARGIN of the
     threshold); ``dark`` the border's grey (NaN when the cells are under MIN_CELL_PX).
 
-    The cell centres (estimators.imaging.fiducial) are mapped by the homography of the unit
-    square onto the corners, then through the calibrated lens into the raw image; the dark
-    reference is the median of the 16 border cells, the threshold halfway to the background.
+    The cells (estimators.imaging.fiducial; five points each, the centre and four a quarter
+    of a cell away) are mapped by the homography of the square ``[-1, 1]^2`` onto the
+    corners, then through the calibrated lens into the raw image; the dark reference is the
+    median of the 16 border cells, the threshold halfway to the background.
     """
     sides = np.hypot(*(corners[NEXT] - corners).T)
     if sides.min() / GRID < MIN_CELL_PX:
         return None, math.nan
     H = homography(np.array(VERTEX_SIGNS, dtype=float), corners)
-    pts = np.vstack([cell_centres(1.0), ring_centres(1.0)])
+    centres = np.vstack([cell_centres(1.0), ring_centres(1.0)])
+    # each cell's grey: the mean of five samples, its centre and four points a quarter of a
+    # cell away (the noise averaged, the neighbouring cells' blur kept out)
+    spots = np.array([(0.0, 0.0), (0.1, 0.0), (-0.1, 0.0), (0.0, 0.1), (0.0, -0.1)])
+    pts = (centres[:, None, :] + spots[None, :, :]).reshape(-1, 2)
     p = np.column_stack([pts, np.ones(len(pts))]) @ H.T
     u, n = distort_pixels(p[:, 0] / p[:, 2], p[:, 1] / p[:, 2], cam, lens)
-    grey = bilinear(img, u, n)
+    grey = bilinear(img, u, n).reshape(len(centres), len(spots)).mean(axis=1)
     dark = float(np.sort(grey[9:])[7:9].mean())  # the median of the 16 border cells
     span = background - dark
     if not span > 0.0:
@@ -220,6 +229,7 @@ def model_score(
     terms: dict | None = None,
     contrast: float = REFERENCE_CONTRAST,
     edge_spread: float = 0.0,
+    texture: float = 0.0,
 ) -> float:
     """Confidence in [0, 1] that the quadrilateral ``corners`` (4, 2; ideal pixels) is the
     target.
@@ -238,7 +248,8 @@ def model_score(
     ``terms``, when given, receives each ``x`` by name (a diagnosis of a rejection). The pixel
     terms of the sigmas and the fill's grow as ``REFERENCE_CONTRAST / contrast`` (at most 3x)
     for a target fainter than REFERENCE_CONTRAST (its measured contrast). The edges' sharpness:
-    ``max(0, edge_spread - SHARP_SPREAD) / 0.5`` (the mean measured spread of the sides).
+    ``max(0, edge_spread - SHARP_SPREAD) / 0.5`` (the mean measured spread of the sides); the
+    contrast against the texture, ``max(0, TEXTURE_SIGMAS texture - contrast) / texture``.
     """
     cam = cam if cam is not None else CameraIntrinsics()
     if R_vc is not None:
@@ -274,7 +285,9 @@ def model_score(
         (1.0 - fill) / (0.15 * faint),
         max(0.0, uniformity - 0.15) / 0.08,
         max(0.0, edge_spread - SHARP_SPREAD) / 0.5,
+        max(0.0, TEXTURE_SIGMAS * texture - abs(contrast)) / max(texture, 1.0),
     ]
     if terms is not None:
-        terms.update(zip(("size", "sides", "angles", "area", "fill", "uniformity", "edges"), x))
+        terms.update(zip(("size", "sides", "angles", "area", "fill", "uniformity", "edges",
+                          "texture"), x))
     return math.exp(-0.5 * sum(v * v for v in x))

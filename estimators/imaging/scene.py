@@ -53,7 +53,7 @@ from .coverage import (
 from .decoys import MAX_OBJECTS, Decoy, place_clutter, place_decoys, place_twins
 from .effects import gaussian_blur, light_gain, motion_blur, salt_and_pepper, shadow_gain
 from .fiducial import FAMILY, light_cells
-from .ground import TILE, frame_noise, ground_image, texture_tile
+from .ground import TILE, add_noise, ground_image, texture_tile
 from .lens import NO_DISTORTION, ideal_map
 from .projection import (
     DEFAULT_CAMERA,
@@ -315,9 +315,7 @@ def render(
     if img_f is not None:
         img = _light_and_blur(scene, img_f, R_c, O_c, intrinsics, w, lens_map, (du, dn))
     if scene.noise > 0.0:
-        noisy = img.astype(np.int16)
-        noisy += frame_noise(scene, frame_index, height, width)[wr0:wr1, wc0:wc1]
-        img = np.clip(noisy, 0, 255, out=noisy).astype(np.uint8)
+        img = add_noise(img, scene, frame_index, height, width, w)
     if scene.salt_pepper > 0.0:
         salt_and_pepper(img, scene.seed, scene.salt_pepper, frame_index, w, height, width)
     if w != whole:

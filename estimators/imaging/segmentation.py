@@ -30,6 +30,9 @@ DEPTH_SIGMAS = 2.0
 #: the local maxima of the depth that are ranked (the deepest).
 MAX_SEEDS = 12
 MAX_CANDIDATES = 64
+#: Difference from the 3 x 3 median above which a pixel at 0 or 255 is an impulse [grey
+#: levels].
+IMPULSE_STEP = 60
 #: Cells of a grid above which the ground's ring is computed at half resolution.
 LARGE_GRID = 20000
 #: Smallest area of a seed's dark spot (its blocks darker than halfway to the ground), in
@@ -63,18 +66,22 @@ def block_means(region: np.ndarray, step: int) -> np.ndarray:
 
 
 def sample_means(region: np.ndarray, step: int) -> np.ndarray:
-    """Means (float32, ``(h // step, w // step)``) of the 2 x 2 pixels at the centre of each
-    ``step`` x ``step`` block of a uint8 region (the block mean for ``step = 2``): four
-    strided reads instead of a pass over the whole region, and the pixel noise halved."""
+    """Trimmed means (float32, ``(h // step, w // step)``) of the 2 x 2 pixels at the centre
+    of each ``step`` x ``step`` block of a uint8 region: the mean of the middle two of the
+    four (one impulse, salt or pepper, does not move it; the pixel noise is nearly halved);
+    strided reads instead of a pass over the whole region."""
     h, w = region.shape
     hh, ww = h // step, w // step
     a, b = (step - 1) // 2, (step - 1) // 2 + hh * step
     c, d = (step - 1) // 2, (step - 1) // 2 + ww * step
-    out = region[a:b:step, c:d:step].astype(np.uint16)
-    out += region[a + 1 : b + 1 : step, c:d:step]
-    out += region[a:b:step, c + 1 : d + 1 : step]
-    out += region[a + 1 : b + 1 : step, c + 1 : d + 1 : step]
-    return out.astype(np.float32) * np.float32(0.25)
+    p = region[a:b:step, c:d:step]
+    q = region[a + 1 : b + 1 : step, c:d:step]
+    r = region[a:b:step, c + 1 : d + 1 : step]
+    s = region[a + 1 : b + 1 : step, c + 1 : d + 1 : step]
+    total = p.astype(np.uint16) + q + r + s
+    total -= np.minimum(np.minimum(p, q), np.minimum(r, s))  # less the smallest
+    total -= np.maximum(np.maximum(p, q), np.maximum(r, s))  # and the largest
+    return total.astype(np.float32) * np.float32(0.5)
 
 
 def box_mean(grid: np.ndarray, half: int) -> np.ndarray:
@@ -179,17 +186,22 @@ def _square(radius: int) -> np.ndarray:
     return np.column_stack([np.repeat(k, len(k)), np.tile(k, len(k))])
 
 
-def _cells(grid: np.ndarray, i, j, offsets) -> np.ndarray:
-    """Values (len(i), len(offsets)) of ``grid`` at the cells ``(i, j) + offsets``, clipped
-    to the grid."""
+def _cells(grid: np.ndarray, i, j, offsets, outside=None) -> np.ndarray:
+    """Values (len(i), len(offsets)) of ``grid`` at the cells ``(i, j) + offsets``: beyond the
+    grid the nearest cell's value, or ``outside`` when given (so that a cell is not counted
+    twice)."""
     h, w = grid.shape
-    return grid[np.clip(i[:, None] + offsets[None, :, 0], 0, h - 1),
-                np.clip(j[:, None] + offsets[None, :, 1], 0, w - 1)]  # fmt: skip
+    ii, jj = i[:, None] + offsets[None, :, 0], j[:, None] + offsets[None, :, 1]
+    out = grid[np.clip(ii, 0, h - 1), np.clip(jj, 0, w - 1)]
+    if outside is not None:
+        out[(ii < 0) | (ii >= h) | (jj < 0) | (jj >= w)] = outside
+    return out
 
 
 def seeds(region: np.ndarray, side_px: float, side_min: float, side_max: float,
           guard: bool = True):
-    """Dark spots of the target's size in ``region`` (uint8): ``(step, seeds)``, each seed
+    """Dark spots of the target's size in ``region`` (uint8): ``(sigma, seeds)``, ``sigma`` the
+    texture's spread (the robust standard deviation of the depth over the region), each seed
     ``(row, col, dark, ground, contrast)`` in region pixels and grey levels, the most
     contrasted first.
 
@@ -208,23 +220,26 @@ def seeds(region: np.ndarray, side_px: float, side_min: float, side_max: float,
     """
     step = block_step(side_px)
     if min(region.shape) < 2 * step + 2:
-        return step, []
+        return 0.0, []
     grid = sample_means(region, step)
     if min(grid.shape) < 3:
-        return step, []
+        return 0.0, []
     radius = int(math.ceil(0.5 * side_max / step)) + 1
-    depth = ring_around(grid, radius) - grid
-    floor = MIN_DEPTH
-    if guard:
-        floor = max(floor, DEPTH_SIGMAS * robust_sigma(depth))
+    ring = ring_around(grid, radius)
+    depth = ring - grid
+    sigma = robust_sigma(depth)
+    floor = max(MIN_DEPTH, DEPTH_SIGMAS * sigma) if guard else MIN_DEPTH
     hit = local_maxima(depth, np.flatnonzero(depth >= floor))
     if len(hit) == 0:
-        return step, []
-    hit = hit[np.argsort(-depth.ravel()[hit], kind="stable")][:MAX_CANDIDATES]
+        return sigma, []
     h, w = grid.shape
     i, j = np.divmod(hit, w)
+    # the depth of the second darkest block of the 3 x 3: a spot of one block (an impulse
+    # that the trimmed means kept, a speck) is not the target, which covers several
+    second = np.partition(_cells(grid, i, j, _square(1), np.inf), 1, axis=1)[:, 1]
+    keep = np.argsort(second - ring.ravel()[hit], kind="stable")[:MAX_CANDIDATES]
+    hit, i, j, dark = hit[keep], i[keep], j[keep], second[keep]
     ground = np.median(_cells(grid, i, j, ring_offsets(radius)), axis=1)
-    dark = _cells(grid, i, j, _square(1)).min(axis=1)
     contrast = ground - dark
     # the blocks darker than halfway inside the ring: the spot's area (texture dips are
     # either wider than the ring, so of low contrast, or smaller than the target)
@@ -251,7 +266,30 @@ def seeds(region: np.ndarray, side_px: float, side_min: float, side_max: float,
                     float(contrast[k])))  # fmt: skip
         if len(out) >= MAX_SEEDS:
             break
-    return step, out
+    return sigma, out
+
+
+def despeckle(win: np.ndarray) -> np.ndarray:
+    """``win`` (uint8) with its impulses replaced by their 3 x 3 median (edges repeated), or
+    ``win`` itself when it has none. Impulses: pixels at 0 or 255 (a sensor's dead and hot
+    pixels, salt and pepper) that differ from the median of their 3 x 3 neighbourhood by more
+    than IMPULSE_STEP, when there are at most a fifth of the window (a saturated target is
+    not noise). Only those pixels change: the corners and edges keep their sharpness."""
+    extreme = (win == 0) | (win == 255)
+    count = int(np.count_nonzero(extreme))
+    if count == 0 or count > 0.2 * win.size or min(win.shape) < 3:
+        return win
+    med = median3(win)
+    spikes = extreme & (np.abs(win.astype(np.int16) - med) > IMPULSE_STEP)
+    return np.where(spikes, med, win) if spikes.any() else win
+
+
+def median3(win: np.ndarray) -> np.ndarray:
+    """3 x 3 median of a uint8 array, edges repeated (the 5th of the 9 shifted copies)."""
+    p = np.pad(win, 1, mode="edge")
+    h, w = win.shape
+    stack = np.stack([p[a : a + h, b : b + w] for a in range(3) for b in range(3)])
+    return np.partition(stack, 4, axis=0)[4]
 
 
 def mask_runs(mask: np.ndarray):
@@ -309,7 +347,7 @@ def seed_component(img, seed_rc, radius: int, threshold: float, bounds):
     c0, c1 = max(c - radius, b2), min(c + radius + 1, b3)
     if a1 - a0 < 3 or c1 - c0 < 3:
         return None
-    win = img[a0:a1, c0:c1]
+    win = despeckle(img[a0:a1, c0:c1])
     mask = win < threshold
     rr, cc = min(max(r - a0, 1), a1 - a0 - 2), min(max(c - c0, 1), c1 - c0 - 2)
     near = win[rr - 1 : rr + 2, cc - 1 : cc + 2]
