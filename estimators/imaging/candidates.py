@@ -43,6 +43,8 @@ MAX_ANISOTROPY = 4.0
 #: scale (its extremes over the search region), beyond the size prior's tolerance: the
 #: component's pixels of a blurred or small target, and the scale's change across the region.
 AREA_RANGE = (0.4, 2.0)
+#: Smallest contrast of a previous detection's hint seed [grey levels].
+MIN_HINT_CONTRAST = 10.0
 #: The code's cells (3 of the 5 per side) as a share of the square's side: painted over
 #: before a coded target's second corner fit.
 CODE_AREA = 0.62
@@ -179,26 +181,59 @@ def _note(trace, stage, centre):
     return None
 
 
-def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_tolerance, accept, trace):
+def hint_seed(work: np.ndarray, corners: np.ndarray):
+    """A seed ``(row, col, dark, ground, contrast)`` at the centroid of a previous detection's
+    corners (4, 2), or None: its dark level the median of nine samples inside them (a 3 x 3
+    grid from 0.3 to 0.7 of the sides), its ground the median of twelve on the quadrilateral
+    grown 1.6 times about the centroid (0.3 of a side outside it)."""
+    c = np.asarray(corners, dtype=float)
+    centre = c.mean(axis=0)
+    f = np.array([0.3, 0.5, 0.7])
+    a, b = (v.ravel()[:, None] for v in np.meshgrid(f, f))
+    inner = (1 - a) * (1 - b) * c[0] + a * (1 - b) * c[1] + a * b * c[2] + (1 - a) * b * c[3]
+    t = np.array([0.0, 1 / 3, 2 / 3])[:, None]
+    grown = centre + 1.6 * (c - centre)
+    ring = np.vstack([grown[k] + t * (grown[(k + 1) % 4] - grown[k]) for k in range(4)])
+    grey = bilinear(work, *np.vstack([inner, ring]).T)
+    dark, ground = float(np.median(grey[:9])), float(np.median(grey[9:]))
+    if not ground - dark >= MIN_HINT_CONTRAST:
+        return None
+    return int(centre[1]), int(centre[0]), dark, ground, ground - dark
+
+
+def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_tolerance, accept, trace,
+                  hint=None):  # fmt: skip
     """The candidates of one search region: (results, truncated, rejected by their code).
 
-    Seeds (segmentation.seeds) in the region, deepest first; around each, the component of
-    the cut at CUTS[0] between the seed's dark level and its background, and the deeper cut
-    CUTS[1] when that one is larger than a target can be or its first quadrilateral is not
-    plausible (a target merged with dark ground or a neighbour). The search ends at the first
-    candidate of confidence ``accept``."""
+    Seeds: the ``hint`` first (the corners of the previous detection: :func:`hint_seed`),
+    then those of the region (segmentation.seeds), the most contrasted first; around each,
+    the component of the cut at CUTS[0] between the seed's dark level and its ground, and
+    the deeper cut CUTS[1] when that one is larger than a target can be or its first
+    quadrilateral is not plausible (a target merged with dark ground or a neighbour). The
+    search ends at the first candidate of confidence ``accept`` (a coded target's: whose
+    code reads as the target's)."""
     h, w = work.shape
     r0, r1, c0, c1 = box
     lo, hi = area_scale(R_vc, cam, box)
     tol = 1.0 + size_tolerance
     area_range = (AREA_RANGE[0] * lo * side**2 / tol**2, AREA_RANGE[1] * hi * side**2 * tol**2)
     side_min, side_max = side * math.sqrt(lo) / tol, side * math.sqrt(hi) * tol
-    texture, spots = seeds(work[r0:r1, c0:c1], side * math.sqrt(lo), side_min, side_max,
-                           guard=full)  # fmt: skip
+    state = {"texture": 0.0}
+
+    def all_spots():  # the hint, then the region's seeds (searched only when needed)
+        if hint is not None:
+            spot = hint_seed(work, hint)
+            if spot is not None and r0 <= spot[0] < r1 and c0 <= spot[1] < c1:
+                yield spot
+        texture, spots = seeds(work[r0:r1, c0:c1], side * math.sqrt(lo), side_min, side_max,
+                               guard=full)  # fmt: skip
+        state["texture"] = texture
+        for sr, sc, dark, ground, contrast in spots:
+            yield sr + r0, sc + c0, dark, ground, contrast
+
     radius = int(math.ceil(0.9 * side_max)) + 3  # a rotated square's half diagonal, and more
     found, truncated, rejected, done = [], False, 0, []
-    for sr, sc, dark, background, _ in spots:
-        sr, sc = sr + r0, sc + c0
+    for sr, sc, dark, background, _ in all_spots():
         if any(b[0] <= sr < b[1] and b[2] <= sc < b[3] for b in done):
             continue  # inside a component already examined
         for cut in CUTS:
@@ -225,7 +260,7 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
                     continue
                 break
             result = analyse(work, (rows, starts, ends), side, R_vc, cam, lens, code_id,
-                              size_tolerance, background, texture, trace)  # fmt: skip
+                              size_tolerance, background, state["texture"], trace)  # fmt: skip
             if result is None:
                 continue
             done.append(bounds)

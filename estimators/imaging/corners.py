@@ -44,11 +44,17 @@ BAND_SPREADS = 3.0
 REACH = 12.0
 
 
+def _as_list(points):
+    """Points as a list of pairs (a numpy array's ``tolist``, one call instead of one per
+    element)."""
+    return points.tolist() if isinstance(points, np.ndarray) else list(points)
+
+
 def _frames(corners):
     """Per side k -> k+1 of a convex quadrilateral (a (4, 2) array or a list of four (u, n)):
     unit direction ``t``, length and outward normal, as lists of Python floats (four sides
     are cheaper in plain arithmetic than in numpy calls)."""
-    pts = [(float(u), float(n)) for u, n in corners]
+    pts = [(float(u), float(n)) for u, n in _as_list(corners)]
     cu = sum(p[0] for p in pts) / 4.0
     cn = sum(p[1] for p in pts) / 4.0
     t, length, normal = [], [], []
@@ -118,7 +124,7 @@ def refine_corners(sub: np.ndarray, quad: np.ndarray, dark: bool, to_ideal=None)
     if to_ideal is not None:
         xy = np.column_stack(to_ideal(xy[:, 0], xy[:, 1]))
     xy_t, g_t = np.ascontiguousarray(xy.T), np.ascontiguousarray(g.T)  # (2, P): rows per side
-    corners = [(float(u), float(n)) for u, n in quad]
+    corners = [(float(u), float(n)) for u, n in _as_list(quad)]
     bands = [FIRST_BAND] * 4
     spreads = [0.0] * 4
     moments = np.empty((6, 4, xy.shape[0]))

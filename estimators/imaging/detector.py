@@ -232,8 +232,9 @@ def _detect(image, side, polarity, cam, lens, R_vc, previous, min_confidence, co
         full = box == (0, h, 0, w)
         # a weak match near the previous detection may be a decoy: search the whole image
         accept = min_confidence if full else max(min_confidence, ROI_CONFIDENCE)
+        hint = None if full else np.column_stack([previous.u, previous.n])
         found, truncated, rejected = search_region(work, box, full, side, R_vc, cam, lens,
-                                                   code_id, size_tolerance, accept, trace)
+                                                   code_id, size_tolerance, accept, trace, hint)
         good = [r for r in found if r[0] >= accept]
         pool = good if code_id < 0 else _identified(good, previous, side)
         if good and not pool:

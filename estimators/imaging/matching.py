@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from ..parameters import CameraIntrinsics, LensDistortion
-from .corners import NEXT
+from .corners import NEXT, _as_list
 from .fiducial import GRID, cell_centres, identify, ring_centres
 from .lens import distort_pixels
 from .projection import VERTEX_SIGNS
@@ -39,8 +39,9 @@ TEXTURE_SIGMAS = 3.0
 def shoelace(u, n) -> float:
     """Signed area of a polygon of vertices ``(u, n)`` (positive counter-clockwise in a
     right-handed frame)."""
-    u, n = np.asarray(u, dtype=float), np.asarray(n, dtype=float)
-    return 0.5 * float(u @ np.r_[n[1:], n[:1]] - n @ np.r_[u[1:], u[:1]])
+    u, n = np.asarray(u, dtype=float).tolist(), np.asarray(n, dtype=float).tolist()
+    k = len(u)
+    return 0.5 * sum(u[i] * n[(i + 1) % k] - u[(i + 1) % k] * n[i] for i in range(k))
 
 
 def quad_shape(q):
@@ -48,7 +49,7 @@ def quad_shape(q):
     from vertex k to k + 1, the cosine of the interior angle at each vertex, the signed
     (shoelace) area; plain Python floats (four vertices cost less in plain arithmetic than
     in numpy calls)."""
-    pts = [(float(u), float(n)) for u, n in q]
+    pts = [(float(u), float(n)) for u, n in _as_list(q)]
     edges = [(pts[(k + 1) % 4][0] - pts[k][0], pts[(k + 1) % 4][1] - pts[k][1]) for k in range(4)]
     sides = [math.hypot(*e) for e in edges]
     cosines = []
@@ -66,7 +67,7 @@ def virtual(corners, R_vc, cam: CameraIntrinsics):
     is not below the virtual camera."""
     R = R_vc.tolist() if isinstance(R_vc, np.ndarray) else [list(r) for r in R_vc]
     out = []
-    for u, n in corners:
+    for u, n in _as_list(corners):
         x, y = (float(u) - cam.u0) / cam.fu, (float(n) - cam.n0) / cam.fn
         m = [r[0] * x + r[1] * y + r[2] for r in R]
         if not m[2] > 1e-9:
@@ -100,7 +101,7 @@ def corner_fill(sub, corners, level: float, background: float, depth: float = 1.
     """
     if abs(level - background) < 1e-6:
         return 0.0
-    pts = [(float(u), float(n)) for u, n in corners]
+    pts = [(float(u), float(n)) for u, n in _as_list(corners)]
     cu, cn = sum(p[0] for p in pts) / 4.0, sum(p[1] for p in pts) / 4.0
     samples = []
     for k in range(4):  # corners, then side midpoints, each moved inside toward the centroid
@@ -168,19 +169,20 @@ def area_scale(R_vc, cam: CameraIntrinsics, box) -> tuple[float, float]:
     """Smallest and largest image area of a unit area of the levelled image over ``box``
     (at its corners, edge midpoints and centre): the image-to-levelled map is the homography
     ``G = K R_vc K^-1`` (eq 37), whose local area scale at ``p`` is ``det G / (g3 . p)^3``
-    (``g3`` its third row); the inverse for levelled to image. (1, 1) without ``R_vc``."""
+    (``g3`` its third row); the inverse for levelled to image. (1, 1) without ``R_vc``.
+    ``det G = det R_vc = 1`` and ``g3 . p = r3 . K^-1 p`` (plain floats: nine points)."""
     if R_vc is None:
         return 1.0, 1.0
-    K = np.array([[cam.fu, 0.0, cam.u0], [0.0, cam.fn, cam.n0], [0.0, 0.0, 1.0]])
-    G = K @ np.asarray(R_vc, dtype=float) @ np.linalg.inv(K)
+    r3 = np.asarray(R_vc, dtype=float)[2].tolist()
     r0, r1, c0, c1 = box
-    us, ns = (c0, 0.5 * (c0 + c1), c1), (r0, 0.5 * (r0 + r1), r1)
-    pts = np.array([(u, n, 1.0) for u in us for n in ns])
-    w = pts @ G[2]
-    if not np.all(w > 1e-9):
-        return 1e-3, 1e3
-    scale = np.abs(w**3 / np.linalg.det(G))  # image area per levelled area
-    return float(scale.min()), float(scale.max())
+    scales = []
+    for u in (c0, 0.5 * (c0 + c1), c1):
+        for n in (r0, 0.5 * (r0 + r1), r1):
+            w = r3[0] * (u - cam.u0) / cam.fu + r3[1] * (n - cam.n0) / cam.fn + r3[2]
+            if not w > 1e-9:
+                return 1e-3, 1e3
+            scales.append(w**3)  # image area per levelled area
+    return min(scales), max(scales)
 
 
 def magnification(quad, levelled) -> float:

@@ -387,7 +387,7 @@ def run_moments(row, start, end):
 def filled_area(row, start, end) -> float:
     """Pixels from each row's first to its last pixel (holes included: the light cells of a
     coded target); the runs are in raster order."""
-    first = np.flatnonzero(np.r_[True, row[1:] != row[:-1]])
+    first = np.concatenate([[0], np.flatnonzero(row[1:] != row[:-1]) + 1])
     lo = np.minimum.reduceat(start, first)
     hi = np.maximum.reduceat(end, first)
     return float((hi - lo).sum())
@@ -398,4 +398,4 @@ def run_ends(row, start, end) -> np.ndarray:
     the component in any direction are among them (a convex function on a row segment is
     largest at one of its ends)."""
     n = row + 0.5
-    return np.column_stack([np.r_[start + 0.5, end - 0.5], np.r_[n, n]])
+    return np.column_stack([np.concatenate([start + 0.5, end - 0.5]), np.concatenate([n, n])])
