@@ -36,9 +36,10 @@ from .segmentation import (
     seeds,
 )
 
-#: Largest eigenvalue ratio of a component's pixel covariance still fitted as a square (a
-#: square at 40 deg of tilt near the image's edge reaches about 2.6).
-MAX_ANISOTROPY = 4.0
+#: Largest eigenvalue ratio of a component's pixel covariance (in the levelled image, where
+#: a square's is isotropic) still fitted as a square: pixel effects of small components, a
+#: rectangle of aspect 2 has 4.
+MAX_ANISOTROPY = 3.5
 #: Image area of a candidate, in expected sides squared times the levelled-to-image area
 #: scale (its extremes over the search region), beyond the size prior's tolerance: the
 #: component's pixels of a blurred or small target, and the scale's change across the region.
@@ -94,6 +95,25 @@ def paint_inside(sub: np.ndarray, corners: np.ndarray, scale: float) -> np.ndarr
     return out
 
 
+def levelled_covariance(cov: np.ndarray, centre, R_vc, cam) -> np.ndarray:
+    """The pixel covariance ``cov`` (2 x 2, image) of a region at ``centre`` (u, n) as the
+    levelled image sees it: ``J cov J^T``, ``J`` the Jacobian there of the levelling
+    homography ``G = K R_vc K^-1`` (eq 37): ``J = (G[:2, :2] - q G[2, :2]) / w`` with
+    ``w = G[2] . p`` and ``q`` the levelled point (a square is isotropic in the levelled
+    image whatever the tilt)."""
+    K = np.array([[cam.fu, 0.0, cam.u0], [0.0, cam.fn, cam.n0], [0.0, 0.0, 1.0]])
+    Kinv = np.array([[1.0 / cam.fu, 0.0, -cam.u0 / cam.fu], [0.0, 1.0 / cam.fn, -cam.n0 / cam.fn],
+                     [0.0, 0.0, 1.0]])  # fmt: skip
+    G = K @ np.asarray(R_vc, dtype=float) @ Kinv
+    p = np.array([centre[0], centre[1], 1.0])
+    g = G @ p
+    if not g[2] > 1e-9:
+        return cov
+    q = g[:2] / g[2]
+    J = (G[:2, :2] - np.outer(q, G[2, :2])) / g[2]
+    return J @ cov @ J.T
+
+
 def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, background,
             texture=0.0, trace=None):  # fmt: skip
     """(confidence, corners (4, 2) ideal pixels, code status) of one component given by its
@@ -108,6 +128,8 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     area, centre, cov = run_moments(row, start, end)
     if area < 6:
         return None
+    if R_vc is not None:
+        cov = levelled_covariance(cov, centre, R_vc, cam)
     half_trace, dev = 0.5 * (cov[0, 0] + cov[1, 1]), math.hypot(0.5 * (cov[0, 0] - cov[1, 1]),
                                                                   cov[0, 1])  # fmt: skip
     if not half_trace - dev > 0 or (half_trace + dev) / (half_trace - dev) > MAX_ANISOTROPY:
