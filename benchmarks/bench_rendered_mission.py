@@ -8,7 +8,9 @@ each), the tracking acceptance from metrics.json (phases, ``in_view_share_settle
 the detection against the exact projection: every recorded frame's detected vertices
 against :class:`fmus.camera.CameraModel` with ``render: 0`` on the recorded poses
 (interpolated to the frame's time), the frames with a vertex more than 3 px off (a wrong object),
-and the frames with a decoy's centre in the image::
+the frames with a decoy's centre in the image and those detected on a decoy (a detection more
+than 3 px off the target whose centre is within a target side of a decoy's projected centre,
+and nearer to it than to the target's)::
 
     python benchmarks/bench_rendered_mission.py [--out /tmp/rendered] [--no-run]
 
@@ -71,7 +73,7 @@ def detection_quality(folder: Path) -> dict:
     t = result["time"]
     errors, wrong, decoy_frames, detected, count = [], 0, 0, 0, 0
     shift_count = [0, 0, 0, 0]
-    in_view = missed = false = 0
+    in_view = missed = false = on_decoy = 0
     columns = {name: result[column] for name, column in POSE.items()}
     columns["psi"], columns["psit"] = np.unwrap(columns["psi"]), np.unwrap(columns["psit"])
     for k in np.unique(frames):
@@ -84,13 +86,32 @@ def detection_quality(folder: Path) -> dict:
         exact.initialize()
         count += 1
         rc, oc = exact.pose()
+        du = dn = np.zeros(0)
         if len(decoys):
             cp = (decoys - np.asarray(oc)) @ np.asarray(rc)
-            u = exact.kx * exact.f * cp[:, 0] / cp[:, 2] + exact.u0
-            n = exact.ky * exact.f * cp[:, 1] / cp[:, 2] + exact.n0
-            inside = (cp[:, 2] > 0) & (u >= 0) & (u <= exact.width) & (n >= 0)
-            decoy_frames += bool(np.any(inside & (n <= exact.height)))
+            du = exact.kx * exact.f * cp[:, 0] / cp[:, 2] + exact.u0
+            dn = exact.ky * exact.f * cp[:, 1] / cp[:, 2] + exact.n0
+            inside = (cp[:, 2] > 0) & (du >= 0) & (du <= exact.width) & (dn >= 0)
+            decoy_frames += bool(np.any(inside & (dn <= exact.height)))
         found = bool(result["camera.detected"][row])
+        off_target = True
+        if found and exact.visible:
+            ue = np.array([getattr(exact, f"u{i}") for i in range(1, 5)])
+            ne = np.array([getattr(exact, f"n{i}") for i in range(1, 5)])
+            u = np.array([result[f"camera.u{i}"][row] for i in range(1, 5)])
+            n = np.array([result[f"camera.n{i}"][row] for i in range(1, 5)])
+            off_target = vertex_errors(u, n, ue, ne)[0].max() > 3.0
+        if found and off_target and len(decoys):
+            # a detection whose centre is within a target side of a decoy's projected centre
+            # and farther from the target's: on a decoy
+            cu = np.mean([result[f"camera.u{i}"][row] for i in range(1, 5)])
+            cn = np.mean([result[f"camera.n{i}"][row] for i in range(1, 5)])
+            side = exact.kx * exact.f * 2.0 * exact.half_size / max(oc[2], 1e-6)
+            to_decoy = float(np.min(np.hypot(du - cu, dn - cn)))
+            tu = np.mean([getattr(exact, f"u{i}") for i in range(1, 5)])
+            tn = np.mean([getattr(exact, f"n{i}") for i in range(1, 5)])
+            if to_decoy < side and to_decoy < np.hypot(tu - cu, tn - cn):
+                on_decoy += 1
         in_view += exact.visible
         missed += exact.visible and not found
         false += found and not exact.visible
@@ -116,6 +137,7 @@ def detection_quality(folder: Path) -> dict:
         "detected_without_target_in_view": false,
         "wrong_object_frames": wrong,
         "frames_with_a_decoy_in_view": decoy_frames,
+        "frames_detected_on_a_decoy": on_decoy,
         "vertex_error_rms_px": float(np.sqrt(np.mean(e**2))) if len(e) else None,
         "vertex_error_max_px": float(e.max()) if len(e) else None,
         "frames_by_cyclic_shift_of_the_order": shift_count,

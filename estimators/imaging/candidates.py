@@ -46,9 +46,6 @@ MAX_ANISOTROPY = 3.5
 AREA_RANGE = (0.4, 2.0)
 #: Smallest contrast of a previous detection's hint seed [grey levels].
 MIN_HINT_CONTRAST = 10.0
-#: The code's cells (3 of the 5 per side) as a share of the square's side: painted over
-#: before a coded target's second corner fit.
-CODE_AREA = 0.62
 #: Cuts between a seed's dark level (0) and its background (1), tried in turn: the
 #: mid-range, then closer to the dark level (it splits a target merged with dark ground).
 CUTS = (0.5, 0.25)
@@ -68,30 +65,18 @@ def _interior(sub, corners, fractions=(0.25, 0.42, 0.58, 0.75)):
     return bilinear(sub, p[:, 0], p[:, 1])
 
 
-def _inside(shape, corners: np.ndarray, scale: float) -> np.ndarray:
-    """Pixels (boolean, ``shape``) whose centres lie inside the quadrilateral ``corners``
-    shrunk about its centroid by ``scale`` (the inner side of each of its four edges)."""
-    centre = corners.mean(axis=0)
-    q = centre + scale * (corners - centre)
-    u = np.arange(shape[1]) + 0.5
-    n = (np.arange(shape[0]) + 0.5)[:, None]
-    sign = 1.0 if shoelace(q[:, 0], q[:, 1]) >= 0.0 else -1.0
-    inside = np.ones(shape, dtype=bool)
-    for k in range(4):
-        (u0, n0), (u1, n1) = q[k], q[(k + 1) % 4]
-        inside &= sign * ((u1 - u0) * (n - n0) - (n1 - n0) * (u - u0)) >= 0.0
-    return inside
-
-
-def paint_inside(sub: np.ndarray, corners: np.ndarray, scale: float) -> np.ndarray:
-    """A copy of ``sub`` with the pixels inside ``corners`` shrunk by ``scale`` (a coded
-    target's code area) painted the grey of its border: the median of the pixels between
-    that area and the quadrilateral shrunk by ``(1 + scale) / 2``."""
-    code = _inside(sub.shape, corners, scale)
-    border = _inside(sub.shape, corners, 0.5 * (1.0 + scale)) & ~code
+def fill_holes(sub: np.ndarray, runs) -> np.ndarray:
+    """A copy of ``sub`` whose pixels between a component's runs on the same row (its holes:
+    a coded target's light cells inside its dark border) are painted the component's median
+    grey: the corner fit then sees the plain square the border outlines (the light cells, a
+    cell inside, would cut the inner half of the border's edge profiles)."""
+    row, start, end = runs
     out = sub.copy()
-    if border.any():
-        out[code] = float(np.median(sub[border]))
+    dark = float(np.median(np.concatenate([sub[r, s:e] for r, s, e in
+                                           zip(row.tolist(), start.tolist(), end.tolist())])))
+    same = np.flatnonzero(row[1:] == row[:-1])  # a run followed by another on its row
+    for k in same.tolist():
+        out[int(row[k]), int(end[k]) : int(start[k + 1])] = dark
     return out
 
 
@@ -144,6 +129,8 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     a0, a1 = max(int(row[0]) - margin, 0), min(int(row[-1]) + 1 + margin, h)
     b0, b1 = max(int(start.min()) - margin, 0), min(int(end.max()) + margin, w)
     sub = despeckle(img[a0:a1, b0:b1]).astype(np.float32)
+    if code_id >= 0:
+        sub = fill_holes(sub, (row - a0, start - b0, end - b0))
     quad = quad - (b0, a0)
 
     def to_ideal(u, n):  # sub-image pixel centres -> ideal pinhole, sub-image frame
@@ -154,12 +141,6 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     if ideal is not None:
         quad = np.column_stack(to_ideal(quad[:, 0], quad[:, 1]))
     fit = refine_corners(sub, quad, True, ideal)
-    if fit is not None and code_id >= 0 and np.all(np.isfinite(fit[0])):
-        # the code's light cells, a cell inside the border, cut the inner half of the border's
-        # edge profiles: fitted again with the code area painted the border's grey
-        raw_fit = fit[0] if ideal is None else np.column_stack(
-            distort_pixels(fit[0][:, 0] + b0, fit[0][:, 1] + a0, cam, lens)) - (b0, a0)  # fmt: skip
-        fit = refine_corners(paint_inside(sub, raw_fit, CODE_AREA), fit[0], True, ideal)
     if fit is None or not np.all(np.isfinite(fit[0])):
         return _note(trace, "corner fit", centre)
     corners = fit[0]
