@@ -42,6 +42,9 @@ FIRST_BAND = 2.5
 BAND_SPREADS = 3.0
 #: Largest band [px]: a motion blur of ~20 px across a side (a spread of ~6 px).
 REACH = 12.0
+#: Shortest side [px] of a quadrilateral the fit works on (a target of 4 px seen at 45 deg
+#: has a first quadrilateral with sides of about 1.5 px).
+MIN_SIDE = 1.2
 
 
 def _as_list(points):
@@ -76,7 +79,7 @@ def gradient_pixels(sub: np.ndarray, quad: np.ndarray, dark: bool):
     """Pixel centres (P, 2) and gradients (P, 2) of ``sub`` near the sides of ``quad``:
     central differences at interior pixels whose magnitude is above 10 % of the largest,
     within reach of a band (:data:`REACH`, at most 0.45 of the longest side) of a side; None
-    when a side is under 2 px."""
+    when a side is under MIN_SIDE."""
     gu = np.zeros_like(sub)
     gn = np.zeros_like(sub)
     np.subtract(sub[:, 2:], sub[:, :-2], out=gu[:, 1:-1])
@@ -84,7 +87,7 @@ def gradient_pixels(sub: np.ndarray, quad: np.ndarray, dark: bool):
     mag = np.abs(gu) + np.abs(gn)
     rows, cols = np.nonzero(mag > 0.1 * mag.max())
     t, length, normal = _frames(quad)
-    if min(length) < 2.0:
+    if min(length) < MIN_SIDE:
         return None
     reach = min(REACH, 0.45 * max(length)) + 1.0
     xy = np.column_stack([cols + 0.5, rows + 0.5])
@@ -130,7 +133,7 @@ def refine_corners(sub: np.ndarray, quad: np.ndarray, dark: bool, to_ideal=None)
     moments = np.empty((6, 4, xy.shape[0]))
     for sweep in range(PASSES):
         t, length, normal = _frames(corners)
-        if min(length) < 2.0:
+        if min(length) < MIN_SIDE:
             return None
         offsets = [normal[k][0] * corners[k][0] + normal[k][1] * corners[k][1] for k in range(4)]
         offsets += [t[k][0] * corners[k][0] + t[k][1] * corners[k][1] for k in range(4)]
