@@ -100,36 +100,44 @@ def levelled_covariance(cov: np.ndarray, centre, R_vc, cam) -> np.ndarray:
 
 
 def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, background,
-            texture=0.0, trace=None):  # fmt: skip
+            texture=0.0, trace=None, start_quad=None):  # fmt: skip
     """(confidence, corners (4, 2) ideal pixels, code status) of one component given by its
-    row runs (image coordinates), or None.
+    row runs (image coordinates), or None; or, with ``start_quad`` (ideal corners, e.g. the
+    previous detection's) and no runs, of the corner fit started there.
 
     Status: "plain" (not a coded target), "match" (the code read is the target's), "other"
-    (another code: not the target) or "unread". First cheap tests on the runs: the second
-    moments (a square's covariance is isotropic, a rectangle of aspect a has a^2) and the
-    first quadrilateral's plausibility; only then the corner fit.
+    (another code: not the target), "unread" or "small". First cheap tests on the runs: the
+    second moments (a square's covariance is isotropic, a rectangle of aspect a has a^2) and
+    the first quadrilateral's plausibility; only then the corner fit.
     """
-    row, start, end = runs
-    area, centre, cov = run_moments(row, start, end)
-    if area < 6:
-        return None
-    if R_vc is not None:
-        cov = levelled_covariance(cov, centre, R_vc, cam)
-    half_trace, dev = 0.5 * (cov[0, 0] + cov[1, 1]), math.hypot(0.5 * (cov[0, 0] - cov[1, 1]),
-                                                                  cov[0, 1])  # fmt: skip
-    if not half_trace - dev > 0 or (half_trace + dev) / (half_trace - dev) > MAX_ANISOTROPY:
-        return _note(trace, f"anisotropic {(half_trace + dev) / max(half_trace - dev, 1e-9):.1f}"
-                     f" area {area:.0f}", centre)
-    filled = filled_area(row, start, end)
-    quad = initial_quad(run_ends(row, start, end), np.array(centre))
-    if quad is None or not plausible(quad, filled, side, R_vc, cam):
-        return _note(trace, "first quadrilateral", centre)
     h, w = img.shape
     margin = read_margin(side)  # room for blurred sides' bands
-    a0, a1 = max(int(row[0]) - margin, 0), min(int(row[-1]) + 1 + margin, h)
-    b0, b1 = max(int(start.min()) - margin, 0), min(int(end.max()) + margin, w)
+    if start_quad is not None:
+        quad = np.asarray(start_quad, dtype=float)
+        centre = tuple(quad.mean(axis=0).tolist())
+        filled = abs(shoelace(quad[:, 0], quad[:, 1]))
+        a0, a1 = max(int(quad[:, 1].min()) - margin, 0), min(int(quad[:, 1].max()) + 1 + margin, h)
+        b0, b1 = max(int(quad[:, 0].min()) - margin, 0), min(int(quad[:, 0].max()) + 1 + margin, w)
+    else:
+        row, start, end = runs
+        area, centre, cov = run_moments(row, start, end)
+        if area < 6:
+            return None
+        if R_vc is not None:
+            cov = levelled_covariance(cov, centre, R_vc, cam)
+        half_trace = 0.5 * (cov[0, 0] + cov[1, 1])
+        dev = math.hypot(0.5 * (cov[0, 0] - cov[1, 1]), cov[0, 1])
+        if not half_trace - dev > 0 or (half_trace + dev) / (half_trace - dev) > MAX_ANISOTROPY:
+            ratio = (half_trace + dev) / max(half_trace - dev, 1e-9)
+            return _note(trace, f"anisotropic {ratio:.1f} area {area:.0f}", centre)
+        filled = filled_area(row, start, end)
+        quad = initial_quad(run_ends(row, start, end), np.array(centre))
+        if quad is None or not plausible(quad, filled, side, R_vc, cam):
+            return _note(trace, "first quadrilateral", centre)
+        a0, a1 = max(int(row[0]) - margin, 0), min(int(row[-1]) + 1 + margin, h)
+        b0, b1 = max(int(start.min()) - margin, 0), min(int(end.max()) + margin, w)
     sub = despeckle(img[a0:a1, b0:b1]).astype(np.float32)
-    if code_id >= 0:
+    if code_id >= 0 and start_quad is None:
         sub = fill_holes(sub, (row - a0, start - b0, end - b0))
     quad = quad - (b0, a0)
 
@@ -138,7 +146,7 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
         return iu - b0, inn - a0
 
     ideal = None if lens.is_zero else to_ideal
-    if ideal is not None:
+    if ideal is not None and start_quad is None:
         quad = np.column_stack(to_ideal(quad[:, 0], quad[:, 1]))
     fit = refine_corners(sub, quad, True, ideal)
     if fit is None or not np.all(np.isfinite(fit[0])):
@@ -184,7 +192,7 @@ def _note(trace, stage, centre):
     return None
 
 
-def hint_seed(work: np.ndarray, corners: np.ndarray):
+def hint_seed(work: np.ndarray, corners: np.ndarray, need_contrast: bool = True):
     """A seed ``(row, col, dark, ground, contrast)`` at the centroid of a previous detection's
     corners (4, 2), or None: its dark level the median of nine samples inside them (a 3 x 3
     grid from 0.3 to 0.7 of the sides), its ground the median of twelve on the quadrilateral
@@ -199,9 +207,15 @@ def hint_seed(work: np.ndarray, corners: np.ndarray):
     ring = np.vstack([grown[k] + t * (grown[(k + 1) % 4] - grown[k]) for k in range(4)])
     grey = bilinear(work, *np.vstack([inner, ring]).T)
     dark, ground = float(np.median(grey[:9])), float(np.median(grey[9:]))
-    if not ground - dark >= MIN_HINT_CONTRAST:
+    if need_contrast and not ground - dark >= MIN_HINT_CONTRAST:
         return None
     return int(centre[1]), int(centre[0]), dark, ground, ground - dark
+
+
+def hint_ground(work: np.ndarray, corners) -> float:
+    """The ground's grey around a previous detection (:func:`hint_seed`'s ring)."""
+    spot = hint_seed(work, corners, need_contrast=False)
+    return spot[3]
 
 
 def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_tolerance, accept, trace,
@@ -274,4 +288,13 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
             break
         if any(r[0] >= accept and (code_id < 0 or r[2] == "match") for r in found):
             break  # an answer (a coded target's only where its code reads as the target's)
+    else:
+        if hint is not None and not any(r[0] >= accept for r in found):
+            # tracking and no component would do (the target merged with a neighbour of its
+            # grey, a twin it walks over; a shadow across it): the corner fit started on the
+            # previous detection's corners, which needs no component
+            result = analyse(work, None, side, R_vc, cam, lens, code_id, size_tolerance,
+                             hint_ground(work, hint), 0.0, trace, start_quad=hint)  # fmt: skip
+            if result is not None and result[2] != "other":
+                found.append(result)
     return found, truncated, rejected
