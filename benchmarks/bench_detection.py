@@ -97,6 +97,18 @@ def frame(rng, case: str, k: int):
 # -- the independent renderer (OpenCV) -----------------------------------------------------------
 
 
+def _outline(d: Decoy) -> np.ndarray:
+    """Ground polygon of a decoy: a rectangle's corners, a disc's or an ellipse's outline at
+    96 points (their image is then filled as a polygon)."""
+    if d.kind not in ("disc", "ellipse"):
+        return d.vertices()
+    hx, hy = (d.half_x, d.half_x) if d.kind == "disc" else (d.half_x, d.half_y)
+    a = np.linspace(0.0, 2.0 * math.pi, 96, endpoint=False)
+    c, s = math.cos(d.psi), math.sin(d.psi)
+    x, y = hx * np.cos(a), hy * np.sin(a)
+    return np.column_stack([d.x + c * x - s * y, d.y + s * x + c * y])
+
+
 def cv_render(cv2, scene: Scene, R_c, O_c, target, motion, seed: int) -> np.ndarray:
     """The scene drawn by OpenCV: ground of smoothed noise (image space), objects filled at
     8x supersampling and area-averaged, then blur, motion blur, shadow, noise, impulses."""
@@ -118,7 +130,7 @@ def cv_render(cv2, scene: Scene, R_c, O_c, target, motion, seed: int) -> np.ndar
 
     img = tex.astype(np.float32)
     for d in scene.decoys:
-        img = fill(d.vertices(), 0.0, scene.ground_mean + d.contrast, img)
+        img = fill(_outline(d), 0.0, scene.ground_mean + d.contrast, img)
     vt = target_vertices(target, scene.half_size)
     img = fill(vt[:, :2], vt[0, 2], scene.ground_mean + scene.contrast, img)
     if scene.code_id >= 0:

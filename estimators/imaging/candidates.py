@@ -112,6 +112,7 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     """
     h, w = img.shape
     margin = read_margin(side)  # room for blurred sides' bands
+    aspect = 1.0  # of the component's levelled covariance
     if start_quad is not None:
         quad = np.asarray(start_quad, dtype=float)
         centre = tuple(quad.mean(axis=0).tolist())
@@ -130,6 +131,7 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
         if not half_trace - dev > 0 or (half_trace + dev) / (half_trace - dev) > MAX_ANISOTROPY:
             ratio = (half_trace + dev) / max(half_trace - dev, 1e-9)
             return _note(trace, f"anisotropic {ratio:.1f} area {area:.0f}", centre)
+        aspect = math.sqrt((half_trace + dev) / (half_trace - dev))
         filled = filled_area(row, start, end)
         quad = initial_quad(run_ends(row, start, end), np.array(centre))
         if quad is None or not plausible(quad, filled, side, R_vc, cam):
@@ -174,13 +176,18 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     fill = corner_fill(sub, raw, level, background)
     levelled = None if R_vc is None else virtual(corners, R_vc, cam)
     mag = 1.0 if levelled is None else magnification(corners, levelled)
+    # the allowance of a square's elongation: pixel effects as 1 / side, and the motion blur
+    # the sides' spreads show (a motion M across two sides spreads them by M / sqrt(12))
+    image_side = math.sqrt(max(abs(shoelace(raw[:, 0], raw[:, 1])), 1.0))
+    allowed = 1.12 + (0.8 + 1.7 * float(fit[1].max() - fit[1].min())) / image_side
     terms = None if trace is None else {}
     score = model_score(corners, filled, side, R_vc, cam, fill, size_tolerance, uniformity,
-                        mag, terms, background - level, float(fit[1].mean()), texture)  # fmt: skip
+                        mag, terms, background - level, float(fit[1].mean()), texture,
+                        max(0.0, aspect - allowed))  # fmt: skip
     if trace is not None:
         trace.append(dict(stage="scored", centre=centre, score=score, status=status,
                           spreads=fit[1].round(2).tolist(), contrast=background - level,
-                          ground_texture=texture,
+                          ground_texture=texture, aspect=aspect,
                           spread_inside=uniformity, **terms))  # fmt: skip
     return score, corners, status
 

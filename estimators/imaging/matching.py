@@ -34,6 +34,9 @@ SHARP_SPREAD = 2.0
 #: own dips, measured over the search region) is doubtful: a texture guard that scales with
 #: the texture, one sigma of doubt per spread short of it.
 TEXTURE_SIGMAS = 3.0
+#: Elongation (square root of the levelled covariance's eigenvalue ratio, beyond the square's
+#: allowance) that costs one sigma: a rectangle of aspect 1.3 of 8 px is two sigmas off.
+ELONGATION_SIGMA = 0.06
 
 
 def shoelace(u, n) -> float:
@@ -232,6 +235,7 @@ def model_score(
     contrast: float = REFERENCE_CONTRAST,
     edge_spread: float = 0.0,
     texture: float = 0.0,
+    elongation: float = 0.0,
 ) -> float:
     """Confidence in [0, 1] that the quadrilateral ``corners`` (4, 2; ideal pixels) is the
     target.
@@ -251,7 +255,9 @@ def model_score(
     terms of the sigmas and the fill's grow as ``REFERENCE_CONTRAST / contrast`` (at most 3x)
     for a target fainter than REFERENCE_CONTRAST (its measured contrast). The edges' sharpness:
     ``max(0, edge_spread - SHARP_SPREAD) / 0.5`` (the mean measured spread of the sides); the
-    contrast against the texture, ``max(0, TEXTURE_SIGMAS texture - contrast) / texture``.
+    contrast against the texture, ``max(0, TEXTURE_SIGMAS texture - contrast) / texture``; the
+    component's elongation beyond a square's (its levelled covariance, measured on all its
+    pixels: steadier than the corners of a small target) over ELONGATION_SIGMA.
     """
     cam = cam if cam is not None else CameraIntrinsics()
     if R_vc is not None:
@@ -288,8 +294,9 @@ def model_score(
         max(0.0, uniformity - 0.15) / 0.08,
         max(0.0, edge_spread - SHARP_SPREAD) / 0.5,
         max(0.0, TEXTURE_SIGMAS * texture - abs(contrast)) / max(texture, 1.0),
+        elongation / ELONGATION_SIGMA,
     ]
     if terms is not None:
         terms.update(zip(("size", "sides", "angles", "area", "fill", "uniformity", "edges",
-                          "texture"), x))
+                          "texture", "elongation"), x))
     return math.exp(-0.5 * sum(v * v for v in x))
