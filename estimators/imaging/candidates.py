@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .corners import NEXT, REACH, initial_quad, refine_corners
+from .corners import FIRST_BAND, NEXT, REACH, initial_quad, refine_corners
 from .lens import distort_pixels, undistort_pixels
 from .matching import (
     area_scale,
@@ -150,7 +150,8 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     ideal = None if lens.is_zero else to_ideal
     if ideal is not None and start_quad is None:
         quad = np.column_stack(to_ideal(quad[:, 0], quad[:, 1]))
-    fit = refine_corners(sub, quad, True, ideal)
+    band = FIRST_BAND if start_quad is None else max(FIRST_BAND, 0.12 * side)  # a rougher start
+    fit = refine_corners(sub, quad, True, ideal, band)
     if fit is None or not np.all(np.isfinite(fit[0])):
         return _note(trace, "corner fit", centre)
     corners = fit[0]

@@ -101,7 +101,8 @@ def gradient_pixels(sub: np.ndarray, quad: np.ndarray, dark: bool):
     return xy[near], sign * np.column_stack([gu[rows, cols], gn[rows, cols]])
 
 
-def refine_corners(sub: np.ndarray, quad: np.ndarray, dark: bool, to_ideal=None):
+def refine_corners(sub: np.ndarray, quad: np.ndarray, dark: bool, to_ideal=None,
+                   first_band: float = FIRST_BAND):
     """Sub-pixel corners (4, 2) in sub-image coordinates (u, n) and the sides' spreads (4,)
     [px] (the measured blur across each side), or None.
 
@@ -112,10 +113,11 @@ def refine_corners(sub: np.ndarray, quad: np.ndarray, dark: bool, to_ideal=None)
     motion-blurred edge alike), and a weighted least-squares line ``dist = c + slope along``
     in the side's frame (a regression on the along-side coordinate, not a free TLS direction:
     short sides, a few pixels long and a band as wide, keep their orientation). The band starts
-    at FIRST_BAND px and then follows each side's spread ``sigma`` (the weighted standard
-    deviation of the distances about its line: the width of the edge's gradient profile):
-    ``1 + 3 sigma`` (a Gaussian blur of ``b`` px gives ``sigma ~ b``, a motion of ``M`` px
-    across the side ``sigma ~ M / sqrt(12)``), at most 0.45 of the side and REACH.
+    at ``first_band`` px (FIRST_BAND; wider from a rougher start) and then follows each
+    side's spread ``sigma`` (the weighted standard deviation of the distances about its line:
+    the width of the edge's gradient profile): ``1 + 3 sigma`` (a Gaussian blur of ``b`` px
+    gives ``sigma ~ b``, a motion of ``M`` px across the side ``sigma ~ M / sqrt(12)``), at
+    most 0.45 of the side and REACH.
     ``to_ideal(u, n)`` maps pixel centres to ideal pinhole coordinates (a lens's
     undistortion): the lines are fitted there, where the sides are straight, and ``quad`` and
     the result are ideal coordinates.
@@ -128,7 +130,7 @@ def refine_corners(sub: np.ndarray, quad: np.ndarray, dark: bool, to_ideal=None)
         xy = np.column_stack(to_ideal(xy[:, 0], xy[:, 1]))
     xy_t, g_t = np.ascontiguousarray(xy.T), np.ascontiguousarray(g.T)  # (2, P): rows per side
     corners = [(float(u), float(n)) for u, n in _as_list(quad)]
-    bands = [FIRST_BAND] * 4
+    bands = [float(first_band)] * 4
     spreads = [0.0] * 4
     moments = np.empty((6, 4, xy.shape[0]))
     for sweep in range(PASSES):

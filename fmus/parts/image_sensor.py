@@ -108,6 +108,9 @@ class RenderParameters:
 
 #: Largest exposure time [s] (the motion kernel's size grows with it).
 MAX_EXPOSURE = 0.05
+#: Largest gap [frames] between two detections, and from the last one, over which the
+#: target's image velocity is extrapolated (beyond it the previous detection is used as is).
+MAX_GAP = 3
 
 
 @dataclass(frozen=True)
@@ -283,6 +286,7 @@ class ImageSensor:
         self.calibrated = calibrated if calibrated is not None else (cam, lens)
         self.scene = scene
         self.previous: Detection | None = None
+        self.history: list[tuple[int, Detection]] = []  # the last two (frame, detection)
         self.windowed = 0  # frames done on the region of interest alone (a statistic)
 
     def image(self, R_c, O_c, target_pose, frame_index: int, window=None,
@@ -298,9 +302,27 @@ class ImageSensor:
             return None
         return self.calibrated[0].fu * 2.0 * self.scene.half_size / height
 
-    def detect(self, image: np.ndarray, R_vc, side: float, full_search: bool = True) -> Detection:
+    def predicted(self, frame_index: int) -> Detection | None:
+        """The previous detection moved on to ``frame_index`` at the image velocity of the
+        last two detections (when they are at most MAX_GAP frames apart and the last at most
+        MAX_GAP frames old); else the previous detection itself. The detector's region of
+        interest, temporal gate and first corner guess while tracking."""
+        if len(self.history) < 2 or self.previous is None:
+            return self.previous
+        (k0, d0), (k1, d1) = self.history
+        if not (0 < k1 - k0 <= MAX_GAP and 0 < frame_index - k1 <= MAX_GAP):
+            return self.previous
+        rate = (frame_index - k1) / (k1 - k0)
+        du = (np.mean(d1.u) - np.mean(d0.u)) * rate
+        dn = (np.mean(d1.n) - np.mean(d0.n)) * rate
+        return Detection(True, tuple(float(u + du) for u in d1.u),
+                         tuple(float(n + dn) for n in d1.n), d1.confidence)  # fmt: skip
+
+    def detect(self, image: np.ndarray, R_vc, side: float, full_search: bool = True,
+               frame_index: int | None = None) -> Detection:  # fmt: skip
         """The target's vertices in ``image``; remembers a detection as ``previous``."""
         cam, lens = self.calibrated
+        previous = self.previous if frame_index is None else self.predicted(frame_index)
         found = detect(
             image,
             side,
@@ -308,7 +330,7 @@ class ImageSensor:
             intrinsics=cam,
             distortion=lens,
             R_vc=R_vc,
-            previous=self.previous,
+            previous=previous,
             min_confidence=self.params.min_confidence,
             code_id=int(self.params.target_code),
             size_tolerance=self.params.size_tolerance,
@@ -316,6 +338,8 @@ class ImageSensor:
         )
         if found.detected:
             self.previous = found
+            if frame_index is not None:
+                self.history = [*self.history[-1:], (int(frame_index), found)]
         return found
 
     def capture(self, R_c, O_c, target_pose, frame_index: int, prior=None,
@@ -331,7 +355,7 @@ class ImageSensor:
         if side is None:
             return Detection(False, reason="the camera is not above the target plane")
         shape = (int(self.cam.height), int(self.cam.width))
-        box = search_box(self.previous, side, shape)
+        box = search_box(self.predicted(frame_index), side, shape)
         still = self.scene.blur <= 0.0 and math.hypot(*motion) <= 1e-3
         if box is not None and still:
             # the corner fit's margin, one more pixel, and the lens's displacement between
@@ -339,9 +363,9 @@ class ImageSensor:
             pad = read_margin(side) + 1 + (0 if self.lens.is_zero else 16)
             window = (box[0] - pad, box[1] + pad, box[2] - pad, box[3] + pad)
             image = self.image(R_c, O_c, target_pose, frame_index, window)
-            found = self.detect(image, R_vc, side, full_search=False)
+            found = self.detect(image, R_vc, side, full_search=False, frame_index=frame_index)
             if found.detected:
                 self.windowed += 1
                 return found
         image = self.image(R_c, O_c, target_pose, frame_index, motion=motion)
-        return self.detect(image, R_vc, side)
+        return self.detect(image, R_vc, side, frame_index=frame_index)
