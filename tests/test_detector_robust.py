@@ -206,3 +206,36 @@ def test_through_fmi_the_coded_target_is_kept_and_its_twin_never_taken(fmu):
         en = np.array([exact[f"n{i}"][k] for i in range(1, 5)])
         err = min(np.max(np.hypot(np.roll(u, -j) - eu, np.roll(n, -j) - en)) for j in range(4))
         assert err < 1.0
+
+
+# -- tracking ----------------------------------------------------------------------------------
+
+
+def test_a_target_merged_with_a_neighbour_of_its_grey_is_followed_from_its_last_corners():
+    """A dark rectangle as dark as the target touches one of its sides: their component is
+    one (no square), so a first acquisition fails; while tracking, the corner fit started on
+    the previous detection's corners finds the target's sides."""
+    R_c, O_c = camera_pose(0.0, 0.0, 8.0, 0.02, -0.01, 0.3)
+    target = (0.3, 0.1, 0.0, 0.3)
+    c, s = math.cos(0.3), math.sin(0.3)
+    rect = Decoy("rect", 0.3 + 0.48 * c, 0.1 + 0.48 * s, 0.3, 0.3, 0.15, -70.0)
+    img = render(Scene(decoys=(rect,)), R_c, O_c, target, CAM, 0)
+    uu, nn, _ = project_points(R_c, O_c, target_vertices(target, 0.2), CAM)
+    side = CAM.fu * 0.4 / O_c[2]
+    assert not detect(img, side, R_vc=level_rotation(R_c)).detected
+    previous = Detection(True, tuple(uu + 1.0), tuple(nn - 0.7), 0.9)
+    tracked = detect(img, side, R_vc=level_rotation(R_c), previous=previous)
+    assert tracked.detected and rms_to_truth(tracked, uu, nn) < 0.2
+
+
+def test_the_sensor_extrapolates_the_last_two_detections():
+    from fmus.parts.image_sensor import MAX_GAP, ImageSensor, RenderParameters
+
+    sensor = ImageSensor(RenderParameters(render=1), CAM, Scene())
+    a = Detection(True, (10.0, 20.0, 20.0, 10.0), (10.0, 10.0, 20.0, 20.0), 0.9)
+    b = Detection(True, (13.0, 23.0, 23.0, 13.0), (9.0, 9.0, 19.0, 19.0), 0.9)
+    sensor.previous, sensor.history = b, [(4, a), (5, b)]
+    ahead = sensor.predicted(7)  # two frames on at (+3, -1) px per frame
+    np.testing.assert_allclose(ahead.u, np.array(b.u) + 6.0)
+    np.testing.assert_allclose(ahead.n, np.array(b.n) - 2.0)
+    assert sensor.predicted(5 + MAX_GAP + 1) is b  # too old to extrapolate
