@@ -65,6 +65,32 @@ def _interior(sub, corners, fractions=(0.25, 0.42, 0.58, 0.75)):
     return bilinear(sub, p[:, 0], p[:, 1])
 
 
+def paint_code(sub: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """A copy of ``sub`` with a coded target's code area (its quadrilateral ``corners`` shrunk
+    to 0.6 about the centroid: the 3 x 3 of its 5 x 5 cells) painted the grey of its border
+    (the median of the pixels between 0.6 and 0.8): for a fit started from corners, with no
+    component to fill (:func:`fill_holes`)."""
+    centre = corners.mean(axis=0)
+    u = np.arange(sub.shape[1]) + 0.5
+    n = (np.arange(sub.shape[0]) + 0.5)[:, None]
+
+    def inside(scale):
+        q = centre + scale * (corners - centre)
+        sign = 1.0 if shoelace(q[:, 0], q[:, 1]) >= 0.0 else -1.0
+        mask = np.ones(sub.shape, dtype=bool)
+        for k in range(4):
+            (u0, n0), (u1, n1) = q[k], q[(k + 1) % 4]
+            mask &= sign * ((u1 - u0) * (n - n0) - (n1 - n0) * (u - u0)) >= 0.0
+        return mask
+
+    code, ring = inside(0.6), inside(0.8)
+    ring &= ~code
+    out = sub.copy()
+    if ring.any():
+        out[code] = float(np.median(sub[ring]))
+    return out
+
+
 def fill_holes(sub: np.ndarray, runs) -> np.ndarray:
     """A copy of ``sub`` whose pixels between a component's runs on the same row (its holes:
     a coded target's light cells inside its dark border) are painted the component's median
@@ -141,6 +167,8 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     sub = despeckle(img[a0:a1, b0:b1]).astype(np.float32)
     if code_id >= 0 and start_quad is None:
         sub = fill_holes(sub, (row - a0, start - b0, end - b0))
+    elif code_id >= 0:
+        sub = paint_code(sub, np.asarray(start_quad, dtype=float) - (b0, a0))
     quad = quad - (b0, a0)
 
     def to_ideal(u, n):  # sub-image pixel centres -> ideal pinhole, sub-image frame
@@ -150,7 +178,7 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     ideal = None if lens.is_zero else to_ideal
     if ideal is not None and start_quad is None:
         quad = np.column_stack(to_ideal(quad[:, 0], quad[:, 1]))
-    band = FIRST_BAND if start_quad is None else max(FIRST_BAND, 0.12 * side)  # a rougher start
+    band = FIRST_BAND
     fit = refine_corners(sub, quad, True, ideal, band)
     if fit is None or not np.all(np.isfinite(fit[0])):
         return _note(trace, "corner fit", centre)
