@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import platform
 import re
 import sys
@@ -275,7 +276,8 @@ def main(argv=None) -> int:
         f"--renderer {args.renderer} --seed {args.seed}`",
         f"Machine: {platform.machine()}, 2 cores shared with other agents, Python "
         f"{platform.python_version()}, numpy {np.__version__}"
-        + (f", OpenCV {cv2.__version__}" if cv2 else "") + ".",
+        + (f", OpenCV {cv2.__version__}" if cv2 else "") + f"; load average at the start "
+        f"{os.getloadavg()[0]:.1f}.",
         "",
         "Detected: right object (vertex RMS <= 3 px from the exact projection); wrong: a "
         "detection farther; false positives: detections with no target in the image. Times: "
