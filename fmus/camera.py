@@ -25,7 +25,7 @@ the camera is above the ground plane (O_c,z > 0) and the pixel lies in the image
 that is not in front keeps its last pixel values (u0, n0 before any), so no output is ever
 NaN or the result of a division by zero.
 
-With ``render = 1`` (fmus/image_sensor.py, docs/rendering.md) the Camera instead renders its
+With ``render = 1`` (fmus/parts/image_sensor.py, docs/rendering.md) the Camera instead renders its
 grey image from the same pose and detects the target's vertices in it; the outputs keep their
 meaning (``u_i, n_i`` the detected vertices, ``vis_i`` detected and in the image, ``visible``
 all four) and ``detected``, ``detection_confidence`` say what the detector found (with
@@ -204,7 +204,7 @@ class CameraModel(Model):
     def place_decoys(self) -> None:
         """At the first step: the target's start pose is this step's input (in initialization
         the inputs are still the target's start values); the decoys are placed around it
-        (fmus/image_sensor.py) and it is output as scene_xt0, scene_yt0, scene_psit0."""
+        (fmus/parts/image_sensor.py) and it is output as scene_xt0, scene_yt0, scene_psit0."""
         self.scene_xt0, self.scene_yt0, self.scene_psit0 = self.xt, self.yt, self.psit
         if self._sensor is not None and self.decoys > 0:
             start = (self.xt, self.yt, self.psit)

@@ -1,5 +1,5 @@
 """The Camera with ``render: 1``: it renders its image and detects the target in it
-(fmus/image_sensor.py). Checked against the exact projection (``render: 0``) on the same
+(fmus/parts/image_sensor.py). Checked against the exact projection (``render: 0``) on the same
 poses, as a pure model and through FMI, and for self-containment (numpy only)."""
 
 import ast

@@ -23,7 +23,7 @@ from estimators.imaging.scene import (
 )
 from estimators.imaging.segmentation import despeckle, ring_mean, sample_means, seeds
 from estimators.parameters import CameraIntrinsics
-from orchestrator.single import simulate_single
+from quadtrack import simulate_single
 
 CAM = CameraIntrinsics()
 

@@ -33,6 +33,9 @@ MAX_CANDIDATES = 64
 #: Difference from the 3 x 3 median above which a pixel at 0 or 255 is an impulse [grey
 #: levels].
 IMPULSE_STEP = 60
+#: Largest share of a window's pixels at 0 or 255 still taken for impulse noise (beyond it
+#: the extremes are the scene, e.g. a saturated target).
+MAX_IMPULSE_SHARE = 0.2
 #: Cells of a grid above which the ground's ring is computed at half resolution.
 LARGE_GRID = 20000
 #: Smallest area of a seed's dark spot (its blocks darker than halfway to the ground), in
@@ -277,7 +280,7 @@ def despeckle(win: np.ndarray) -> np.ndarray:
     not noise). Only those pixels change: the corners and edges keep their sharpness."""
     extreme = (win == 0) | (win == 255)
     count = int(np.count_nonzero(extreme))
-    if count == 0 or count > 0.2 * win.size or min(win.shape) < 3:
+    if count == 0 or count > MAX_IMPULSE_SHARE * win.size or min(win.shape) < 3:
         return win
     med = median3(win)
     spikes = extreme & (np.abs(win.astype(np.int16) - med) > IMPULSE_STEP)
