@@ -25,16 +25,33 @@ def printable(text) -> str:
     return "".join(c if c.isprintable() else repr(c)[1:-1] for c in str(text))
 
 
+def brief(value, limit: int = 60) -> str:
+    """``repr(value)``, cut in the middle when longer than ``limit`` (a number of 400
+    digits, a long text): a message stays one readable line."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[: limit // 2]}...{text[-10:]} ({len(text)} characters)"
+
+
+def finite(value) -> bool:
+    """Whether the number ``value`` is a finite double (an int of 400 digits is not)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
 def number_hint(value) -> str:
-    """A hint for text that YAML 1.1 does not read as a number (``1.0e15`` and ``7e-1`` need
-    a dot and a signed exponent: ``1.0e+15``, ``7.0e-1``)."""
+    """A hint for text that Python reads as a number and YAML 1.2 does not (``1_000``,
+    ``inf``, ``nan``: YAML writes ``1000``, ``.inf``, ``.nan``)."""
     if isinstance(value, str):
         try:
             float(value)
         except ValueError:
             return ""
-        return (f" (YAML reads {value} as text: write the exponent with a sign and the mantissa "
-                "with a dot, e.g. 1.0e+15, 7.0e-1)")  # fmt: skip
+        return (f" (YAML reads {value} as text: write a plain number such as 1000, 0.7, 7e-1 "
+                "or .inf)")  # fmt: skip
     return ""
 
 
@@ -45,14 +62,16 @@ class Problems:
     returns the file which set that key (configs merge several files).
     """
 
-    def __init__(self, source: str | Callable[[tuple], str]):
+    def __init__(self, source: str | Callable[[tuple], str], display=None):
         self.source = source if callable(source) else (lambda _path, s=source: s)
+        self.display = display or (lambda path: path)  # the key path as its file wrote it
         self.problems: list[str] = []
         self.warnings: list[str] = []
 
     def add(self, path: tuple | str, message: str) -> None:
         path = tuple(str(p) for p in path) if isinstance(path, tuple) else (path,)
-        self.problems.append(printable(f"{self.source(path)}: {'.'.join(path)}: {message}"))
+        shown = ".".join(self.display(path))
+        self.problems.append(printable(f"{self.source(path)}: {shown}: {message}"))
 
     def warn(self, message: str) -> None:
         self.warnings.append(printable(message))
@@ -81,10 +100,10 @@ class Problems:
             self.add((*path, key), "expected a number (required)")
             return None
         if isinstance(value, bool) or not isinstance(value, int | float):
-            self.add((*path, key), f"expected a number, got {value!r}{number_hint(value)}")
+            self.add((*path, key), f"expected a number, got {brief(value)}{number_hint(value)}")
             return None
-        if not math.isfinite(value):
-            self.add((*path, key), f"expected a finite number, got {value!r}")
+        if not finite(value):
+            self.add((*path, key), f"expected a finite number, got {brief(value)}")
             return None
         if positive and value <= 0:
             self.add((*path, key), f"expected a number > 0, got {value!r}")
@@ -96,17 +115,17 @@ class Problems:
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         if isinstance(value, bool) or not isinstance(value, int):
-            self.add((*path, key), f"expected an integer, got {value!r}")
+            self.add((*path, key), f"expected an integer, got {brief(value)}")
             return None
         if minimum is not None and value < minimum:
             what = "a positive integer" if minimum == 1 else f"an integer >= {minimum}"
-            self.add((*path, key), f"expected {what}, got {value!r}")
+            self.add((*path, key), f"expected {what}, got {brief(value)}")
             return None
         return value
 
     def boolean(self, data, key, path: tuple, default=None) -> bool | None:
         value = data.get(key, default)
         if not isinstance(value, bool):
-            self.add((*path, key), f"expected true or false, got {value!r}")
+            self.add((*path, key), f"expected true or false, got {brief(value)}")
             return None
         return value

@@ -44,7 +44,7 @@ from .engine.observers import Progress
 from .engine.recorder import Recorder, check_budget
 from .engine.results import write_csv
 from .engine.run_record import write_run_json
-from .errors import CosimError, WriteError
+from .errors import CosimError, SimulationError, WriteError
 
 #: Ticks between calls of ``simulate``'s ``progress(tick)``.
 PROGRESS_TICKS = 2000
@@ -123,8 +123,26 @@ def simulate(
                          **extension)  # fmt: skip
     out = Path(out)
     with folder_lock(out):
+        remove_stale(out, sections)
         return _simulate(system, out, progress, logging, slaves, sections, hard_exit,
                          **extension)  # fmt: skip
+
+
+#: What a run writes into its folder (besides its sections' outputs).
+OUTPUTS = ("result.csv", "result.mat", "result.parquet", "run.json")
+
+
+def remove_stale(out: Path, sections=None) -> None:
+    """Remove what an earlier run left in ``out`` (its result, run.json and its sections'
+    outputs), so that nothing of it stays beside the new result; other files stay."""
+    patterns = [*OUTPUTS, *(p for section in (sections or {}).values() for p in section.outputs)]
+    for pattern in patterns:
+        for path in sorted(out.glob(pattern)):
+            if path.is_file() or path.is_symlink():
+                try:
+                    path.unlink()
+                except OSError as error:
+                    raise WriteError(path, error, "cannot remove the earlier run's file") from None
 
 
 def _simulate(system, out, progress, logging, slaves, sections, hard_exit, observers,
@@ -155,6 +173,7 @@ def _simulate(system, out, progress, logging, slaves, sections, hard_exit, obser
         hard_exit=None if hard_exit is None else lambda *a: hard_exit(*a, outputs),
     )
     try:
+        recorder.write_header(system)
         info = execution.run()
     except BaseException as error:
         error.result = recorder.result()
@@ -167,9 +186,40 @@ def _simulate(system, out, progress, logging, slaves, sections, hard_exit, obser
             if section.after_run is not None and name in system.sections:
                 try:
                     section.after_run(system.sections[name], system, result, out)
-                except OSError as error:  # a full disk while writing the section's outputs
-                    raise WriteError(error.filename or out, error) from None
+                except BaseException as error:  # noqa: BLE001 - said in run.json, then raised
+                    failure = _section_failed(name, error, system, info, report, result, outputs)
+                    raise failure from None
     return result, info
+
+
+def _section_failed(name, error, system, info, report, result, outputs) -> BaseException:
+    """A section's outputs failed after a completed run: ``run.json`` says so (status
+    ``failed`` or ``interrupted``, phase ``outputs``); the error to raise, one line."""
+    from .errors import Interrupted, describe_error
+
+    if isinstance(error, OSError):  # a full disk while writing the section's outputs
+        failure: BaseException = WriteError(error.filename or name, error)
+    elif isinstance(error, KeyboardInterrupt):
+        failure = error if isinstance(error, Interrupted) else Interrupted()
+    elif isinstance(error, CosimError):
+        failure = error
+    elif isinstance(error, Exception):
+        failure = SimulationError(f"{name}: after the run: {describe_error(error)}")
+    else:
+        return error
+    status = "interrupted" if isinstance(failure, KeyboardInterrupt) else "failed"
+    info.update(status=status, phase="outputs", message=f"{name}: {failure}")
+    if isinstance(failure, Interrupted):
+        info["signal"] = signal_name(failure.signum)
+    report(info)
+    failure.result, failure.info, failure.outputs = result, info, outputs
+    return failure
+
+
+def signal_name(signum: int) -> str:
+    import signal
+
+    return signal.Signals(signum).name
 
 
 def run(

@@ -122,8 +122,14 @@ class Section:
     resolved components (name -> :class:`Component`, or None where its FMU failed to load),
     records problems with ``problems.add(path, message)`` and returns the section's value;
     ``after_run(value, system, result, out)``, if given, runs after a completed run that
-    writes to the folder ``out`` (e.g. metrics and figures).
+    writes to the folder ``out`` (e.g. metrics and figures); ``columns(value)``, if given,
+    returns the ``comp.var`` columns of the result that ``after_run`` reads (checked at load
+    against ``record``, so that a run never fails after its end for a column it did not
+    record); ``outputs``: the file names (globs) ``after_run`` writes, removed from the output
+    folder when a new run starts there (no stale file of an earlier run beside a new result).
     """
 
     check: Any
     after_run: Any = None
+    columns: Any = None
+    outputs: tuple = ()

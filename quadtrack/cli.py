@@ -354,10 +354,13 @@ def _main(argv: list[str] | None) -> int:
     """Every failure becomes one line on stderr and the documented status: 2 for bad input
     (the project's ConfigError), 1 for a failed run or any other error (its cause with
     ``--debug``), 130/143 for SIGINT/SIGTERM."""
+    from orchestrator.engine.signals import stop_signals
+
     parser = make_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        with stop_signals():
+            return args.func(args)
     except CosimError as error:
         for line in str(error).splitlines() or [type(error).__name__]:
             print(f"error: {line}", file=sys.stderr)

@@ -92,14 +92,36 @@ def test_bad_input_gives_one_line_and_status_2(name, tmp_path):
     assert not (tmp_path / "out").exists()  # nothing ran
 
 
-@pytest.mark.parametrize("name", sorted(COMMANDS))
-def test_bad_command_lines_give_one_line_and_their_status(name, tmp_path):
-    case = COMMANDS[name]
+def _places(case, tmp_path, request) -> dict:
+    """The placeholders of a command case: {bad}, {paper}, {configs}, {out}, {tmp} and
+    {fmu:Name} (a test FMU of tests/helpers/master_fmus.py)."""
     places = {"{bad}": str(BAD), "{paper}": str(ROOT / "configs" / "paper.yaml"),
-              "{out}": str(tmp_path / "out")}  # fmt: skip
-    args = [str(a) for a in case["args"]]
+              "{configs}": str(ROOT / "configs"), "{out}": str(tmp_path / "out"),
+              "{tmp}": str(tmp_path)}  # fmt: skip
+    text = json.dumps(case)
+    if "{fmu:" in text:
+        for name, path in request.getfixturevalue("test_fmus").items():
+            places[f"{{fmu:{name}}}"] = str(path)
+    return places
+
+
+def _fill(text: str, places: dict) -> str:
     for key, value in places.items():
-        args = [a.replace(key, value) for a in args]
+        text = text.replace(key, value)
+    return text
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_bad_command_lines_give_one_line_and_their_status(name, tmp_path, request):
+    """Each case of commands.yaml: ``args`` (after writing its ``files`` into {tmp}) ends
+    with ``status`` (default 2) and one line holding ``message``; nothing written to {out}
+    unless ``writes`` (a failed run keeps what it recorded: then ``run_json`` holds keys its
+    run.json must have, ``rows`` the rows of its result.csv)."""
+    case = COMMANDS[name]
+    places = _places(case, tmp_path, request)
+    for file_name, text in (case.get("files") or {}).items():
+        (tmp_path / file_name).write_text(_fill(text, places))
+    args = [_fill(str(a), places) for a in case["args"]]
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
         try:
@@ -108,8 +130,18 @@ def test_bad_command_lines_give_one_line_and_their_status(name, tmp_path):
             status = exit.code
     line = one_error_line(err.getvalue())
     assert status == case.get("status", 2), err.getvalue()
-    assert case["message"] in line, line
-    assert not (tmp_path / "out").exists()  # nothing ran, nothing written
+    assert _fill(case["message"], places) in line, line
+    out = tmp_path / "out"
+    if not case.get("writes"):
+        assert not out.exists()  # nothing ran, nothing written
+        return
+    if "run_json" in case:
+        meta = json.loads((out / "run.json").read_text())
+        for key, value in case["run_json"].items():
+            assert meta[key] == value, (key, meta[key])
+    if "rows" in case:
+        lines = (out / "result.csv").read_text().splitlines()
+        assert lines[0].startswith('"time"') and len(lines) - 1 == case["rows"], lines[:3]
 
 
 def test_bad_input_through_the_real_command():
@@ -146,7 +178,7 @@ def faults_config(test_fmus, mode, **experiment):
         (3, ["output y is nan", "at t = 0.005 s"], 5),
         (4, ["step did not finish within experiment.step_timeout = 0.5 s", "at t = 0.004 s"], 5),
         (5, ["fmi2EnterInitializationMode returned fatal", "at t = 0 s"], 0),
-        (6, ["fmi2ExitInitializationMode returned", "at t = 0 s"], 0),
+        (6, ["fmi2ExitInitializationMode returned", "at t = 0 s"], 1),  # the initial row
         (7, ["fmi2Terminate returned", "deliberate failure in terminate", "at t = 0.01 s"], 11),
     ],
     ids=["raise", "discard", "nan", "hang", "raise-enter-init", "raise-exit-init", "terminate"],
@@ -165,9 +197,9 @@ def test_a_fault_ends_the_run_cleanly_in_a_subprocess(test_fmus, tmp_path, mode,
     csv = tmp_path / "out" / "result.csv"
     if not rows:  # failed before the first row: the header only (fmpy cannot read that)
         assert csv.read_text() == '"time","src.y","bad.y"\n'
-    result = read_csv(csv) if rows else []
+    result = read_csv(csv) if rows > 1 else csv.read_text().splitlines()[1:]
     assert len(result) == rows
-    if rows:
+    if rows > 1:
         assert np.allclose(result["src.y"], result["time"])
         assert result["time"][-1] == pytest.approx((rows - 1) * 0.001)
     meta = json.loads((tmp_path / "out" / "run.json").read_text())

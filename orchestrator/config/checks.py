@@ -111,8 +111,12 @@ def _grid(start: float, stop: float, step: float, check: Problems) -> int | None
     p = ("experiment",)
     count = (stop - start) / step
     if not math.isfinite(count) or count > MAX_TICKS:
-        check.add((*p, "step"), f"expected at most {MAX_TICKS:.0e} steps from start to stop, "
-                  f"got {step:g} s over {stop - start:g} s")  # fmt: skip
+        # the key the user set last (a --set or argument), else the one out of scale
+        given = [k for k in ("stop", "step", "start")
+                 if check.source((*p, k)).startswith(("-", "<a"))]  # fmt: skip
+        key = given[0] if given else ("step" if step < 1e-6 else "stop")
+        check.add((*p, key), f"expected at most {MAX_TICKS:.0e} steps from start to stop, "
+                  f"got {step:g} s steps over {stop - start:g} s")  # fmt: skip
         return None
     spacing = math.ulp(max(abs(start), abs(stop)))
     if spacing > RESOLUTION * step:
@@ -291,6 +295,20 @@ def _check_once_per_process(parts, check: Problems) -> None:
             )
 
 
+def _check_columns(name: str, section: Section, value, record, check: Problems) -> None:
+    """The columns a section reads after the run must be recorded."""
+    if section.columns is None or value is None or check.problems:
+        return
+    recorded = {v.full for v in record}
+    missing = [c for c in section.columns(value) if c not in recorded]
+    if missing:
+        more = f" and {len(missing) - 6} more" if len(missing) > 6 else ""
+        shown = ", ".join(missing[:6]) + more
+        check.add(("record", "variables"), f"the {name} section reads {shown} after the run, "
+                  f"which the record leaves out: record them (or remove the {name} section)")
+        # fmt: skip
+
+
 def check_system(
     data: dict,
     origins: Origins,
@@ -301,19 +319,22 @@ def check_system(
     """Check the merged config ``data`` and resolve it into a :class:`System`."""
     models = models or {}
     sections = sections or {}
-    check = Problems(origins.of)
+    check = Problems(origins.of, origins.display)
     check.keys(data, (*CORE_KEYS, *sections), ())
     experiment = _experiment(data, check)
     comps, parts = _components(data, experiment, models, check)
     parameters, comps = check_parameters(data, comps, check)
     parts = [comps[c.name] for c in parts]
     connections = check_connections(data.get("connections"), comps, check)
-    record, record_every = check_record(data.get("record"), comps, experiment.step, check)
+    # a step that gives no time grid is one problem: nothing else is measured in it
+    grid_step = experiment.step if experiment.ticks is not None else None
+    record, record_every = check_record(data.get("record"), comps, grid_step, check)
     events = check_events(data.get("events"), comps, connections, experiment, check)
     checked = {}
     for name, section in sections.items():
         if data.get(name) is not None:
             checked[name] = section.check(data[name], comps, check)
+            _check_columns(name, section, checked[name], record, check)
     fed = {c.target.full for c in connections}
     for comp in parts:
         free = [v for v in comp.variables.values() if v.causality == "input" and v.full not in fed]
@@ -355,12 +376,14 @@ def load(
         source = "<dict>"
         check_tree(config, source)
         data = normalize(copy.deepcopy(config))
+        merged: dict = {}
         for key in ("extends", "include"):
             parents = data.pop(key, None)
             for parent in parent_files(parents, source, key) if parents is not None else ():
-                data = merge(load_file(Path(parent), origins), data)
+                merged = merge(merged, load_file(Path(parent), origins), str(parent))
         absolute_fmus(data, Path.cwd())
         origins.mark(data, source)
+        data = merge(merged, data, source)
     elif str(config).lower().endswith(".ssp"):  # an SSP archive
         from ..ssp.reader import read_ssp
 
@@ -374,6 +397,7 @@ def load(
                               "names FMUs under components")  # fmt: skip
         data = load_file(Path(config), origins)
     data = resolve_connections(data, source)
+    origins.note_connections(data)
     data = apply_overrides(data, overrides or [], origins, top_keys)
     exp_updates = {f"experiment.{k}": v for k, v in updates.items() if v is not None}
     if exp_updates:

@@ -24,6 +24,7 @@ class Origins:
 
     def __init__(self):
         self.files: dict[tuple, str] = {}
+        self.shown: dict[tuple, tuple] = {}  # connections.i -> (file, path as written)
 
     def mark(self, data, where: str, prefix: tuple = ()) -> None:
         self.files[prefix] = where
@@ -35,34 +36,86 @@ class Origins:
                 self.mark(value, where, (*prefix, str(i)))
 
     def of(self, path: tuple) -> str:
+        path = tuple(path)
+        for prefix in _prefixes(path):
+            if prefix in self.shown:  # an entry a connection edit added or moved
+                where, original = self.shown[prefix]
+                if where is not None:
+                    return where
+                path = (*original, *path[len(prefix) :])
+                break
         while path and path not in self.files:
             path = path[:-1]
         return self.files.get(path, "<config>")
+
+    def display(self, path: tuple) -> tuple:
+        """The key path as its file wrote it (``connections.add.2`` for the third addition
+        of a part, not its place in the merged list)."""
+        path = tuple(path)
+        for prefix in _prefixes(path):
+            if prefix in self.shown:
+                return (*self.shown[prefix][1], *path[len(prefix) :])
+        return path
+
+    def note_connections(self, data: dict) -> None:
+        """Remember where each entry of an edited connection list came from."""
+        entries = data.get("connections")
+        for i, source in enumerate(getattr(entries, "sources", ())):
+            self.shown[("connections", str(i))] = source
+
+
+def _prefixes(path: tuple):
+    return (path[:n] for n in range(len(path), 0, -1))
+
+
+class Connections(list):
+    """A connection list made by an edit: ``sources[i]`` is ``(file or None, key path)`` of
+    entry ``i`` as written (None: the file that set that key path)."""
+
+    sources: list = []
+
+
+class PendingEdit(dict):
+    """A connection edit (``{add, remove}``) that has no list to edit yet; ``where``: its
+    file."""
+
+    where: str = ""
 
 
 def merge(base: dict, over: dict, where: str = "") -> dict:
     """Deep merge: mappings merge key by key, anything else in ``over`` replaces; a
     ``connections`` mapping (``{add: [...], remove: [...]}``) edits the base's list
-    (:func:`edit_connections`)."""
+    (:func:`edit_connections`). ``where``: the file of ``over`` (for messages)."""
     out = dict(base)
     for key, value in over.items():
         edit = isinstance(value, dict) and set(value) <= set(EDIT_KEYS)
         if key == "connections" and edit and out.get(key) is None:
-            # a fragment's edit with no base yet (``extends: [base.yaml, wind.yaml]`` loads
+            # a part's edit with no base yet (``extends: [base.yaml, wind.yaml]`` loads
             # wind.yaml alone first): kept, to edit the base's list it is merged onto;
             # resolve_connections applies what is left at the end
-            out[key] = copy.deepcopy(value)
+            pending = PendingEdit(copy.deepcopy(value))
+            pending.where = getattr(value, "where", "") or where
+            out[key] = pending
+        elif key == "connections" and isinstance(out.get(key), PendingEdit) and not edit:
+            part = out[key].where
+            raise ConfigError(
+                f"{part}: connections: an edit ({{add, remove}}) of a part listed before the "
+                f"config it edits ({where or 'the next file'} sets the connections after it): "
+                f"list {Path(part).name} last in extends (extends: [base.yaml, "
+                f"{Path(part).name}])"
+            )
         elif (
             key == "connections"
             and isinstance(value, dict)
-            and (isinstance(out.get(key), list) or set(value) <= set(EDIT_KEYS))
+            and (isinstance(out.get(key), list) or edit)
         ):
             if isinstance(out.get(key), dict):
                 raise ConfigError(
-                    f"{where}: connections: two edits ({{add, remove}}) with no list of "
-                    "connections under them: extend a config that has one"
+                    f"{getattr(value, 'where', '') or where}: connections: two edits ({{add, "
+                    "remove}) with no list of connections under them: extend a config that "
+                    "has one"
                 )
-            out[key] = edit_connections(out.get(key), value, where)
+            out[key] = edit_connections(out.get(key), value, getattr(value, "where", "") or where)
         elif isinstance(value, dict) and isinstance(out.get(key), dict):
             out[key] = merge(out[key], value, where)
         else:
@@ -87,7 +140,7 @@ def resolve_connections(data: dict, where: str = "") -> dict:
     """``data`` with a connection edit that found no base applied to an empty list."""
     edit = data.get("connections")
     if isinstance(edit, dict) and set(edit) <= set(EDIT_KEYS):
-        data["connections"] = edit_connections(None, edit, where)
+        data["connections"] = edit_connections(None, edit, getattr(edit, "where", "") or where)
     return data
 
 
@@ -106,7 +159,11 @@ def edit_connections(base, edit: dict, where: str = "") -> list:
                 f"{at}connections.{key}: unknown key{close(key, EDIT_KEYS)} (expected add and/or "
                 "remove, or a list that replaces the connections)"
             )
-    kept = list(base) if isinstance(base, list) else []
+    entries = list(base) if isinstance(base, list) else []
+    sources = getattr(base, "sources", None) or [
+        (None, ("connections", str(i))) for i in range(len(entries))
+    ]
+    kept = list(zip(entries, sources))
     removals = edit.get("remove") or []
     additions = edit.get("add") or []
     if not isinstance(removals, list) or not isinstance(additions, list):
@@ -126,11 +183,16 @@ def edit_connections(base, edit: dict, where: str = "") -> list:
                 and (fnmatch.fnmatchcase(ends[1], dst))
             )
 
-        if not any(matches(e) for e in kept):
+        if not any(matches(e) for e, _ in kept):
             raise ConfigError(f"{at}connections.remove: {pattern!r} matches no connection of the "
                               "base config")  # fmt: skip
-        kept = [e for e in kept if not matches(e)]
-    return kept + copy.deepcopy(additions)
+        kept = [(e, source) for e, source in kept if not matches(e)]
+    out = Connections(e for e, _ in kept)
+    out.sources = [source for _, source in kept]
+    for k, entry in enumerate(additions):
+        out.append(copy.deepcopy(entry))
+        out.sources.append((where or None, ("connections", "add", str(k))))
+    return out
 
 
 MAX_NODES = 1_000_000  # values in a config after expanding YAML aliases
@@ -185,6 +247,49 @@ class _UniqueKeyLoader(yaml.SafeLoader):
 _UniqueKeyLoader.add_constructor(
     yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _UniqueKeyLoader.construct_mapping
 )
+
+
+def _yaml12_resolvers(loader) -> None:
+    """Plain scalars as YAML 1.2's core schema reads them (PyYAML implements YAML 1.1):
+    ``7e-1``, ``1e308`` and ``1.0e12`` are numbers, ``0777`` is 777 (``0o777`` is octal),
+    ``1_000``, ``1:30`` and ``2024-01-01`` are text, only ``true``/``false`` are Booleans
+    (``yes``, ``on`` are text) and only ``null``, ``~`` and nothing are null."""
+    import re
+
+    loader.yaml_implicit_resolvers = {}
+    rules = (
+        ("tag:yaml.org,2002:bool", r"true|True|TRUE|false|False|FALSE", "tTfF"),
+        ("tag:yaml.org,2002:int", r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+", "-+0123456789"),
+        (
+            "tag:yaml.org,2002:float",
+            r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+            r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)",
+            "-+0123456789.",
+        ),
+        ("tag:yaml.org,2002:null", r"~|null|Null|NULL|", ["~", "n", "N", ""]),
+        ("tag:yaml.org,2002:merge", r"<<", "<"),
+    )
+    for tag, pattern, first in rules:
+        loader.add_implicit_resolver(tag, re.compile(rf"^(?:{pattern})$"), list(first))
+
+    def integer(self, node):
+        text = self.construct_scalar(node)
+        sign, digits = (-1, text[1:]) if text[0] == "-" else (1, text.lstrip("+"))
+        if digits.startswith(("0o", "0x")):
+            return sign * int(digits[2:], 8 if digits[1] == "o" else 16)
+        return sign * int(digits, 10)
+
+    def real(self, node):
+        text = self.construct_scalar(node).lower()
+        if text.endswith((".inf", ".nan")):
+            return float(text.replace(".", ""))
+        return float(text)
+
+    loader.add_constructor("tag:yaml.org,2002:int", integer)
+    loader.add_constructor("tag:yaml.org,2002:float", real)
+
+
+_yaml12_resolvers(_UniqueKeyLoader)
 
 
 def read_text(path: Path, what: str = "a YAML config") -> str:
@@ -275,7 +380,9 @@ def load_file(path: Path, origins: Origins, seen: tuple = ()) -> dict:
         if parents is None:
             continue
         for parent in parent_files(parents, path, key):
-            merged = merge(merged, load_file(path.parent / str(parent), origins, (*seen, path)))
+            parent_path = path.parent / str(parent)
+            loaded = load_file(parent_path, origins, (*seen, path))
+            merged = merge(merged, loaded, str(parent_path.resolve()))
     origins.mark(data, str(path))
     return merge(merged, data, str(path))
 

@@ -113,6 +113,8 @@ class FixedStep:
             total = sum(values)
             if total - total != 0.0:  # NaN or infinity somewhere
                 node.check_finite(self.start + (k + node.multiple) * self.step_size)
+        if node.float_checks:  # FMI 3.0's Float32 outputs
+            node.check_floats(self.start + (k + node.multiple) * self.step_size)
 
     def _set_and_step(self, node: Node, t: float) -> None:
         self.current = node

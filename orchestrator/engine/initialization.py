@@ -61,6 +61,10 @@ def initialize(system: System, slaves, nodes: dict, plan, call, info: dict) -> N
             exp.start,
         )
     info["init_iterations"] = _round
+    for node in nodes:  # the outputs only recorded, read once in initialization mode too
+        for batch in node.cold:
+            _checked(call, node, batch, exp.start)
+    plan.initial_read = True
     for slave in slaves:
         call(slave, slave.fmi.exit_initialization, slave.exit_initialization)
     info["initialization_log"] = {
@@ -71,6 +75,7 @@ def initialize(system: System, slaves, nodes: dict, plan, call, info: dict) -> N
             _checked(call, node, batch, exp.start)
         if node.real_get is not None:  # a NaN from initialization is named as such
             node.check_finite(exp.start, when="after initialization")
+        node.check_floats(exp.start, when="after initialization")
 
 
 def _change(name: str, old, new) -> str:

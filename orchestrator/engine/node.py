@@ -25,11 +25,12 @@ from ..errors import OutputError
 from ..fmi.types import TYPES
 
 
-def summable(values):
-    """``values`` (a ctypes array of doubles) as a memoryview, whose ``sum`` is ten times
-    faster than the array's; anything else (a list) as it is."""
+def summable(values, code: str = "d"):
+    """``values`` (a ctypes array of doubles, or of floats with ``code`` "f") as a
+    memoryview, whose ``sum`` is ten times faster than the array's; anything else (a list)
+    as it is."""
     try:
-        return memoryview(values).cast("B").cast("d")
+        return memoryview(values).cast("B").cast(code)
     except TypeError:
         return values
 
@@ -66,6 +67,10 @@ class Node:
         self.cold: list = []  # gets read on recorded ticks only (see read_cold)
         self.cold_real = None  # the cold Real get batch, checked for NaN/inf there
         self.cold_real_names: list[str] = []
+        # the other float gets checked for NaN/inf (FMI 3.0's Float32): (values to sum,
+        # batch, names), hot (after each step) and cold (on recorded ticks)
+        self.float_checks: list[tuple] = []
+        self.cold_float_checks: list[tuple] = []
         self.fresh = True  # stepped since its cold gets were last read
         self.pulls: list[tuple] = []  # (target values, index, source values, index)
         self.scaled: list[tuple] = []  # the same with (..., factor, offset)
@@ -76,7 +81,10 @@ class Node:
         """A get of the variables ``names``: ``hot`` after every step, else on recorded
         ticks; ``checked``: a 64-bit float batch whose values must stay finite."""
         (self.gets if hot else self.cold).append(batch)
-        if checked and hot:
+        if checked and getattr(batch, "kind", None) == "Float32":
+            entry = (summable(batch.values, "f"), batch, list(names))
+            (self.float_checks if hot else self.cold_float_checks).append(entry)
+        elif checked and hot:
             self.real_get, self.real_names = batch, list(names)
             self.real_sum = summable(batch.values)
         elif checked:
@@ -129,6 +137,13 @@ class Node:
             if not math.isfinite(value):
                 raise OutputError(self.name, name, value, time, when)
 
+    def check_floats(self, time: float, checks=None, when: str = "") -> None:
+        """:meth:`check_finite` of the other float gets (``checks``: the hot ones)."""
+        for values, batch, names in self.float_checks if checks is None else checks:
+            total = sum(values)
+            if total - total != 0.0:
+                self.check_finite(time, batch, names, when)
+
     def read_cold(self, time: float) -> None:
         """The cold gets, if the node stepped since they were last read, just before a row
         is recorded at ``time``."""
@@ -144,6 +159,8 @@ class Node:
             total = sum(values.values)
             if total - total != 0.0:  # NaN or infinity somewhere
                 self.check_finite(time, values, self.cold_real_names)
+        if self.cold_float_checks:
+            self.check_floats(time, self.cold_float_checks)
 
 
 def read_cold(nodes, time: float) -> None:

@@ -27,8 +27,9 @@ from ..structure import System, Variable
 from .node import Node
 
 #: The types whose outputs are checked for NaN/inf after every read (FMI 2.0's Real, FMI 3.0's
-#: Float64: the same 64-bit type; one such get per node, summed as doubles).
-CHECKED_FINITE = ("Real", "Float64")
+#: Float64: the same 64-bit type, one such get per node, summed as doubles; and FMI 3.0's
+#: Float32, summed as floats).
+CHECKED_FINITE = ("Real", "Float64", "Float32")
 
 
 @dataclass
@@ -42,6 +43,9 @@ class Plan:
     (column 0 is the time)."""
 
     inputs: dict[str, tuple] = field(default_factory=dict)
+    #: every output read at least once in initialization (a failed initialization still
+    #: records the initial row then)
+    initial_read: bool = False
     outputs: dict[str, tuple] = field(default_factory=dict)
     columns: list[Variable] = field(default_factory=list)
     slices: list[tuple] = field(default_factory=list)

@@ -72,13 +72,14 @@ class ResultRows:
         step: float,
         stream: str | Path | None = None,
         order=None,
+        opened: bool = False,
     ):
         """``columns``: recorded Variables in column order; ``slices``: ``(view, first,
         last)`` with ``view`` a numpy view of a get batch's values whose first entries are the
         columns ``first:last``; ``rows``: how many rows the run records at most, one every
         ``every`` ticks of ``step`` seconds from ``start``. With ``stream``, rows go to that
         CSV file in blocks of one simulated second (``order``: the file's column order,
-        default ``columns``)."""
+        default ``columns``; ``opened``: the file holds its header already)."""
         self.columns = list(columns)
         self.slices = list(slices)
         self.every = every
@@ -103,10 +104,15 @@ class ResultRows:
         self.offset = 0  # bytes of whole lines in the file
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+            if opened:  # the header is there already (write_header): append after it
+                self._fd = os.open(self.path, os.O_WRONLY)
+                self.offset = os.lseek(self._fd, 0, os.SEEK_END)
+            else:
+                self._fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
         except OSError as error:
             raise WriteError(self.path, error) from None
-        self._write(header(["time", *(v.full for v in self.order)]).encode())
+        if not opened:
+            self._write(header(["time", *(v.full for v in self.order)]).encode())
 
     def record(self, tick: int) -> None:
         row = self.data[self.rows]
@@ -192,12 +198,28 @@ class Recorder(Observer):
     def __init__(self, stream: str | Path | None = None):
         self.stream = stream
         self.rows: ResultRows | None = None  # made in setup (the batches exist then)
+        self.opened = False  # the header written (write_header)
+        self.plan = None
+
+    def write_header(self, system) -> None:
+        """Write ``result.csv``'s header now, before any FMU is instantiated (a run that
+        fails or hangs in instantiation still leaves a result file with its columns)."""
+        if self.stream is None:
+            return
+        path = Path(self.stream)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(header(["time", *(v.full for v in system.record)]).encode())
+        except OSError as error:
+            raise WriteError(path, error) from None
+        self.opened = True
 
     def setup(self, run) -> None:
         system, exp = run.system, run.system.experiment
         self.interval = system.record_every
         self.order = system.record
         self._refresh = run.refresh
+        self.plan = run.plan
         self.rows = ResultRows(
             run.plan.columns,
             run.plan.slices,
@@ -207,6 +229,7 @@ class Recorder(Observer):
             exp.step,
             stream=self.stream,
             order=system.record,
+            opened=self.opened,
         )
 
     def simulation_initialized(self, tick: int) -> None:
@@ -217,8 +240,15 @@ class Recorder(Observer):
         self.rows.record(tick)
 
     def simulation_ended(self, tick: int, failure: BaseException | None) -> None:
-        if self.rows is not None:
-            self.rows.close()
+        if self.rows is None:
+            return
+        if failure is not None and not self.rows.count() and not self.rows.rows:
+            # initialization failed once every output was read (in exitInitializationMode,
+            # or a NaN after it): the row of the initial state as read, without calling an
+            # FMU again (it may have hung or failed)
+            if self.plan is not None and getattr(self.plan, "initial_read", False):
+                self.rows.record(0)
+        self.rows.close()
 
     def count(self) -> int | None:
         """Rows kept so far (None before setup)."""

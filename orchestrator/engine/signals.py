@@ -258,6 +258,29 @@ class Reaper:
         os.close(self._write)
 
 
+class stop_signals:  # noqa: N801 - a context manager used like a function
+    """SIGINT and SIGTERM raise :class:`Interrupted` (130, 143) in the ``with`` block, also
+    when the process inherited them ignored (a background job of a shell ignores SIGINT):
+    a command's work outside a run (figures, a sweep) ends on a signal as a run does. In
+    the main thread only; the previous handlers come back at the end."""
+
+    def __enter__(self):
+        self.previous = {}
+        if threading.current_thread() is threading.main_thread():
+            for signum in _STOPS:
+                self.previous[signum] = signal.signal(signum, self._raise)
+        return self
+
+    @staticmethod
+    def _raise(signum, frame):
+        raise Interrupted(signum)
+
+    def __exit__(self, *exc):
+        for signum, handler in self.previous.items():
+            signal.signal(signum, handler)
+        return False
+
+
 def end_process(status: int) -> None:
     """End the process now with exit ``status``, from any thread: the last step of a
     ``hard_exit`` when the main thread is stuck in an FMU's native code (which no exception

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from fmpy import fmi2, fmi3
 
-from ..problems import number_hint
+from ..problems import brief, number_hint
 
 
 @dataclass(frozen=True)
@@ -54,6 +54,8 @@ def _integer(name: str, bits: int, signed: bool) -> FmiType:
     return FmiType(name, "Integer", int, dtype, "%d", (low, high))
 
 
+#: The largest finite 32-bit float (FMI 3.0's Float32).
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 #: The range of an FMI 2.0 Integer (a C int: 32 bits).
 INT_MIN, INT_MAX = -(2**31), 2**31 - 1
 TYPES: dict[str, FmiType] = {
@@ -129,36 +131,51 @@ def convert(value, kind: str, items: dict | None = None):
     Enumeration's item names -> values (a config may name the item)."""
     if kind == "Enumeration" and isinstance(value, str) and items:
         if value not in items:
-            raise ValueError(f"expected one of the items {', '.join(items)}, got {value!r}")
+            raise ValueError(f"expected one of the items {', '.join(items)}, got {brief(value)}")
         return items[value]
+    if kind == "Enumeration" and items and not isinstance(value, bool) and value in items.values():
+        return int(value)
+    if kind == "Enumeration" and items and isinstance(value, int | float):
+        named = ", ".join(f"{name} ({number})" for name, number in items.items())
+        raise ValueError(f"expected an item of the Enumeration: {named}; got {brief(value)}")
     info = TYPES.get(kind)
     if info is None or not info.supported:
         supported = ", ".join(n for n in NAMES if TYPES[n].supported)
         raise ValueError(f"type {kind} is not supported ({supported})")
     if info.family == "Real":
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValueError(f"expected a {kind} (number), got {value!r}{number_hint(value)}")
-        if not math.isfinite(float(value)):
-            raise ValueError(f"expected a finite {kind}, got {value!r}")
-        return float(value)
+            raise ValueError(f"expected a {kind} (number), got {brief(value)}{number_hint(value)}")
+        try:
+            number = float(value)
+        except OverflowError:  # an integer beyond any double
+            number = math.inf
+        if not math.isfinite(number):
+            raise ValueError(f"expected a finite {kind}, got {brief(value)}")
+        if info.bits == 32 and abs(number) > FLOAT32_MAX:
+            raise ValueError(f"expected a {kind} within +/-{FLOAT32_MAX:.8g} (32 bits: a "
+                             "larger value would reach the FMU as an infinity), got "
+                             f"{brief(value)}")  # fmt: skip
+        return number
     if info.bounds is not None:
         if isinstance(value, float) and value.is_integer():
             value = int(value)
         article = "an" if kind[0] in "AEIO" else "a"
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"expected {article} {kind}, got {value!r}{number_hint(value)}")
+            raise ValueError(f"expected {article} {kind}, got {brief(value)}{number_hint(value)}")
         low, high = info.bounds
         if not low <= value <= high:
             bits = " (32 bits)" if kind in ("Integer", "Enumeration") else ""
-            raise ValueError(f"expected {article} {kind} in [{low}, {high}]{bits}, got {value!r}")
+            raise ValueError(
+                f"expected {article} {kind} in [{low}, {high}]{bits}, got {brief(value)}"
+            )
         return value
     if kind == "String":
         if not isinstance(value, str):
-            raise ValueError(f"expected a String (text), got {value!r}")
+            raise ValueError(f"expected a String (text), got {brief(value)}")
         return value
     if isinstance(value, bool) or value in (0, 1):
         return bool(value)
-    raise ValueError(f"expected a Boolean (true/false), got {value!r}")
+    raise ValueError(f"expected a Boolean (true/false), got {brief(value)}")
 
 
 def start_value(variable, kind: str):

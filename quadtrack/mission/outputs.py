@@ -18,7 +18,7 @@ from orchestrator.errors import ConfigError, one_line
 from orchestrator.structure import Section
 
 from .metrics import mission_metrics
-from .spec import REQUIRED, MissionSpec, check_section
+from .spec import FIGURE_COLUMNS, REQUIRED, MissionSpec, check_section
 
 
 def write_mission(out: str | Path, result: np.ndarray, spec: MissionSpec) -> dict:
@@ -37,8 +37,18 @@ def _after_run(spec: MissionSpec, system, result, out) -> None:
     write_mission(out, result, spec)
 
 
+def _read_columns(spec: MissionSpec) -> list[str]:
+    """What the metrics (and, with ``figures``, the figures) read of the result."""
+    figures = [spec.column(role, name) for role, names in FIGURE_COLUMNS.items()
+               for name in names] if spec.figures else []  # fmt: skip
+    return _columns(spec) + figures
+
+
+#: The files a mission run writes beside result.csv and run.json (an earlier run's are
+#: removed when a new one starts in the folder).
+OUTPUTS = ("metrics.json", "fig*.png", "animation.gif", "time_series.png")
 #: The ``mission:`` config section: checked at load, metrics and figures after a run.
-SECTION = Section(check_section, _after_run)
+SECTION = Section(check_section, _after_run, columns=_read_columns, outputs=OUTPUTS)
 
 
 def load_run(folder: str | Path):

@@ -42,6 +42,9 @@ REQUIRED = {
     "guidance": ("phase",),
     "controller": ("U2", "U3", "U4"),
 }  # fmt: skip
+#: What the figures read besides (quadtrack.mission.figures: the top view's coverage circles,
+#: the references of Fig. 14).
+FIGURE_COLUMNS = {"camera": ("x_cca", "y_cca", "r_cca"), "guidance": ("x_ref", "y_ref", "z_ref")}
 KEYS = ("roles", "figures", "lock_radius", "settle", "in_view_settle")
 #: The camera's parameters of its mount on the body (the camera role's) and the guidance's
 #: of the search centre.

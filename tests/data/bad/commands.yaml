@@ -25,9 +25,9 @@ set_empty_part:
 set_recursive_value:
   args: [run, "{paper}", --set, "uav.m=&a [*a]", --out, "{out}"]
   message: "recursive YAML alias"
-set_yaml11_number:
-  args: [run, "{paper}", --set, uav.m=7e-1, --out, "{out}"]
-  message: "YAML reads 7e-1 as text"
+set_yaml12_number:
+  args: [run, "{paper}", --set, uav.m=nan, --out, "{out}"]
+  message: "components.uav.set.m: expected a Real (number), got 'nan' (YAML reads nan as text"
 set_unknown_variable:
   args: [run, "{paper}", --set, uav.mm=1.0, --out, "{out}"]
   message: "component uav has no variable 'mm' (did you mean m?)"

@@ -128,7 +128,7 @@ start_not_number.yaml: 'experiment.start: expected a number, got ''now'''
 step_denormal.yaml: expected at most 1e+12 steps
 step_timeout_zero.yaml: 'experiment.step_timeout: expected a number > 0'
 unit_mismatch.yaml: 'unit mismatch: uav.vx is in m/s, camera.x in m'
-yaml11_number.yaml: YAML reads 7e-1 as text
-yaml11_stop.yaml: YAML reads 1e3 as text
+yaml12_underscore.yaml: YAML reads 1_000 as text
+yaml12_inf_word.yaml: "experiment.stop: expected a number, got 'inf' (YAML reads inf as text"
 yaml_empty.yaml: 'empty: expected a YAML config'
 yaml_tab.yaml: YAML syntax error

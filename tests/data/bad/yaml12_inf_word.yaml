@@ -1,4 +1,4 @@
-experiment: {stop: 1e3}
+experiment: {stop: inf}
 components:
   target: {fmu: GroundTarget}
   camera: {fmu: Camera}
