@@ -35,6 +35,8 @@ class Variable:
     reference: int
     items: tuple = ()  # an Enumeration's (name, value) pairs
     unit: str = ""  # its unit (of the variable or its declared type), "" if none
+    low: float | int | None = None  # its min (of the variable or its declared type)
+    high: float | int | None = None  # its max
 
     @property
     def full(self) -> str:

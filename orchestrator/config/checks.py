@@ -25,7 +25,7 @@ from typing import Any
 from ..engine.algorithm import ALGORITHMS
 from ..errors import ConfigError, FmuError
 from ..fmi.archive import unpacked
-from ..fmi.types import INT_MAX, INT_MIN, TYPES, convert
+from ..fmi.types import INT_MAX, INT_MIN, TYPES, bound, value_of
 from ..problems import Problems, close
 from ..structure import Component, Experiment, Section, System, Variable
 from .loader import (
@@ -175,9 +175,13 @@ def variables_of(component: str, description) -> dict[str, Variable]:
             declared = getattr(v.declaredType, "items", None) or ()
             items = tuple((item.name, int(item.value)) for item in declared)
             unit = v.unit or getattr(v.declaredType, "unit", None) or ""
+            low = bound(v.min if v.min is not None else getattr(v.declaredType, "min", None),
+                        v.type)  # fmt: skip
+            high = bound(v.max if v.max is not None else getattr(v.declaredType, "max", None),
+                         v.type)  # fmt: skip
             out[v.name] = Variable(
                 component, v.name, v.type, v.causality, v.variability, v.valueReference, items,
-                unit,
+                unit, low, high,
             )  # fmt: skip
     return out
 
@@ -212,7 +216,7 @@ def _component_values(name, index, spec, variables, seed, check: Problems) -> tu
                 )
                 continue
             try:
-                values[var_name] = convert(value, var.type, dict(var.items))
+                values[var_name] = value_of(value, var)
             except ValueError as error:
                 check.add(vp, str(error))
     auto = variables.get("seed")

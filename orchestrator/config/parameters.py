@@ -34,7 +34,7 @@ import math
 import re
 
 from ..errors import ValidationError
-from ..fmi.types import TYPES, convert, start_value
+from ..fmi.types import TYPES, convert, start_value, value_of
 from ..problems import Problems, close
 from ..structure import Binding, SystemParameter, Variable
 from .wiring import lookup
@@ -236,7 +236,7 @@ def _bind(parameters, comps: dict, check: Problems) -> dict:
         for i, binding in enumerate(parameter.bindings):
             var = binding.target
             try:
-                value = convert(bound_value(parameter, binding), var.type, dict(var.items))
+                value = value_of(bound_value(parameter, binding), var)
             except ValueError as error:
                 check.add(("parameters", parameter.name, "bind", str(i)), f"{var.full}: {error}")
                 continue

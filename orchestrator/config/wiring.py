@@ -10,7 +10,7 @@ from __future__ import annotations
 import fnmatch
 import math
 
-from ..fmi.types import TYPES, connectable, convert
+from ..fmi.types import TYPES, connectable, value_of
 from ..problems import Problems, close
 from ..structure import Connection, Event, Variable
 
@@ -254,7 +254,7 @@ def check_events(raw, comps: dict, connections, experiment, check: Problems) -> 
                 )
                 continue
             try:
-                value = convert(value, var.type, dict(var.items))
+                value = value_of(value, var)
             except ValueError as error:
                 check.add(vp, str(error))
                 continue

@@ -178,6 +178,33 @@ def convert(value, kind: str, items: dict | None = None):
     raise ValueError(f"expected a Boolean (true/false), got {brief(value)}")
 
 
+def bound(text, kind: str):
+    """A ``min``/``max`` attribute of a model description as a number of type ``kind``
+    (None when absent or unreadable: no bound)."""
+    if text is None or kind not in TYPES or TYPES[kind].family not in ("Real", "Integer",
+                                                                       "Enumeration"):  # fmt: skip
+        return None
+    try:
+        value = float(text) if TYPES[kind].family == "Real" else int(text)
+    except (TypeError, ValueError):
+        return None
+    return value if not isinstance(value, float) or math.isfinite(value) else None
+
+
+def value_of(value, variable):
+    """``value`` converted for ``variable`` (an :class:`orchestrator.structure.Variable`):
+    its type (:func:`convert`) and its model description's ``min`` and ``max`` (a
+    ValueError saying the range otherwise)."""
+    value = convert(value, variable.type, dict(variable.items))
+    low, high = variable.low, variable.high
+    if (low is not None and value < low) or (high is not None and value > high):
+        lo = "-inf" if low is None else f"{low:g}"
+        hi = "inf" if high is None else f"{high:g}"
+        raise ValueError(f"expected a value in [{lo}, {hi}] (min and max of {variable.name} "
+                         f"in its model description), got {brief(value)}")  # fmt: skip
+    return value
+
+
 def start_value(variable, kind: str):
     """The start value of an fmpy model variable as a Python value of type ``kind``."""
     start = variable.start
