@@ -73,6 +73,7 @@ components:
     fmu: Camera
     parameters:
       pixel_noise: 0.5
+      latency: 0.0      # [s] the image's outputs at once (configs/parts/realistic.yaml: 50 ms)
   vision:
     fmu: VisionEstimator
     parameters:
@@ -121,6 +122,7 @@ connections:
   - camera.n4 -> vision.n4
   - camera.visible -> vision.visible
   - camera.frame -> vision.frame
+  - camera.exposure_time -> vision.exposure_time   # the attitude of the image's exposure
   - uav.imu_phi -> vision.phi
   - uav.imu_theta -> vision.theta
   - uav.imu_psi -> vision.psi
@@ -147,6 +149,7 @@ connections:
   # ... and for the GPS-free tracking: the estimate's frame, IMU attitude, accelerometer,
   # altimeter
   - vision.estimate_frame -> guidance.vis_frame
+  - vision.estimate_time -> guidance.vis_time      # a delayed measurement (the latency)
   - uav.imu_phi -> guidance.phi
   - uav.imu_theta -> guidance.theta
   - uav.imu_psi -> guidance.psi

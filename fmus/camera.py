@@ -36,7 +36,11 @@ Sample-and-hold: images are taken at t0 + k / frame_rate (t0 = start time, k = 0
 The frame index is computed from the step end time, k = floor((t + dt - t0) frame_rate + 1e-6),
 never accumulated, so it does not drift; all outputs (pixels, flags, coverage area) change only
 when k changes, and ``frame`` outputs k. An image is computed from the inputs of the step in
-which its time falls (the pose at most one step earlier).
+which its time falls (the pose at most one step earlier). Timing (fmus/parts/frame_delay.py):
+the outputs of image k, computed from the pose at its exposure time ``t_k = t0 + k /
+frame_rate`` (output ``exposure_time``), appear ``latency`` seconds later (exposure, readout and
+detection); ``latency = 0`` outputs them in the step they are taken. Image 0, taken at
+initialization, is output at once (the start values: the vehicle is at rest there).
 
 Coverage area (section 4.2, from geometry instead of the garbled eq 34-35): the rays through
 the four image corners (0, 0), (width, 0), (width, height), (0, height),
@@ -73,6 +77,7 @@ from estimators.geometry import (
 from estimators.imaging.detector import level_rotation
 from estimators.imaging.lens import distort_pixels, undistort_pixels
 from estimators.parameters import CameraIntrinsics, LensDistortion
+from estimators.vision import footprint
 
 from .model import (
     OUTPUT,
@@ -87,6 +92,7 @@ from .model import (
     require_positive,
     table_values,
 )
+from .parts.frame_delay import FrameDelay
 from .parts.image_sensor import (
     Calibration,
     ImageSensor,
@@ -128,6 +134,8 @@ VARIABLES = (
     Var("pixel_noise", PARAMETER, 0.0, "pixel noise standard deviation, 0 = exact", "px"),
     Var("round_pixels", PARAMETER, False, "round the pixel coordinates", type=bool),
     Var("frame_rate", PARAMETER, 30.0, "images per second", "Hz"),
+    Var("latency", PARAMETER, 0.03,
+        "exposure-to-output latency: image k's outputs appear at its exposure time + this", "s"),
     Var("seed", PARAMETER, 0, "seed of the pixel noise", type=int),
     Var("half_size", PARAMETER, TARGET_HALF_SIDE, "half side of the square target", "m"),
     *RENDERING,
@@ -136,6 +144,8 @@ VARIABLES = (
     *outputs("vertex visible (in front and in the image)", "vis1 vis2 vis3 vis4", type=bool),
     Var("visible", OUTPUT, False, "all four vertices visible", type=bool),
     Var("frame", OUTPUT, 0, "index of the latest image (changes when a new one arrives)", type=int),
+    Var("exposure_time", OUTPUT, 0.0, "when the latest image was exposed, t0 + frame / frame_rate",
+        "s"),
     Var("x_cca", OUTPUT, 0.0, "coverage area centre x (footprint centroid)", "m"),
     Var("y_cca", OUTPUT, 0.0, "coverage area centre y (footprint centroid)", "m"),
     Var("dx_cov", OUTPUT, 0.0, "footprint extent along the UAV heading", "m"),
@@ -158,6 +168,11 @@ VARIABLES = (
 )
 
 
+#: the outputs of one image (held by the latency, fmus/parts/frame_delay.py), exposure_time aside
+_TIMED = tuple(v.name for v in VARIABLES if v.causality == OUTPUT
+               and v.name not in ("exposure_time", "scene_xt0", "scene_yt0", "scene_psit0"))
+
+
 class CameraModel(Model):
     """Pinhole camera (eq 31-33) below the UAV, sampled at frame_rate, and its coverage area."""
 
@@ -168,15 +183,13 @@ class CameraModel(Model):
         require_positive(self, "f", "kx", "ky", "frame_rate")
         require(self.width > 0, "width", "an integer > 0", self.width)
         require(self.height > 0, "height", "an integer > 0", self.height)
-        require_non_negative(self, "pixel_noise", "half_size")
+        require_non_negative(self, "pixel_noise", "half_size", "latency")
         for name in ("u0", "n0", "cam_x", "cam_y", "cam_z", "cam_roll", "cam_pitch", "cam_yaw"):
             value = getattr(self, name)
             require(math.isfinite(value), name, "a finite number", value)
         self._rng = random.Random(self.seed)
-        self._mount = matmul(
-            rotation_zyx(self.cam_roll, self.cam_pitch, self.cam_yaw),
-            ((1.0, 0.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, -1.0)),
-        )
+        self._mount = matmul(rotation_zyx(self.cam_roll, self.cam_pitch, self.cam_yaw),
+                             footprint.FLIP)
         for name, expected, value in check_parameters(table_values(RenderParameters, self)):
             require(False, name, expected, value)
         for name in ("k1", "k2", "p1", "p2", "k3", "cal_k1", "cal_k2", "cal_p1", "cal_p2",
@@ -193,13 +206,17 @@ class CameraModel(Model):
         self._pixels = [(self.u0, self.n0)] * 4
         self._frame = 0
         self._t0 = None
+        self._delay = None
         self._sensor = None
         if self.render:
             params = table_values(RenderParameters, self)
             # no decoys in image 0: they are placed at the first step (place_decoys)
             scene = scene_of(without_decoys(params), (0.0, 0.0, 0.0), self.half_size)
             self._sensor = ImageSensor(params, self._cam, scene, self._lens, self._optics)
-        self.capture()
+        self.capture()  # image 0 is output at once: the start values (the vehicle at rest)
+        if self.latency > 0.0:  # every later image latency seconds after its exposure
+            self._delay = FrameDelay(self.latency)
+            self._shown = (self.exposure_time, tuple(getattr(self, n) for n in _TIMED))
 
     def place_decoys(self) -> None:
         """At the first step: the target's start pose is this step's input (in initialization
@@ -238,7 +255,12 @@ class CameraModel(Model):
         else:
             self._detect(rc, oc)
         self.frame = self._frame
+        self.exposure_time = (self._t0 or 0.0) + self._frame / self.frame_rate
         self._coverage(rc, oc)
+        if self._delay is not None:  # out at exposure_time + latency; until then the last
+            self._delay.push(self.exposure_time, tuple(getattr(self, n) for n in _TIMED))
+            self.exposure_time, shown = self._shown
+            self.__dict__.update(zip(_TIMED, shown))
 
     def _project(self, rc, oc) -> None:
         """render = 0: the exact projection of the vertices (eq 31-33) plus the pixel noise."""
@@ -328,35 +350,15 @@ class CameraModel(Model):
         self.visible = found.detected and all(flags)
         self.detection_confidence = found.confidence
 
-    def _footprint(self, rc, oc) -> list:
-        """The image corners' rays intersected with z = 0 (section 4.2), or [] if unbounded."""
-        if oc[2] <= 0.0:
-            return []
-        corners = []
-        fu, fn = self.kx * self.f, self.ky * self.f
-        for u, n in ((0, 0), (self.width, 0), (self.width, self.height), (0, self.height)):
-            d = apply(rc, ((u - self.u0) / fu, (n - self.n0) / fn, 1.0))
-            if d[2] >= -1e-9:
-                return []
-            s = -oc[2] / d[2]
-            corners.append((oc[0] + s * d[0], oc[1] + s * d[1]))
-        return corners
-
-    def _extents(self, corners) -> tuple[float, float]:
-        """(dx_cov, dy_cov): the footprint's extents along the heading and the right axis."""
-        cp, sp = math.cos(self.psi), math.sin(self.psi)
-        along = [cp * gx + sp * gy for gx, gy in corners]  # heading axis (cos psi, sin psi)
-        right = [sp * gx - cp * gy for gx, gy in corners]  # right axis (sin psi, -cos psi)
-        return max(along) - min(along), max(right) - min(right)  # (eq 35, from geometry)
-
     def _coverage(self, rc, oc) -> None:
         """Section 4.2 from geometry: the footprint of the image on z = 0 (module docstring)."""
-        corners = self._footprint(rc, oc)
+        corners = footprint.corners(rc, oc, self._cam)
         # The same footprint with the UAV level at its present position and heading: the
         # search circle's radius is latched from it, so that it does not depend on the tilt
         # of the moment (Fig. 1: the circle is sized by the camera's coverage in hover).
-        level_corners = self._footprint(*self.pose(0.0, 0.0))
-        self.r_cca_level = 0.5 * min(self._extents(level_corners)) if level_corners else 0.0
+        level_corners = footprint.corners(*self.pose(0.0, 0.0), self._cam)
+        self.r_cca_level = (0.5 * min(footprint.extents(level_corners, self.psi))
+                            if level_corners else 0.0)  # fmt: skip
         if not corners:
             self.x_cca, self.y_cca = oc[0], oc[1]
             self.dx_cov = self.dy_cov = self.r_cca = 0.0
@@ -374,7 +376,7 @@ class CameraModel(Model):
         else:
             self.x_cca = sum(c[0] for c in corners) / 4.0
             self.y_cca = sum(c[1] for c in corners) / 4.0
-        self.dx_cov, self.dy_cov = self._extents(corners)
+        self.dx_cov, self.dy_cov = footprint.extents(corners, self.psi)
         self.r_cca = 0.5 * min(self.dx_cov, self.dy_cov)  # (eq 36) inscribed radius
         dist = math.hypot(self.xt - self.x_cca, self.yt - self.y_cca)
         self.in_cca = dist <= self.r_cca
@@ -400,7 +402,17 @@ class CameraModel(Model):
         if self._t0 is None:
             self._t0 = t
             self.place_decoys()
+            if self._frame == 0:  # image 0 was taken at initialization, at the start
+                self.exposure_time = t
+                if self._delay is not None:
+                    self._shown = (t, self._shown[1])
         k = math.floor((t + dt - self._t0) * self.frame_rate + 1e-6)
         if k > self._frame:
             self._frame = k
             self.capture()
+        if self._delay is not None:
+            released = self._delay.due(t + dt)
+            if released is not None:
+                self._shown = released
+                self.exposure_time, shown = released
+                self.__dict__.update(zip(_TIMED, shown))

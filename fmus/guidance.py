@@ -36,9 +36,7 @@ In TRACK the errors are the VisionEstimator's while ``vis_valid``:
   ``r_cca``, or ``z tan_half_fov`` if that is not positive): descending with the target off
   centre shrinks the footprint and loses it;
 * the rates dex, dey are the estimator's; dez is the estimator's (``track_dez_source`` 0) or
-  ``-vz`` from the GPS/altimeter velocity (1): for a target on flat ground the relative vertical
-  velocity is the UAV's own, and the sensor's is far less noisy than the optic flow of a
-  40 px target (the paper combines the vision with the altimeter in this phase).
+  ``-vz`` (1: a ground target; far less noisy than the optic flow of a 40 px target).
 
 When ``vis_valid`` drops in TRACK the target is dead-reckoned from its last estimate (position
 + velocity, altitude held); after ``lost_time`` without a valid estimate the phase is LOST.
@@ -85,6 +83,8 @@ VARIABLES = (
     Var("vis_valid", INPUT, False, "VisionEstimator: estimate valid", type=bool),
     Var("vis_frame", INPUT, 0, "VisionEstimator: camera frame of its estimate (track_nav 1)",
         type=int),
+    Var("vis_time", INPUT, -1.0,
+        "VisionEstimator: exposure time of its estimate (track_nav 1; < 0: of now)", "s"),
     *inputs("IMU attitude (track_nav 1)", "phi theta psi", "rad"),
     *inputs("accelerometer, specific force, body frame (track_nav 1)", "acc_x acc_y acc_z",
             "m/s2"),
@@ -234,7 +234,7 @@ class MissionGuidanceModel(Model):
         now = t + dt
         if self._nav is not None:  # the UAV's acceleration and the altitude filter
             f_body = (self.acc_x, self.acc_y, self.acc_z)
-            self._nav.sense(self.phi, self.theta, self.psi, f_body, self.alt, dt)
+            self._nav.sense(self.phi, self.theta, self.psi, f_body, self.alt, dt, t)
         v_before = tuple(self._vref)
         if not self._started:
             self._started = True
@@ -264,7 +264,7 @@ class MissionGuidanceModel(Model):
         if self.phase != TRACK:
             self._write_feedforward(v_before, dt)
         elif self._nav is not None:
-            self._track_gps_free(now, dt)
+            self._track_gps_free(t, dt)
         else:
             self._track(now)
             self.ddx_d = self.ddy_d = self.ddz_d = 0.0
@@ -387,11 +387,11 @@ class MissionGuidanceModel(Model):
             return min(self.e_h_max, self.e_h_ramp * (now - self._track_since))
         return self.e_h_max
 
-    def _track_gps_free(self, now: float, dt: float) -> None:
+    def _track_gps_free(self, t: float, dt: float) -> None:
         """TRACK with ``track_nav = 1``: reads no GPS input (fmus.parts.track_navigation)."""
-        n = self._nav
+        n, now = self._nav, t + dt
         vision = (self.vis_ex, self.vis_ey), (self.vis_dex, self.vis_dey)
-        seen = n.track(dt, self.vis_frame, self.vis_valid, *vision)
+        seen = n.track(dt, self.vis_frame, self.vis_valid, *vision, t, self.vis_time)
         z_hat, vz_hat = n.altitude.x
         if self.vis_valid:
             self._invalid_since = None

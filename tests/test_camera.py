@@ -63,12 +63,13 @@ def pose_inputs(pose, target=(0.0, 0.0, 0.0, 0.0)):
 
 
 def one_frame(fmu, pose, target=(0.0, 0.0, 0.0, 0.0), start_values=None):
-    """The frame-0 outputs (taken at initialization) for one pose, through FMI."""
+    """The frame-0 outputs (taken at initialization) for one pose, through FMI (no latency:
+    the outputs of an image at once; the latency has tests of its own)."""
     result = simulate_single(
         fmu("Camera"),
         stop_time=0.001,
         step=0.001,
-        start_values=start_values,
+        start_values={"latency": 0.0, **(start_values or {})},
         inputs=pose_inputs(pose, target),
         outputs=ALL,
     )
@@ -83,7 +84,7 @@ def pixels_of(row):
 
 
 def model(pose, target=(0.0, 0.0, 0.0, 0.0), **params):
-    camera = CameraModel(**pose_inputs(pose, target), **params)
+    camera = CameraModel(**pose_inputs(pose, target), **{"latency": 0.0, **params})
     camera.initialize()
     return camera
 
@@ -207,14 +208,20 @@ def test_pitched_footprint_matches_the_tangent_formula():
     assert camera.dy_cov == pytest.approx(2 * b * h / math.cos(theta + a) * math.cos(a))
 
 
-def test_sample_and_hold_changes_only_at_frames_and_counts_them(fmu):
-    result = simulate_single(
+def moving_target_run(fmu, latency):
+    """1 s of a level camera over a moving, turning target, through FMI."""
+    return simulate_single(
         fmu("Camera"),
         stop_time=1.0,
         step=1e-3,
+        start_values={"latency": latency},
         inputs=lambda t: pose_inputs((0, 0, 5, 0, 0, 0), (t, 0.2 * t, 0.0, 0.5 * t)),
-        outputs=ALL,
+        outputs=ALL + ["exposure_time"],
     )
+
+
+def test_sample_and_hold_changes_only_at_frames_and_counts_them(fmu):
+    result = moving_target_run(fmu, 0.0)
     frames = result["frame"]
     assert frames[0] == 0 and frames[-1] == 30
     changed = np.flatnonzero(np.diff(frames)) + 1
@@ -233,6 +240,46 @@ def test_sample_and_hold_changes_only_at_frames_and_counts_them(fmu):
         u, n = pixels_of(result[row_index])
         np.testing.assert_allclose(u, eu, atol=1e-9)
         np.testing.assert_allclose(n, en, atol=1e-9)
+
+
+def test_latency_delays_each_image_and_carries_its_exposure_time(fmu):
+    """Image k, exposed at k / 30 s, appears at the first step end >= k / 30 + latency with
+    the pixels of its exposure (those the camera without latency shows from k / 30 on) and
+    exposure_time k / 30; without latency the outputs are the same with no delay."""
+    latency = 0.05
+    now, late = moving_target_run(fmu, 0.0), moving_target_run(fmu, latency)
+    assert late["frame"][-1] == math.floor((1.0 - latency) * 30 + 1e-6)
+    changed = np.flatnonzero(np.diff(late["frame"])) + 1
+    assert list(late["frame"][changed]) == list(range(1, len(changed) + 1))
+    rows = [math.ceil((k / 30 + latency) * 1000 - 1e-6) for k in range(1, len(changed) + 1)]
+    assert list(changed) == rows
+    np.testing.assert_allclose(late["exposure_time"][changed], late["frame"][changed] / 30,
+                               atol=1e-12)  # fmt: skip
+    assert late["exposure_time"][0] == 0.0 and late["frame"][0] == 0  # image 0 at once
+    for name in PIXELS + FLAGS + CCA:
+        assert late[name][0] == now[name][0]
+    for k, row in zip(range(1, len(changed) + 1), changed):
+        exposed = math.ceil(k * 1000 / 30 - 1e-9)  # the row of image k without latency
+        for name in PIXELS + FLAGS + CCA:
+            assert late[name][row] == now[name][exposed], (k, name)
+    np.testing.assert_array_equal(now["exposure_time"][1:], now["frame"][1:] / 30)
+
+
+def test_latency_longer_than_a_frame_keeps_every_image():
+    """With 80 ms (2.4 frame periods) three images are on their way at times; each still
+    comes out, in order, at its exposure plus the latency (the pure model)."""
+    camera = model((0, 0, 5, 0, 0, 0), latency=0.08)
+    seen, dt = [], 1e-3
+    for k in range(1000):
+        camera.step(k * dt, dt)
+        if not seen or camera.frame != seen[-1][0]:
+            seen.append((camera.frame, camera.exposure_time, (k + 1) * dt))
+    assert [f for f, _, _ in seen[1:]] == list(range(1, 28))
+    for frame, exposure, shown in seen[1:]:
+        assert exposure == pytest.approx(frame / 30, abs=1e-12)
+        assert 0.08 - 1e-9 <= shown - exposure < 0.08 + 1e-3
+    with pytest.raises(ModelError, match="parameter latency = -0.01"):
+        model((0, 0, 5, 0, 0, 0), latency=-0.01)
 
 
 def test_frame_rate_parameter_and_long_run_counting():

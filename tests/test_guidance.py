@@ -216,7 +216,7 @@ def test_lock_from_20m_with_the_target_6m_off_keeps_it_in_view():
     along the narrower image axis at 20 m; tracking forced at t = 0."""
     p = QuadrotorModel(z0=20.0)
     p.initialize()
-    cam = CameraModel(xt=0.0, yt=6.0, zt=0.0, psit=0.3)
+    cam = CameraModel(xt=0.0, yt=6.0, zt=0.0, psit=0.3, latency=0.0)  # (the lock on time)
     est = VisionEstimatorModel()
     g = MissionGuidanceModel(track_mode=1, track_start_time=0.0)
     c = SlidingModeControllerModel()

@@ -521,3 +521,61 @@ def test_the_kalman_matrices_cached_per_interval_give_the_same_bits():
         a, b = cached.update(p, dt), rebuilt.update(p, dt)
         assert all(np.array_equal(x, y) for x, y in zip(a, b))
     assert len(cached._cache) == 4
+
+
+def delayed_inputs(scn, latency_steps):
+    """:func:`fmu_inputs` with each image arriving ``latency_steps`` steps after its exposure
+    (its ``exposure_time`` with it), while the attitude and the altimeter are of now. (Here
+    the inputs of the step from t are the values at t, which the estimator files under the
+    step: an exposure at t falls in that step, ``(t, t + STEP]``, as in a system, where a
+    step's inputs are its sources' values at its end.)"""
+    on_time = fmu_inputs(scn)
+
+    def at(t):
+        k = int(round(t / STEP))
+        exposed = on_time(max(k - latency_steps, 0) * STEP)
+        _, att = scn.uav(t)
+        values = {name: exposed[name] for name in exposed if name[0] in "un"}
+        frame = exposed["frame"] if k >= latency_steps else -1
+        exposure = (4 * max(frame, 0) + 0.5) * STEP
+        values.update(visible=frame >= 0, frame=frame, phi=att[0], theta=att[1], psi=att[2],
+                      psi_dot=scn.psi_dot, exposure_time=exposure)  # fmt: skip
+        return values
+
+    return at
+
+
+def test_fmu_levels_a_late_image_with_the_attitude_of_its_exposure(fmu):
+    """Images 5 steps (42 ms) late: the estimates are of the exposure, exactly as the ones on
+    time (eq 37 with the attitude of then, from the estimator's history), stamped with the
+    exposure time; with the attitude of the moment the image arrives they would not be."""
+    late = simulate_single(fmu("VisionEstimator"), 1.0, STEP, inputs=delayed_inputs(MOVING, 5),
+                           outputs=NAMES + ["estimate_time"])  # fmt: skip
+    on_time = simulate_single(fmu("VisionEstimator"), 1.0, STEP, inputs=fmu_inputs(MOVING),
+                              outputs=NAMES)  # fmt: skip
+    rows = np.flatnonzero(np.diff(late["estimate_time"]) > 0) + 1
+    assert len(rows) > 20
+    for i in rows:
+        frame = math.floor(late["estimate_time"][i] / (4 * STEP))
+        j = 4 * frame + 1  # the on-time row that first shows that frame's estimate
+        for name in ("ex", "ey", "z_rel", "dex", "dey", "dez"):
+            assert late[name][i] == pytest.approx(on_time[name][j], abs=1e-12), name
+        assert i - j == 5
+    # and the present attitude would have mattered: without the exposure time the late
+    # images are levelled with the attitude of their arrival, centimetres off
+    untimed = lambda t: {**delayed_inputs(MOVING, 5)(t), "exposure_time": -1.0}  # noqa: E731
+    now = simulate_single(fmu("VisionEstimator"), 1.0, STEP, inputs=untimed, outputs=NAMES)
+    assert np.abs(now["ex"][rows] - late["ex"][rows]).max() > 0.01
+
+
+def test_the_attitude_history_returns_the_step_an_exposure_fell_in():
+    from fmus.parts.input_history import InputHistory
+
+    history = InputHistory(0.01)
+    for k in range(30):
+        history.append(k * 1e-3, (k + 1) * 1e-3, (k,))
+    assert history.at(0.0295) == (0.029, (29,))  # within the present step: now
+    assert history.at(0.025) == (0.024, (24,))  # on the grid: the step that ends there
+    assert history.at(0.0249) == (0.024, (24,))
+    assert history.at(0.02) == (0.019, (19,)) and history.stale == 0
+    assert history.at(0.001) == (0.019, (19,)) and history.stale == 1  # older: the oldest

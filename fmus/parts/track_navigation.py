@@ -31,12 +31,23 @@ gravity removed (z up, docs/conventions.md)::
 
 The estimated target acceleration ``a_t`` is the feedforward ``x_d''`` of eq (22) (the
 controller's ``ddx_d``, ``ddy_d``), clipped in magnitude to ``a_ff_max``.
+
+The visual estimate is of its image's exposure time (the VisionEstimator's
+``estimate_time``, input ``vis_time``), which the camera's latency puts tens of
+milliseconds in the past: it is a **delayed measurement**. The navigator keeps the inputs
+``-a_uav`` of the last ``kf_max_delay`` seconds and updates the present state with the
+measurement of the past one in exact closed form (:mod:`estimators.tracking.delayed`: the
+same as an update of a copy stored at the exposure time predicted again to now); an estimate
+older than that is dropped (``dropped``). ``vis_time < 0`` (unconnected) or within the
+present step: the update of now, bit for bit the filters without latency.
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 
+from estimators.tracking import delayed
 from estimators.tracking.imm import ManoeuvreIMM
 from estimators.tracking.target_motion import KinematicFilter
 
@@ -79,11 +90,13 @@ PARAMETERS = (
         "controller gets (0: none; they jump at each frame)", "s"),
     Var("a_ff_max", PARAMETER, 2.0,
         "clip of the acceleration feedforward ddx_d, ddy_d (each of ddz_d)", "m/s2"),
+    Var("kf_max_delay", PARAMETER, 0.25,
+        "oldest visual estimate (exposure time before now) the filters take", "s"),
 )  # fmt: skip
 #: the parameters that must be >= 0 / > 0
 NON_NEGATIVE = ("kf_jerk_psd", "kf_acc_noise", "kf_vel_noise", "kf_alt_psd", "a_ff_max",
                 "imm_jerk_psd_quiet", "imm_jerk_psd_manoeuvre", "kf_pos_noise_angle",
-                "kf_output_tau")
+                "kf_output_tau", "kf_max_delay")
 POSITIVE = ("g", "kf_pos_noise", "kf_init_acc_std", "kf_alt_noise", "imm_time_quiet",
             "imm_time_manoeuvre")
 
@@ -117,6 +130,8 @@ class TrackNavigator:
         self.started = False  # the horizontal filters have a first estimate
         self._frame = None
         self._smooth = None
+        self._log: deque = deque()  # (t_start, -a_uav_x, -a_uav_y) of the recent steps
+        self.dropped = 0
 
     @staticmethod
     def _target_filter(model):
@@ -129,8 +144,9 @@ class TrackNavigator:
             )
         return KinematicFilter(3, model.kf_jerk_psd, model.kf_acc_noise)
 
-    def sense(self, phi, theta, psi, f_body, alt, h: float) -> None:
-        """Every step: the UAV's acceleration, the altitude filter."""
+    def sense(self, phi, theta, psi, f_body, alt, h: float, t: float = 0.0) -> None:
+        """Every step (from ``t`` to ``t + h``): the UAV's acceleration, the altitude filter,
+        the log of the inputs (for the delayed visual estimates)."""
         # R f with R = Rz(psi) Ry(theta) Rx(phi), as estimators.geometry.rotation_zyx and apply
         # compute it (the same products in the same order), without their tuples: 1 kHz
         cf, sf = math.cos(phi), math.sin(phi)
@@ -141,6 +157,10 @@ class TrackNavigator:
         ay = sp * ct * f0 + (sp * st * sf + cp * cf) * f1 + (sp * st * cf - cp * sf) * f2
         az = -st * f0 + ct * sf * f1 + ct * cf * f2
         self.acc = (ax, ay, az - self.p.g)
+        log = self._log
+        log.append((t, -ax, -ay))
+        while log[0][0] < t - self.p.kf_max_delay:
+            log.popleft()
         self.altitude.predict(self.acc[2], h)
         self.altitude.update(0, alt, self.p.kf_alt_noise**2)
 
@@ -172,10 +192,12 @@ class TrackNavigator:
         z_hat, vz_hat = self.altitude.x
         return (*self.position, z_hat), (*self.velocity, vz_hat)
 
-    def track(self, h: float, frame: int, valid: bool, e, de) -> bool:
-        """One step in track: predict, and on a new valid estimate (``frame`` changed)
-        update with the visual ``e`` and ``e'`` (per axis). Returns whether an estimate
-        exists (a valid frame was seen since :meth:`start`)."""
+    def track(self, h: float, frame: int, valid: bool, e, de, t: float = 0.0,
+              te: float = -1.0) -> bool:
+        """One step in track, from ``t`` to ``t + h``: predict, and on a new valid estimate
+        (``frame`` changed) update with the visual ``e`` and ``e'`` (per axis) of its exposure
+        time ``te`` (< 0: of now). Returns whether an estimate exists (a valid frame was seen
+        since :meth:`start`)."""
         self.dead_reckon(h)
         new = valid and frame != self._frame
         if self.started:
@@ -185,18 +207,51 @@ class TrackNavigator:
             self._low_pass(h)
             return self.started
         self._frame = frame
+        since = self._since(te)
+        if since is None:  # older than the inputs kept: dropped
+            self.dropped += 1
+            self._low_pass(h)
+            return self.started
         p = self.p
         sigma = self.position_noise()
         for i, axis in enumerate(self.axes):
+            inputs = [entry[1 + i] for entry in since]
             if not self.started:
                 axis.reset((e[i], de[i], 0.0), (sigma, 1.0, p.kf_init_acc_std))
+                self._predict_through(axis, inputs, h)
                 continue
-            axis.update(0, e[i], sigma**2)
+            measurements = [(0, e[i], sigma**2)]
             if p.kf_vel_noise > 0.0:
-                axis.update(1, de[i], p.kf_vel_noise**2)
+                measurements.append((1, de[i], p.kf_vel_noise**2))
+            if isinstance(axis, ManoeuvreIMM):
+                delayed.imm_update(axis, measurements, h, inputs)
+            else:
+                for k, z, r in measurements:
+                    delayed.kinematic_update(axis, k, z, r, h, inputs)
         self.started = True
         self._low_pass(h)
         return True
+
+    def _since(self, te: float):
+        """The logged steps that began at or after the exposure time ``te`` (the filters
+        have predicted through them since the image was taken): none for ``te < 0`` or
+        within the present step, None when ``te`` is older than the log."""
+        log = self._log
+        if te < 0.0 or log[-1][0] < te - 1e-9:
+            return []
+        if log[0][0] > te + 1e-9:
+            return None
+        return [entry for entry in log if entry[0] >= te - 1e-9]
+
+    @staticmethod
+    def _predict_through(axis, inputs, h: float) -> None:
+        """A filter just reset at an exposure time, predicted to now through ``inputs``."""
+        if isinstance(axis, ManoeuvreIMM):
+            delayed.fast_forward(axis, len(inputs) * h, delayed.input_effect(inputs, h),
+                                 delayed.input_noise(len(inputs), h, axis.sigma_u))
+            return
+        for u in inputs:
+            axis.predict(u, h)
 
     def _low_pass(self, h: float) -> None:
         """With ``kf_output_tau`` > 0 the estimated ``e'`` and ``a_t`` through the first-order
