@@ -54,6 +54,12 @@ components:
       Iyy: 0.008625      # +15 %
       Izz: 0.01495       # +15 %
       z0: 0.1
+      # the idealized airframe of the paper's model: ideal motors and the OS4's drag
+      # (configs/parts/realistic.yaml: the Quadrotor's defaults, 30 ms and 0.2 N.s/m)
+      motor_tau: 0.0
+      kftx: 5.567e-4
+      kfty: 5.567e-4
+      kftz: 6.354e-4
       gps_pos_noise: 0.02
       gps_vel_noise: 0.02
       imu_att_noise: 0.001
@@ -98,6 +104,10 @@ components:
       track_nav: 1
   controller:
     fmu: SlidingModeController
+    parameters:        # the nominal drag: the plant's above
+      kftx: 5.567e-4
+      kfty: 5.567e-4
+      kftz: 6.354e-4
 
 connections:
   # the camera sees the true poses

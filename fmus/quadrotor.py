@@ -12,14 +12,19 @@ R = Rz(psi) Ry(theta) Rx(phi). Rotor 1 sits on -y (right), 2 on +x (front), 3 on
 Dynamics (eq 6), with the errata resolved as in docs/conventions.md ("The paper's errata and
 how each is resolved"):
 
-    m xi''   = R (0, 0, U1) - diag(kft) xi' - (0, 0, m g) + f_dist              (eq 6-8)
+    m xi''   = R (0, 0, U1) - diag(kft) (xi' - v_wind) - (0, 0, m g) + f_dist   (eq 6-8)
     J Omega' = (U2, U3, U4) - Omega x J Omega - Omega x (0, 0, Jr Wr)
                - diag(kfa) Omega |Omega| + tau_dist,   Wr = -w1 + w2 - w3 + w4   (eq 6-7)
     (phi, theta, psi)' = E(phi, theta) Omega                                    (eq 5, 7)
 
-Since eq (3) already carries the arm length l in U2 and U3, the torque is U2 itself: the b1 =
-l/Ixx of eq (7) becomes 1/Ixx (the l is not applied twice). The ground is the plane z = 0:
-the vehicle rests there (all velocities zero) while the thrust does not lift its weight.
+The drag is linear in the velocity relative to the air, ``xi' - v_wind`` (inputs ``wind_x
+wind_y wind_z``, 0 in still air): a rotor's drag (blade flapping and induced drag) is linear
+in its airspeed, about 0.1-0.3 N s/m for a quadrotor of this size (the defaults: 0.2); the
+Wind FMU gives the air's velocity, and this one term is the whole aerodynamic force, in still
+air and in wind (docs/wind.md). Since eq (3) already carries the arm length l in U2 and U3,
+the torque is U2 itself: the b1 = l/Ixx of eq (7) becomes 1/Ixx (the l is not applied
+twice). The ground is the plane z = 0: the vehicle rests there (all velocities zero) while
+the thrust does not lift its weight.
 """
 
 from __future__ import annotations
@@ -47,8 +52,12 @@ VARIABLES = (
     *inputs("commanded rotor speed", "w1 w2 w3 w4", "rad/s"),
     *inputs("external force disturbance, inertial frame", "fdx fdy fdz", "N"),
     *inputs("external torque disturbance, body frame", "tdx tdy tdz", "N.m"),
+    *inputs("wind velocity, inertial frame: the drag acts on the velocity relative to it "
+            "(0: still air)", "wind_x wind_y wind_z", "m/s"),
     *airframe_parameters(rotor_note="inputs are clipped"),
-    Var("motor_tau", PARAMETER, 0.0, "first-order motor time constant, 0 = ideal motors", "s"),
+    Var("motor_tau", PARAMETER, 0.03,
+        "first-order motor time constant (a small brushless motor: 20-50 ms), 0 = ideal motors",
+        "s"),
     Var("x0", PARAMETER, 0.0, "initial position x", "m"),
     Var("y0", PARAMETER, 0.0, "initial position y", "m"),
     Var("z0", PARAMETER, 0.1, "initial altitude z (up)", "m"),
@@ -145,7 +154,7 @@ class QuadrotorModel(Model):
         self._sensors = None  # (output, truth, sigma) once the noise parameters are final
         self._constants = (self.m, self.Ixx, self.Iyy, self.Izz, self.Jr, self.kftx, self.kfty,
                            self.kftz, self.kfax, self.kfay, self.kfaz, self.g)  # fmt: skip
-        self._disturbance = (self.fdx, self.fdy, self.fdz, self.tdx, self.tdy, self.tdz)
+        self._disturbance = self._forces()
         z0 = self.z0
         self._state = (self.x0, self.y0, z0, 0.0, 0.0, 0.0,
                        self.phi0, self.theta0, self.psi0, 0.0, 0.0, 0.0)  # fmt: skip
@@ -170,8 +179,13 @@ class QuadrotorModel(Model):
         return _plant.derivatives(tuple(s), (U1, U2, U3, U4, Wr), self._constants,
                                   self._disturbance)  # fmt: skip
 
+    def _forces(self):
+        """The disturbance and the wind, as the kernel takes them (fmus.kernels.plant)."""
+        return (self.fdx, self.fdy, self.fdz, self.tdx, self.tdy, self.tdz,
+                self.wind_x, self.wind_y, self.wind_z)  # fmt: skip
+
     def step(self, t: float, dt: float) -> None:
-        self._disturbance = (self.fdx, self.fdy, self.fdz, self.tdx, self.tdy, self.tdz)
+        self._disturbance = self._forces()
         s, motor, self._landed, U1, status = _plant.advance(
             self._state,
             self._motor,

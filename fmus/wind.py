@@ -1,5 +1,5 @@
-"""Wind on the airframe: a mean wind, Dryden turbulence and a discrete 1-cosine gust, and the
-linear aerodynamic drag force they make on the UAV.
+"""Wind: a mean wind, Dryden turbulence and a discrete 1-cosine gust, the velocity of the air
+at the UAV (its outputs ``wx wy wz``, the Quadrotor's inputs ``wind_x wind_y wind_z``).
 
 Conventions. The inertial frame is the plant's (x, y horizontal, **z up**). The mean wind of
 speed ``wind_speed`` W >= 0 blows **towards** the direction ``wind_direction`` chi in the x-y
@@ -10,14 +10,10 @@ e_v = (-sin chi, cos chi, 0), w up e_w = (0, 0, 1). The wind velocity (outputs w
     v_wind = (W + u_g + g(t) cos delta) e_u + (v_g + g(t) sin delta) e_v + w_g e_w
 
 with (u_g, v_g, w_g) the turbulence, g(t) the gust and delta = ``gust_direction`` (relative to
-the mean wind: 0 is a gust along it). The force on the airframe (outputs fdx, fdy, fdz, to be
-connected to the Quadrotor's inputs of the same names) is linear drag on the air-relative
-velocity, like the plant's own ``kftx`` term:
-
-    F = K (v_wind - v_uav),  K = diag(k_drag, k_drag, k_drag_z)
-
-The Quadrotor keeps its own still-air drag -diag(kft) v_uav (kft ~ 6e-4 N.s/m, negligible
-against k_drag): the total is K v_wind - (K + diag(kft)) v_uav.
+the mean wind: 0 is a gust along it). The force the wind makes is the Quadrotor's: its drag is
+linear in the velocity relative to the air, ``F = -diag(kft) (v_uav - v_wind)`` (its
+``kftx kfty kftz``, 0.2 N.s/m by default: the rotors' drag), one model in still air and in
+wind; this FMU gives the air's velocity only.
 
 Dryden turbulence (MIL-F-8785C, atmospheric disturbances; the same forms in MIL-HDBK-1797,
 which writes the lateral and vertical scale lengths as 2 L_v and 2 L_w). Frozen field: the
@@ -62,10 +58,9 @@ and held):
 
 A = ``gust_amplitude`` (the peak, at t0 + d/2), t0 = ``gust_start``, d = ``gust_length``.
 
-Timing: the outputs after the step from t to t + dt are the wind at t + dt and the force with
-the UAV velocity held over the step (the input at t): no direct feedthrough, so the loop UAV ->
-Wind -> UAV has one communication step (1 ms) of delay. With every intensity, the gust and the
-mean wind 0 the wind is exactly zero and the force is -K v_uav.
+Timing: the outputs after the step from t to t + dt are the wind at t + dt (no input: the
+Quadrotor, downstream, takes it in the same step, held over its step). With every intensity,
+the gust and the mean wind 0 the wind is exactly zero (still air).
 """
 
 from __future__ import annotations
@@ -77,7 +72,6 @@ from .model import (
     PARAMETER,
     Model,
     Var,
-    inputs,
     outputs,
     require,
     require_non_negative,
@@ -85,7 +79,6 @@ from .model import (
 )
 
 VARIABLES = (
-    *inputs("UAV velocity, inertial frame", "vx vy vz", "m/s"),
     Var("wind_speed", PARAMETER, 0.0, "mean wind speed (>= 0)", "m/s"),
     Var(
         "wind_direction",
@@ -111,10 +104,7 @@ VARIABLES = (
         "direction the gust blows to, relative to wind_direction (0: along the mean wind)",
         "rad",
     ),  # fmt: skip
-    Var("k_drag", PARAMETER, 0.2, "horizontal linear drag: F = k (v_wind - v_uav)", "N.s/m"),
-    Var("k_drag_z", PARAMETER, 0.2, "vertical linear drag: F = k (v_wind - v_uav)", "N.s/m"),
     Var("seed", PARAMETER, 0, "seed of the turbulence", type=int),
-    *outputs("aerodynamic force on the airframe, inertial frame", "fdx fdy fdz", "N"),
     *outputs("wind velocity, inertial frame", "wx wy wz", "m/s"),
 )
 
@@ -206,16 +196,14 @@ def gust(t: float, start: float, length: float, amplitude: float) -> float:
 
 
 class WindModel(Model):
-    """Mean wind + Dryden turbulence (exact discretization) + 1-cosine gust, and the linear
-    drag force on the UAV (see the module docstring)."""
+    """Mean wind + Dryden turbulence (exact discretization) + 1-cosine gust: the velocity of
+    the air (see the module docstring)."""
 
-    description = "Wind: mean, Dryden turbulence (MIL-F-8785C), 1-cosine gust; drag force"
+    description = "Wind: mean, Dryden turbulence (MIL-F-8785C), 1-cosine gust"
     VARIABLES = VARIABLES
 
     def initialize(self) -> None:
-        require_non_negative(
-            self, "wind_speed", "sigma_u", "sigma_v", "sigma_w", "k_drag", "k_drag_z"
-        )
+        require_non_negative(self, "wind_speed", "sigma_u", "sigma_v", "sigma_w")
         require_positive(self, "L_u", "L_v", "L_w", "V_ref", "gust_length")
         for name in ("wind_direction", "gust_start", "gust_amplitude", "gust_direction"):
             value = getattr(self, name)
@@ -246,6 +234,3 @@ class WindModel(Model):
         self.wx = along * c - lateral * s
         self.wy = along * s + lateral * c
         self.wz = w
-        self.fdx = self.k_drag * (self.wx - self.vx)
-        self.fdy = self.k_drag * (self.wy - self.vy)
-        self.fdz = self.k_drag_z * (self.wz - self.vz)

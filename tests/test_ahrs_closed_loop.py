@@ -13,9 +13,9 @@ import pytest
 from fmus.attitude_estimator import AttitudeEstimatorModel
 from fmus.controller import SlidingModeControllerModel
 from fmus.quadrotor import QuadrotorModel
-from tests.helpers.closed_loop import closed_loop, feed, feed_ahrs
+from tests.helpers.closed_loop import DRAG_OS4, IDEAL_AIRFRAME, closed_loop, feed, feed_ahrs
 
-PLANT = {"z0": 5.0, "gps_pos_noise": 0.02, "gps_vel_noise": 0.02, "seed": 0}
+PLANT = {"z0": 5.0, "gps_pos_noise": 0.02, "gps_vel_noise": 0.02, "seed": 0, **IDEAL_AIRFRAME}
 G = 9.81
 
 
@@ -52,7 +52,7 @@ def test_the_gyro_bias_estimate_is_the_plants_gyro_bias():
     ahrs = AttitudeEstimatorModel()
     feed_ahrs(ahrs, plant)
     ahrs.initialize()
-    controller = SlidingModeControllerModel()
+    controller = SlidingModeControllerModel(**DRAG_OS4)
     feed(controller, plant, (0.0, 0.0, 5.0), 0.0, ahrs)
     controller.initialize()
     h = 1e-3

@@ -317,6 +317,6 @@ def test_the_wind_part_records_what_the_paper_scenario_records():
     assert wind["interval"] == scenario["interval"]
     assert wind["variables"][: len(scenario["variables"])] == scenario["variables"]
     system = load("configs/paper_wind_pid.yaml")
-    assert {"wind.fdx -> uav.fdx", "uav.vx -> wind.vx"} <= {
+    assert {"wind.wx -> uav.wind_x", "wind.wz -> uav.wind_z"} <= {
         f"{c.source.full} -> {c.target.full}" for c in system.connections
     }

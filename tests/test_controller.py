@@ -14,6 +14,7 @@ from fmus.quadrotor import QuadrotorModel
 from orchestrator.errors import SlaveError
 from orchestrator.fmi.slave import Slave
 from quadtrack import simulate_single
+from tests.helpers.closed_loop import REALISTIC
 from tests.helpers.closed_loop import closed_loop as run_closed_loop
 
 M, G, B, L, D = 0.65, 9.81, 3.13e-5, 0.23, 7.5e-7
@@ -245,6 +246,15 @@ def test_closed_loop_through_the_fmus_matches_in_process(fmu):
         for s in (plant, ctl):
             s.terminate()
             s.free()
-    reference = closed_loop(n * dt, target)
+    reference = closed_loop(n * dt, target, plant=REALISTIC)  # the FMUs' defaults
     assert np.max(np.abs(np.array(z) - reference[:, 3])) < 1e-9
     assert z[-1] > 3.0
+
+
+def test_the_realistic_airframe_hovers_and_steps():
+    """The Quadrotor's defaults (30 ms motor lag, 0.2 N.s/m of rotor drag on the
+    air-relative velocity) with the controller's nominal model the same: hover held, a 5 m
+    step converges without overshoot beyond 5 %."""
+    rows = closed_loop(15.0, (5.0, 0.0, 5.0), plant={"z0": 5.0, **REALISTIC})
+    assert rows[:, 1].max() < 5.25 and abs(rows[-1, 1] - 5.0) < 0.02
+    assert np.abs(rows[:, 3] - 5.0).max() < 0.05

@@ -79,10 +79,12 @@ def test_the_kernels_copies_of_the_kinematics_agree_to_the_last_bit(build):
             kinematics.euler_rates(phi, theta, p, q, r)
         )
         assert _bits([kernel_smc.wrap_angle(a)]) == _bits([kinematics.wrap_angle(a)])
-        # the accelerometer's R^T f: drag and a disturbance (no thrust, not landed)
+        # the accelerometer's R^T f: the drag on the velocity relative to the wind (p, q, r
+        # as the velocity, the wind (0.1 a, -0.2 a, 0.3)) and a disturbance (no thrust)
         state = (0.0, 0.0, 1.0, p, q, r, phi, theta, psi, 0.0, 0.0, 0.0)
-        dist = (a, -a, 0.5 * a, 0.0, 0.0, 0.0)
-        force = ((-0.3 * p + a) / 1.0, (-0.4 * q + -a) / 1.0, (-0.5 * r + 0.5 * a) / 1.0)
+        dist = (a, -a, 0.5 * a, 0.0, 0.0, 0.0, 0.1 * a, -0.2 * a, 0.3)
+        force = ((-0.3 * (p - 0.1 * a) + a) / 1.0, (-0.4 * (q - -0.2 * a) + -a) / 1.0,
+                 (-0.5 * (r - 0.3) + 0.5 * a) / 1.0)  # fmt: skip
         expected = kinematics.apply_transpose(kinematics.rotation_zyx(phi, theta, psi), force)
         got = kernel_plant.specific_force(state, 0.0, c, dist, False)
         # (+ U1 / m: the thrust along z_body, 0 here)

@@ -166,4 +166,6 @@ def test_incompatible_swapped_controller_names_every_mismatch(tmp_path):
     assert "type mismatch: controller.w1 is Integer, uav.w1 is Real" in text
     for name in ("ddx_d", "ddy_d", "ddz_d"):  # the feedforward inputs it lacks
         assert f"component controller has no variable '{name}'" in text
-    assert len(problems) == 6, text
+    for name in ("kftx", "kfty", "kftz"):  # the nominal drag the scenario sets
+        assert f"controller.parameters.{name}" in text or f"'{name}'" in text
+    assert len(problems) == 9, text

@@ -60,7 +60,7 @@ def test_hover_holds_position_and_attitude(fmu):
 
 
 def test_free_fall_matches_linear_drag_solution_then_rests(fmu):
-    z0, kftz = 10.0, 6.354e-4
+    z0, kftz = 10.0, 0.2  # the default rotor drag: landing at 1.54 s
     result = simulate_single(
         fmu("Quadrotor"),
         stop_time=2.0,
@@ -248,3 +248,20 @@ print("z", simulate_single(fmu, stop_time=0.01, outputs=["z"])["z"][-1])
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("caught") == 2 and "z " in done.stdout
+
+
+def test_the_default_motors_lag_by_30_ms_and_the_rotor_limits_bound_the_thrust(fmu):
+    """A step command from rest at 1 ms: w_actual = w_cmd (1 - exp(-(t - 1 ms) / 0.03)) (the
+    first-order lag, solved exactly), through FMI; a command beyond w_max is clipped to it,
+    and the thrust to 4 b w_max^2 = 12.8 N."""
+    result = simulate_single(
+        fmu("Quadrotor"), stop_time=0.2, step=1e-3, start_values={"z0": 0.0},
+        inputs=lambda t: rotors(*((200.0, 200.0, 200.0, 400.0) if t > 5e-4 else (0.0,) * 4)),
+        outputs=["w1_actual", "w4_actual", "U1"],
+    )  # fmt: skip
+    t = np.maximum(result["time"] - 1e-3, 0.0)
+    np.testing.assert_allclose(result["w1_actual"], 200.0 * -np.expm1(-t / 0.03), rtol=1e-12)
+    np.testing.assert_allclose(result["w4_actual"], 320.0 * -np.expm1(-t / 0.03), rtol=1e-12)
+    full = simulate_single(fmu("Quadrotor"), stop_time=0.5, step=1e-3, start_values={"z0": 0.0},
+                           inputs=rotors(1e3, 1e3, 1e3, 1e3), outputs=["U1"])  # fmt: skip
+    assert full["U1"][-1] == pytest.approx(4 * 3.13e-5 * 320.0**2, rel=1e-6)

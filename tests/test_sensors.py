@@ -45,6 +45,7 @@ def _manoeuvre(steps=400, **values):
     values = {"z0": 2.0, "seed": 11, "gps_pos_noise": 0.02, "gps_vel_noise": 0.02,
               "imu_att_noise": 1e-3, "imu_rate_noise": 5e-3, "alt_noise": 0.02,
               "imu_acc_noise": 0.05, "gps_denied_from": 0.25, "gps_denied_mode": 1,
+              "motor_tau": 0.0, "kftx": 5.567e-4, "kfty": 5.567e-4, "kftz": 6.354e-4,
               "w1": W, "w2": W, "w3": W, "w4": W} | values  # fmt: skip
     p = QuadrotorModel(**values)
     p.initialize()

@@ -1,6 +1,7 @@
-"""The Wind FMU: parameter checks, the mean wind, the 1-cosine gust and the drag force against
-their closed forms, the Dryden spectra and variances of the turbulence (Welch estimate of a
-long series of the pure class), determinism, and the FMU through FMI against the pure class."""
+"""The Wind FMU: parameter checks, the mean wind and the 1-cosine gust against their closed
+forms, the Dryden spectra and variances of the turbulence (Welch estimate of a long series of
+the pure class), determinism, and the FMU through FMI against the pure class; the force it
+makes is the Quadrotor's drag on the air-relative velocity (its closed form, pure and FMI)."""
 
 import math
 
@@ -13,14 +14,13 @@ from fmus.wind import WindModel, incomplete_gamma_p
 from orchestrator.errors import SlaveError
 from quadtrack import simulate_single
 
-OUTPUTS = ["fdx", "fdy", "fdz", "wx", "wy", "wz"]
+OUTPUTS = ["wx", "wy", "wz"]
 TURBULENCE = dict(sigma_u=1.2, sigma_v=0.9, sigma_w=0.6, L_u=6.0, L_v=4.0, L_w=3.0, V_ref=5.0)
 
 
-def run_model(stop_time, dt=1e-3, velocity=(0.0, 0.0, 0.0), **params):
+def run_model(stop_time, dt=1e-3, **params):
     """The outputs of the pure class after every step, as arrays (and ``time``)."""
     wind = WindModel(**params)
-    wind.vx, wind.vy, wind.vz = velocity
     wind.initialize()
     n = int(round(stop_time / dt))
     rows = np.empty((n + 1, len(OUTPUTS)))
@@ -65,7 +65,7 @@ def test_fmu_validates(fmu):
 @pytest.mark.parametrize(
     "name, value",
     [("wind_speed", -1.0), ("sigma_u", -0.1), ("sigma_w", math.nan), ("L_v", 0.0),
-     ("V_ref", 0.0), ("gust_length", 0.0), ("k_drag", -1.0), ("k_drag_z", math.inf),
+     ("V_ref", 0.0), ("gust_length", 0.0), ("sigma_v", math.inf),
      ("wind_direction", math.inf), ("gust_amplitude", math.nan)],
 )  # fmt: skip
 def test_bad_parameter_fails_initialization_naming_it(name, value):
@@ -79,27 +79,48 @@ def test_bad_parameter_through_fmi_names_it(fmu):
         simulate_single(fmu("Wind"), stop_time=0.01, start_values={"L_u": -5.0})
 
 
-def test_everything_off_is_zero_wind_and_still_air_drag():
-    v = (1.5, -0.7, 0.3)
-    r = run_model(0.5, velocity=v, k_drag=0.3, k_drag_z=0.4)
-    for name in ("wx", "wy", "wz"):
-        assert np.all(r[name] == 0.0)
-    assert np.all(r["fdx"] == -0.3 * 1.5) and np.all(r["fdy"] == 0.3 * 0.7)
-    assert np.all(r["fdz"] == -0.4 * 0.3)
-    r = run_model(0.5, k_drag=0.3)  # a UAV at rest: no force at all
+def test_everything_off_is_still_air():
+    r = run_model(0.5)
     for name in OUTPUTS:
         assert np.all(r[name] == 0.0)
 
 
-def test_mean_wind_blows_towards_its_direction_and_drags():
-    speed, chi, v = 3.0, 2.0, (0.4, 1.1, -0.2)
-    r = run_model(0.2, velocity=v, wind_speed=speed, wind_direction=chi, k_drag=0.25)
+def test_mean_wind_blows_towards_its_direction():
+    speed, chi = 3.0, 2.0
+    r = run_model(0.2, wind_speed=speed, wind_direction=chi)
     np.testing.assert_allclose(r["wx"], speed * math.cos(chi), rtol=0, atol=1e-15)
     np.testing.assert_allclose(r["wy"], speed * math.sin(chi), rtol=0, atol=1e-15)
     assert np.all(r["wz"] == 0.0)
-    np.testing.assert_allclose(r["fdx"], 0.25 * (speed * math.cos(chi) - v[0]), atol=1e-15)
-    np.testing.assert_allclose(r["fdy"], 0.25 * (speed * math.sin(chi) - v[1]), atol=1e-15)
-    np.testing.assert_allclose(r["fdz"], 0.2 * (0.0 - v[2]), atol=1e-15)
+
+
+def drifting(wind, kft, steps=3000, dt=1e-3):
+    """A Quadrotor with its rotors holding the weight level (no thrust tilt) in a steady
+    wind: its horizontal velocity after each step (pure class)."""
+    from fmus.quadrotor import QuadrotorModel
+
+    w = math.sqrt(0.65 * 9.81 / (4 * 3.13e-5))
+    plant = QuadrotorModel(z0=10.0, motor_tau=0.0, kftx=kft, kfty=kft, kftz=kft,
+                           w1=w, w2=w, w3=w, w4=w, wind_x=wind[0], wind_y=wind[1])  # fmt: skip
+    plant.initialize()
+    out = []
+    for k in range(steps):
+        plant.step(k * dt, dt)
+        out.append((plant.vx, plant.vy, plant.acc_x, plant.acc_y))
+    return np.array(out)
+
+
+def test_the_wind_acts_through_the_plants_drag_on_the_air_relative_velocity():
+    """A level quadrotor in a steady wind drifts with it: m v' = kft (w - v), so
+    v = w (1 - exp(-kft t / m)) (the closed form); the accelerometer reads that drag, and in
+    still air nothing moves."""
+    kft, wind = 0.2, (3.0, -1.5)
+    v = drifting(wind, kft)
+    t = np.arange(1, len(v) + 1) * 1e-3
+    for i in (0, 1):
+        np.testing.assert_allclose(v[:, i], wind[i] * -np.expm1(-kft * t / 0.65), rtol=1e-9)
+    # the MEMS accelerometer sees the drag (its bias and noise aside: 3 mg, 0.06 m/s2)
+    assert np.mean(v[-500:, 2]) == pytest.approx(kft * (wind[0] - v[-1, 0]) / 0.65, abs=0.05)
+    assert np.all(drifting((0.0, 0.0), kft)[:, :2] == 0.0)
 
 
 def test_one_cosine_gust_against_its_closed_form():
@@ -180,12 +201,10 @@ def test_turbulence_is_reproduced_by_its_seed_and_exact_at_any_step():
 
 def test_fmu_matches_the_pure_class(fmu):
     params = dict(TURBULENCE, wind_speed=3.0, wind_direction=0.7, gust_start=0.1,
-                  gust_length=0.2, gust_amplitude=2.0, gust_direction=-0.3, k_drag=0.3,
-                  k_drag_z=0.1, seed=9)  # fmt: skip
-    v = {"vx": 0.5, "vy": -0.25, "vz": 0.125}
+                  gust_length=0.2, gust_amplitude=2.0, gust_direction=-0.3, seed=9)  # fmt: skip
     r = simulate_single(fmu("Wind"), stop_time=0.5, step=1e-3, start_values=params,
-                        inputs=v, outputs=OUTPUTS)  # fmt: skip
-    p = run_model(0.5, velocity=(v["vx"], v["vy"], v["vz"]), **params)
+                        outputs=OUTPUTS)  # fmt: skip
+    p = run_model(0.5, **params)
     for name in OUTPUTS:
         np.testing.assert_allclose(r[name], p[name], rtol=0, atol=1e-12, err_msg=name)
     assert np.ptp(r["wz"]) > 0.0  # the turbulence is on
@@ -201,6 +220,16 @@ def test_paper_wind_config_adds_the_wind_to_the_paper_system():
     pairs = {(c.source.component + "." + c.source.name, c.target.component + "." + c.target.name)
              for c in system.connections}  # fmt: skip
     for axis in "xyz":
-        assert (f"uav.v{axis}", f"wind.v{axis}") in pairs
-        assert (f"wind.fd{axis}", f"uav.fd{axis}") in pairs
-    assert len(system.connections) == len(load(str(config.parent / "paper.yaml")).connections) + 6
+        assert (f"wind.w{axis}", f"uav.wind_{axis}") in pairs
+    assert len(system.connections) == len(load(str(config.parent / "paper.yaml")).connections) + 3
+
+
+def test_through_fmi_the_quadrotor_drifts_with_the_wind_as_the_pure_class(fmu):
+    w = math.sqrt(0.65 * 9.81 / (4 * 3.13e-5))
+    start = {"z0": 10.0, "motor_tau": 0.0}
+    inputs = {"w1": w, "w2": w, "w3": w, "w4": w, "wind_x": 3.0, "wind_y": -1.5}
+    r = simulate_single(fmu("Quadrotor"), stop_time=3.0, step=1e-3, start_values=start,
+                        inputs=inputs, outputs=["vx", "vy"])  # fmt: skip
+    pure = drifting((3.0, -1.5), 0.2)
+    np.testing.assert_array_equal(r["vx"][1:], pure[:, 0])
+    np.testing.assert_array_equal(r["vy"][1:], pure[:, 1])

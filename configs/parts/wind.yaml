@@ -2,7 +2,8 @@
 # ``extends: [paper.yaml, parts/wind.yaml]`` (this file alone is not a system). A 3 m/s
 # mean wind, light-to-moderate Dryden turbulence at the 20 m search and tracking altitude,
 # and a 5 m/s 1-cosine gust along the mean wind during tracking (peak at t = 82 s). The wind
-# acts on the plant through its disturbance force inputs (fmus/wind.py, docs/wind.md).
+# acts on the plant through the plant's drag on the air-relative velocity (the Wind FMU's
+# velocity is the Quadrotor's wind input; fmus/wind.py, docs/wind.md), 0.2 N.s/m.
 # The record list replaces the base's: it is paper_scenario.yaml's and the wind's
 # (tests/test_config.py checks that it keeps up with paper_scenario.yaml).
 components:
@@ -23,16 +24,16 @@ components:
       gust_start: 80.0
       gust_length: 4.0
       gust_amplitude: 5.0
-      k_drag: 0.2               # N.s/m, on the air-relative velocity (x and y)
-      k_drag_z: 0.2
+  uav:
+    parameters:               # the rotors' drag, through which the wind acts (the Quadrotor's
+      kftx: 0.2               # default; an ideal base's 5.6e-4 would let the wind act 360
+      kfty: 0.2               # times more weakly): N.s/m on the air-relative velocity
+      kftz: 0.2
 connections:
   add:
-    - uav.vx -> wind.vx
-    - uav.vy -> wind.vy
-    - uav.vz -> wind.vz
-    - wind.fdx -> uav.fdx
-    - wind.fdy -> uav.fdy
-    - wind.fdz -> uav.fdz
+    - wind.wx -> uav.wind_x
+    - wind.wy -> uav.wind_y
+    - wind.wz -> uav.wind_z
 record:
   interval: 0.01
   variables:                    # paper_scenario.yaml's list and the wind
@@ -61,5 +62,4 @@ record:
     - controller.phi_ref
     - controller.theta_ref
     - controller.S_*
-    - wind.fd?
     - wind.w?

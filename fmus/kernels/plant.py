@@ -20,8 +20,8 @@ State = tuple[float, float, float, float, float, float, float, float, float, flo
 Constants = tuple[
     float, float, float, float, float, float, float, float, float, float, float, float
 ]
-#: fdx fdy fdz tdx tdy tdz
-Disturbance = tuple[float, float, float, float, float, float]
+#: fdx fdy fdz tdx tdy tdz, then the wind velocity wx wy wz (the air's, inertial)
+Disturbance = tuple[float, float, float, float, float, float, float, float, float]
 Wrench = tuple[float, float, float, float, float]
 
 #: OK, or why :func:`advance` stopped: a non-finite state, the Euler singularity
@@ -81,12 +81,13 @@ def derivatives(s: State, wr: Wrench, c: Constants, dist: Disturbance) -> State:
     _, _, _, vx, vy, vz, phi, theta, psi, p, q, r = s
     U1, U2, U3, U4, Wr = wr
     m, Ixx, Iyy, Izz, Jr, kftx, kfty, kftz, kfax, kfay, kfaz, g = c
-    fdx, fdy, fdz, tdx, tdy, tdz = dist
-    ux, uy, uz = thrust_direction(phi, theta, psi)  # (eq 8) third column of R
-    # (eq 6-7) translation: thrust, linear drag, gravity, disturbance
-    ax = (ux * U1 - kftx * vx + fdx) / m
-    ay = (uy * U1 - kfty * vy + fdy) / m
-    az = (uz * U1 - kftz * vz + fdz) / m - g
+    fdx, fdy, fdz, tdx, tdy, tdz, wx, wy, wz = dist
+    ux, uy, uz = thrust_direction(phi, theta, psi)  # (eq 6-8) third column of R
+    # (eq 6-7) translation: thrust, linear drag on the air-relative velocity (the rotors'
+    # drag; still air: wx = wy = wz = 0, the printed -kft xi'), gravity, disturbance
+    ax = (ux * U1 - kftx * (vx - wx) + fdx) / m
+    ay = (uy * U1 - kfty * (vy - wy) + fdy) / m
+    az = (uz * U1 - kftz * (vz - wz) + fdz) / m - g
     # (eq 6-7) rotation: J W' = tau - W x JW - W x (0,0,Jr Wr) - kfa W|W| (errata: physics)
     dp = ((Iyy - Izz) * q * r - Jr * Wr * q - kfax * p * abs(p) + U2 + tdx) / Ixx
     dq = ((Izz - Ixx) * p * r + Jr * Wr * p - kfay * q * abs(q) + U3 + tdy) / Iyy
@@ -262,7 +263,7 @@ def specific_force(
 ) -> tuple[float, float, float]:
     """What an accelerometer at the centre of mass measures, body frame (m/s2)::
 
-        f = R^T (xi'' + g e3) = R^T (R (0, 0, U1) - diag(kft) xi' + f_dist) / m   (eq 6-8)
+        f = R^T (xi'' + g e3) = R^T (R (0, 0, U1) - diag(kft) (xi' - v_wind) + f_dist) / m (eq 6-8)
 
     i.e. every force but gravity, per unit mass: (0, 0, U1/m) plus the drag and the
     disturbance rotated into the body frame. At rest on the ground the ground's reaction
@@ -274,9 +275,9 @@ def specific_force(
     if landed:
         fx, fy, fz = 0.0, 0.0, g
     else:
-        fx = (-c[5] * vx + dist[0]) / m
-        fy = (-c[6] * vy + dist[1]) / m
-        fz = (-c[7] * vz + dist[2]) / m
+        fx = (-c[5] * (vx - dist[6]) + dist[0]) / m
+        fy = (-c[6] * (vy - dist[7]) + dist[1]) / m
+        fz = (-c[7] * (vz - dist[8]) + dist[2]) / m
     cf, sf = math.cos(phi), math.sin(phi)
     ct, st = math.cos(theta), math.sin(theta)
     cp, sp = math.cos(psi), math.sin(psi)

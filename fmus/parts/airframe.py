@@ -1,6 +1,11 @@
 """The quadrotor's physical constants as FMI parameters: one table for the plant and for the
 controllers' nominal models: Bouabdallah's OS4 set (docs/conventions.md, "Default numbers
-and where they come from").
+and where they come from"), but for the translational drag: the rotors' drag, linear in the
+velocity relative to the air, 0.2 N s/m (a quadrotor of this size has 0.1-0.3; the OS4's
+5.567e-4 and 6.354e-4, which configs/paper_scenario.yaml keeps, make a 0.65 kg vehicle coast
+for twenty minutes). The rotor limits bound the thrust to ``4 b [w_min^2, w_max^2]`` = 0 to
+12.8 N (1.75 times the weight of the paper's plant, 15 % heavier than 0.65 kg) and the roll
+and pitch torques to ``l b (w_max^2 - w_min^2)`` = 0.74 N m.
 
 The plant (``Quadrotor``) and a controller (``SlidingModeController``, ``PidController``)
 carry the same names, so that a +/-15 % mismatch between them is a parameter change.
@@ -23,9 +28,9 @@ CONSTANTS = (
     ("kfax", 5.567e-4, "aerodynamic friction about x_body", "N.m.s2"),
     ("kfay", 5.567e-4, "aerodynamic friction about y_body", "N.m.s2"),
     ("kfaz", 6.354e-4, "aerodynamic friction about z_body", "N.m.s2"),
-    ("kftx", 5.567e-4, "translational drag along x", "N.s/m"),
-    ("kfty", 5.567e-4, "translational drag along y", "N.s/m"),
-    ("kftz", 6.354e-4, "translational drag along z", "N.s/m"),
+    ("kftx", 0.2, "translational drag along x, on the air-relative velocity", "N.s/m"),
+    ("kfty", 0.2, "translational drag along y, on the air-relative velocity", "N.s/m"),
+    ("kftz", 0.2, "translational drag along z, on the air-relative velocity", "N.s/m"),
 )
 
 

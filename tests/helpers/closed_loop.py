@@ -3,12 +3,22 @@ bench of the controller tests. The controller sees the plant's sensors; the erro
 target point minus the GPS position (eq 12-15 convention). With ``ahrs`` (the parameters of
 an AttitudeEstimator, ``{}`` for its defaults) the controller's attitude and rates come from
 the estimator, fed by the plant's MEMS gyroscope, accelerometer, magnetometer and GPS
-velocity, instead of the plant's ideal AHRS (``imu_*``)."""
+velocity, instead of the plant's ideal AHRS (``imu_*``). The airframe is the idealized one
+of the paper's model (:data:`IDEAL_AIRFRAME`: ideal motors, the OS4's drag, for the plant
+and the controller's nominal model) unless ``plant`` and ``controller`` say otherwise: the
+controller tests' numbers (docs/control.md) are of it; ``REALISTIC`` flies the Quadrotor's
+defaults (30 ms motor lag, 0.2 N.s/m of rotor drag)."""
 
 import numpy as np
 
 from fmus.attitude_estimator import AttitudeEstimatorModel
 from fmus.quadrotor import QuadrotorModel
+
+#: the paper's model airframe (configs/paper_scenario.yaml): ideal motors, the OS4's drag
+DRAG_OS4 = {"kftx": 5.567e-4, "kfty": 5.567e-4, "kftz": 6.354e-4}
+IDEAL_AIRFRAME = {"motor_tau": 0.0, **DRAG_OS4}
+#: the Quadrotor's and the controllers' defaults
+REALISTIC = {"motor_tau": 0.03, "kftx": 0.2, "kfty": 0.2, "kftz": 0.2}
 
 
 def feed(c, p, target, psi_d=0.0, ahrs=None):
@@ -39,14 +49,15 @@ def closed_loop(
 ):  # fmt: skip
     """Run ``seconds``; rows ``t x y z psi U2 U3 U4`` after every step, and with ``ahrs``
     also the estimator's errors ``phi theta psi`` (estimate minus truth, rad)."""
-    p = QuadrotorModel(**(plant or {}))
+    p = QuadrotorModel(**{**IDEAL_AIRFRAME, **(plant or {})})
     p.initialize()
     a = None
     if ahrs is not None:
         a = AttitudeEstimatorModel(**ahrs)
         feed_ahrs(a, p)
         a.initialize()
-    c = controller_class(**(controller or {}))
+    drag = {k: v for k, v in {**IDEAL_AIRFRAME, **(plant or {})}.items() if k in DRAG_OS4}
+    c = controller_class(**{**drag, **(controller or {})})  # the nominal drag: the plant's
     feed(c, p, target, psi_d, a)
     c.initialize()
     rows = []
