@@ -43,7 +43,31 @@ parameters:
   camera_mount_z:
     description: the camera's z in the body frame (z up; below the centre of mass < 0)
     # the estimator's cam_offset is the camera's distance below the centre of mass: -cam_z
-    bind: [camera.cam_z, {to: vision.cam_offset, factor: -1.0}]
+    bind: [camera.cam_z, {to: vision.cam_offset, factor: -1.0}, guidance.cam_z]
+  # The camera's pinhole intrinsics (eq 33) as the estimating side knows them: the vision
+  # estimator's and the guidance's (its footprint, fmus/parts/coverage.py); here the Camera's
+  # own, configs/parts/realistic.yaml binds its calibrated cal_* instead.
+  camera_f:
+    description: focal length
+    bind: [camera.f, vision.f, guidance.f]
+  camera_kx:
+    description: pixels per metre along u (x_cam)
+    bind: [camera.kx, vision.kx, guidance.kx]
+  camera_ky:
+    description: pixels per metre along n (y_cam)
+    bind: [camera.ky, vision.ky, guidance.ky]
+  camera_u0:
+    description: principal point u
+    bind: [camera.u0, vision.u0, guidance.u0]
+  camera_n0:
+    description: principal point n
+    bind: [camera.n0, vision.n0, guidance.n0]
+  camera_width:
+    description: image width [px]
+    bind: [camera.width, vision.width, guidance.width]
+  camera_height:
+    description: image height [px]
+    bind: [camera.height, vision.height, guidance.height]
 
 components:
   uav:
@@ -102,6 +126,10 @@ components:
       # and altimeter (dez = -vz from the altitude filter instead of the GPS of
       # track_dez_source 1), the feedforward ddx_d ddy_d from the target's estimate.
       track_nav: 1
+      # the no-descent rule's footprint and the search circle from the Camera's r_cca and
+      # r_cca_level (its true pose; configs/parts/realistic.yaml: from the estimated attitude
+      # and the altimeter, footprint_source 1)
+      footprint_source: 0
   controller:
     fmu: SlidingModeController
     parameters:        # the nominal drag: the plant's above

@@ -20,6 +20,7 @@ MODELS: dict[str, str] = {
     "VisionEstimator": "vision_estimator:VisionEstimatorModel",
     "Wind": "wind:WindModel",
     "AttitudeEstimator": "attitude_estimator:AttitudeEstimatorModel",
+    "Altimeter": "altimeter:AltimeterModel",
 }
 
 

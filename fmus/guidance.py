@@ -6,9 +6,8 @@ them, which other code imports):
 * 0 CROSS: climb vertically to the cruise altitude ``z_cross`` (5 m), then fly to the search
   start point (``x_search``, ``y_search``) = (8, 7).
 * 1 SEARCH: climb to ``z_search`` (20 m) above the search centre, fly out to the circle of
-  radius R (the Camera's level coverage radius ``r_cca_level`` latched when the climb ends;
-  ``r_cca`` when that input is not positive, ``r_search`` when neither is) and follow it
-  counter-clockwise.
+  radius R (the level coverage radius latched when the climb ends, fmus/parts/coverage.py)
+  and follow it counter-clockwise.
 * 2 TRACK: vision-based tracking with the VisionEstimator's errors.
 * 3 LOST: the target was lost in TRACK: hold position and altitude (with ``track_nav`` 1 on
   the navigation, without GPS); back to TRACK if it is seen again, else after
@@ -32,9 +31,9 @@ In TRACK the errors are the VisionEstimator's while ``vis_valid``:
   entering TRACK the clip grows from 0 at ``e_h_ramp`` (soft start: the first tilt towards a
   target near the image edge would otherwise swing the camera away from it);
 * vertical ez clipped to +/- ``e_z_max`` (1.5 m), and no descent (ez <= 0 replaced by 0) while
-  the horizontal error exceeds ``centre_fraction`` (1/4) of the half-footprint (the Camera's
-  ``r_cca``, or ``z tan_half_fov`` if that is not positive): descending with the target off
-  centre shrinks the footprint and loses it;
+  the horizontal error exceeds ``centre_fraction`` (1/4) of the half-footprint (from the
+  estimated attitude and height, or the Camera's ``r_cca``: fmus/parts/coverage.py):
+  descending with the target off centre shrinks the footprint and loses it;
 * the rates dex, dey are the estimator's; dez is the estimator's (``track_dez_source`` 0) or
   ``-vz`` (1: a ground target; far less noisy than the optic flow of a 40 px target).
 
@@ -58,6 +57,7 @@ from .model import (
     require_non_negative,
     require_positive,
 )
+from .parts import coverage
 from .parts import track_navigation as nav
 from .parts.reference import toward, toward_2d
 
@@ -93,7 +93,7 @@ VARIABLES = (
     Var("x_search", PARAMETER, 8.0, "search start point / circle centre x", "m"),
     Var("y_search", PARAMETER, 7.0, "search start point / circle centre y", "m"),
     Var("z_search", PARAMETER, 20.0, "search altitude", "m"),
-    Var("r_search", PARAMETER, 9.6, "search circle radius when the r_cca input is <= 0", "m"),
+    Var("r_search", PARAMETER, 9.6, "search circle radius when no footprint is known", "m"),
     Var("v_cross", PARAMETER, 2.0, "horizontal reference speed of the cross phase", "m/s"),
     Var("v_search", PARAMETER, 2.0, "horizontal reference speed of the search phase", "m/s"),
     Var("v_climb", PARAMETER, 1.5, "vertical reference speed", "m/s"),
@@ -111,13 +111,12 @@ VARIABLES = (
         "growth rate of the horizontal clip from 0 on entering track; 0 = no ramp", "m/s"),
     Var("centre_fraction", PARAMETER, 0.25,
         "no descent while |e_h| > this fraction of the half-footprint"),
-    Var("tan_half_fov", PARAMETER, 0.48,
-        "tan of the smaller half field of view (half-footprint = z tan) if r_cca <= 0"),
     Var("lost_time", PARAMETER, 0.5, "no valid estimate this long in track: lost", "s"),
     Var("lost_hold_time", PARAMETER, 3.0, "hold this long when lost, then search again", "s"),
     Var("track_dez_source", PARAMETER, 0,
         "vertical error rate in track: 0 the estimator's, 1 -vz (ground target)", type=int),
     *nav.PARAMETERS,
+    *coverage.PARAMETERS,
     *outputs("error desired minus actual, inertial frame", "ex ey ez", "m"),
     *outputs("rate of the error, inertial frame", "dex dey dez", "m/s"),
     Var("psi_d", OUTPUT, 0.0, "desired yaw", "rad"),
@@ -140,7 +139,7 @@ class MissionGuidanceModel(Model):
         require_positive(
             self, "z_cross", "z_search", "r_search", "v_cross", "v_search", "v_climb", "a_max"
         )
-        require_positive(self, "arrive_tol", "e_h_max", "e_z_max", "tan_half_fov")
+        require_positive(self, "arrive_tol", "e_h_max", "e_z_max")
         require_non_negative(self, "confirm_time", "lost_time", "lost_hold_time", "e_h_ramp")
         require(0 < self.centre_fraction <= 1, "centre_fraction", "in (0, 1]", self.centre_fraction)
         require(self.track_mode in (0, 1, 2), "track_mode", "0, 1 or 2", self.track_mode)
@@ -168,6 +167,7 @@ class MissionGuidanceModel(Model):
         require(self.track_nav in (0, 1), "track_nav", "0 or 1", self.track_nav)
         nav.check(self)
         self._nav = nav.TrackNavigator(self) if self.track_nav == 1 else None
+        self._coverage = coverage.Coverage(self)
         self._write_reference()
         self._write_feedforward((0.0, 0.0, 0.0), 1.0)
 
@@ -193,15 +193,6 @@ class MissionGuidanceModel(Model):
         self.ez = min(max(ez, -self.e_z_max), self.e_z_max)
         self.dex, self.dey, self.dez = dex, dey, dez
         self.psi_d = self.psi_d_ref
-
-    def _search_radius(self) -> float:
-        """The search circle's radius, latched when the climb ends: the level coverage radius
-        (the tilt of the moment would change r_cca: 9.70 m instead of 9.58 m at 20 m), else
-        r_cca, else ``r_search`` when neither input is positive."""
-        for radius in (self.r_cca_level, self.r_cca):
-            if radius > 0.0:
-                return radius
-        return self.r_search
 
     def _detected(self, now: float) -> bool:
         seen = self.visible and (self.in_cca or not self.detect_require_cca)
@@ -294,9 +285,9 @@ class MissionGuidanceModel(Model):
 
     def _centred_descent(self, ex: float, ey: float, ez: float, height: float) -> float:
         """``ez``, but no descent (``ez <= 0`` -> 0) while the target is off centre: further
-        than ``centre_fraction`` of the half-footprint (``r_cca``, else ``height`` times
-        ``tan_half_fov``) from the image centre (descending would shrink the footprint)."""
-        half_footprint = self.r_cca if self.r_cca > 0.0 else height * self.tan_half_fov
+        than ``centre_fraction`` of the half-footprint (fmus/parts/coverage.py, at ``height``)
+        from the image centre (descending would shrink the footprint)."""
+        half_footprint = self._coverage.half_footprint(height, self.vis_frame)
         if math.hypot(ex, ey) > self.centre_fraction * half_footprint:
             return max(ez, 0.0)
         return ez
@@ -333,7 +324,7 @@ class MissionGuidanceModel(Model):
             )
             r[2], v[2] = toward(r[2], v[2], self.z_search, self.v_climb, a, dt)
             if r[2] == self.z_search and abs(self.z - self.z_search) < self.arrive_tol:
-                self._radius = self._search_radius()
+                self._radius = self._coverage.search_radius()  # the level coverage
                 self._stage = _OUT
         elif self._stage == _OUT:
             gx, gy = self._centre[0] + self._radius, self._centre[1]

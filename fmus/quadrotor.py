@@ -45,6 +45,7 @@ from .model import (
     require_non_negative,
     require_positive,
 )
+from .parts import gps as _gps
 from .parts import sensors as _sensors
 from .parts.airframe import airframe_parameters
 
@@ -89,7 +90,8 @@ VARIABLES = (
     ),
     Var("U1", OUTPUT, 0.0, "total thrust (eq 3)", "N"),
     Var("on_ground", OUTPUT, True, "resting on the ground plane z = 0", type=bool),
-    *outputs("GPS position", "gps_x gps_y gps_z", "m"),
+    *outputs("GPS position (its white noise, the drift; held at gps_rate)", "gps_x gps_y gps_z",
+             "m"),
     *outputs("GPS velocity", "gps_vx gps_vy gps_vz", "m/s"),
     *outputs("IMU attitude", "imu_phi imu_theta imu_psi", "rad"),
     *outputs("IMU body rates", "imu_p imu_q imu_r", "rad/s"),
@@ -101,6 +103,7 @@ VARIABLES = (
     # keep their value references
     *_sensors.PARAMETERS,
     *_sensors.OUTPUTS,
+    *_gps.PARAMETERS,  # the GPS receiver's rate and drift (fmus/parts/gps.py)
 )  # fmt: skip
 
 
@@ -162,7 +165,10 @@ class QuadrotorModel(Model):
         self._motor = tuple(self._clip(w) for w in (self.w1, self.w2, self.w3, self.w4))
         self._landed = z0 == 0.0
         _sensors.check(self.__dict__, require)
+        require_non_negative(self, *_gps.NON_NEGATIVE)
+        require_positive(self, *_gps.POSITIVE)
         self._mems = _sensors.Sensors(self.__dict__, self.seed)
+        self._gps = _gps.GpsReceiver(self.__dict__, self.seed)
         self._write_outputs(self.wrenches(*self._motor)[0])
 
     def _clip(self, w: float) -> float:
@@ -233,6 +239,7 @@ class QuadrotorModel(Model):
             list(force), self._acc_sigmas, acc.random, acc.gauss_next
         )
         self._mems.sample(self._now, self._state, force, values)
+        self._gps.publish(self._now, values)
         if denied:
             self._deny_gps(values)
 

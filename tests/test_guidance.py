@@ -295,3 +295,25 @@ def test_search_circle_radius_is_latched_from_the_level_coverage(r_cca_level, r_
         if g.phase == SEARCH and abs(g.z - 20.0) < 1e-9:
             radii.append(math.hypot(g.x_ref - 8.0, g.y_ref - 7.0))
     assert radii and radii[-1] == pytest.approx(expected, abs=1e-9)
+
+
+def test_the_footprint_from_the_estimated_attitude_and_the_altimeter():
+    """footprint_source 1: the half-footprint of the no-descent rule is the Camera's r_cca of
+    the pose the guidance estimates (the camera's intrinsics, its mount), whatever the r_cca
+    input says; level, it is (h - 0.05) tan(fov'/2), tan = 480 / (2 x 500) = 0.48; the search
+    radius the level footprint at the climb's height."""
+    from fmus.parts.coverage import Coverage
+
+    g = MissionGuidanceModel(footprint_source=1, phi=0.1, theta=-0.15, psi=0.7, z=20.0,
+                             r_cca=100.0, r_cca_level=100.0)  # fmt: skip
+    g.initialize()
+    camera = CameraModel(x=3.0, y=-2.0, z=4.4, phi=0.1, theta=-0.15, psi=0.7, latency=0.0)
+    camera.initialize()
+    assert g._coverage.half_footprint(4.4, 1) == pytest.approx(camera.r_cca, rel=1e-12)
+    assert g._coverage.search_radius() == pytest.approx((20.0 - 0.05) * 0.48, rel=1e-12)
+    level = Coverage(MissionGuidanceModel(footprint_source=1))
+    assert level.half_footprint(4.4, 0) == pytest.approx((4.4 - 0.05) * 0.48, rel=1e-12)
+    g.footprint_source = 0  # the Camera's inputs
+    assert g._coverage.half_footprint(4.4, 2) == 100.0 and g._coverage.search_radius() == 100.0
+    with pytest.raises(ModelError, match="parameter footprint_source"):
+        MissionGuidanceModel(footprint_source=2).initialize()

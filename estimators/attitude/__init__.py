@@ -1,6 +1,9 @@
-"""Attitude estimation from MEMS inertial sensors, a magnetometer and the GPS velocity (plain
-floats: it runs at 1 kHz; no FMI).
+"""Attitude estimation from MEMS inertial sensors, a magnetometer and the GPS velocity, and
+the height above the ground from the rangefinder and the barometer (plain floats: it runs at
+1 kHz; no FMI).
 
+``estimators.attitude.altimeter``
+    the rangefinder levelled with the estimated attitude, the barometer beyond its range.
 ``estimators.attitude.complementary``
     the nonlinear complementary filter on SO(3) with gyro-bias integral, velocity-aided while
     the GPS is good, and its parameter table (the AttitudeEstimator FMU wraps it).
