@@ -102,6 +102,7 @@ def write_outputs(out: str | Path, system, result, info: dict, csv: bool = True,
 def simulate(
     system, out=None, progress=None, logging: bool = True, slaves=None, sections=None,
     hard_exit=None, observers=(), manipulators=(), environment=None, provenance=None,
+    loop=None,
 ):  # fmt: skip
     """Run a loaded :class:`orchestrator.structure.System`; returns ``(result, info)``.
 
@@ -112,12 +113,14 @@ def simulate(
     end of a process stuck in native code (without it, a library caller gets the error and
     the stuck instance is abandoned); ``observers``, ``manipulators``: run after the
     recorder and the event scheduler; ``environment``: variables set while each FMU is
-    instantiated; ``provenance()``: entries added to ``versions`` in ``run.json``.
+    instantiated; ``provenance()``: entries added to ``versions`` in ``run.json``; ``loop``:
+    ``"python"`` forces the Python tick loop, ``"compiled"`` the C one (None: the C one where it
+    can run, :mod:`orchestrator.engine.native`; ``info["loop"]`` says which ran).
 
     A failure is raised with ``.result`` (the rows kept), ``.info`` and ``.outputs``."""
     check_budget(system, streamed=out is not None)
     extension = dict(observers=observers, manipulators=manipulators, environment=environment,
-                     provenance=provenance)  # fmt: skip
+                     provenance=provenance, loop=loop)  # fmt: skip
     if out is None:
         return _simulate(system, None, progress, logging, slaves, sections, hard_exit,
                          **extension)  # fmt: skip
@@ -128,7 +131,7 @@ def simulate(
 
 
 def _simulate(system, out, progress, logging, slaves, sections, hard_exit, observers,
-              manipulators, environment, provenance):  # fmt: skip
+              manipulators, environment, provenance, loop):  # fmt: skip
     # with out, result.csv is streamed during the run (engine.recorder): a crash loses at
     # most the last block (one simulated second)
     outputs = {"result.csv": None, "run.json": False}
@@ -153,6 +156,7 @@ def _simulate(system, out, progress, logging, slaves, sections, hard_exit, obser
         environment=environment,
         report=report,
         hard_exit=None if hard_exit is None else lambda *a: hard_exit(*a, outputs),
+        loop=loop,
     )
     try:
         info = execution.run()

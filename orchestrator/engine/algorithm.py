@@ -72,7 +72,9 @@ def schedule(nodes: list[Node], period: int) -> list[list[Node]]:
 
 class FixedStep:
     """Base class: ``step(k)`` advances every due node over tick ``k``; ``current`` is the
-    node being stepped (named when a step does not finish)."""
+    node being stepped by ``step`` (:meth:`stepping`: by either loop; named when a step does
+    not finish); ``runner``: the compiled loop running its ticks, if one does
+    (:mod:`orchestrator.engine.native`)."""
 
     name = ""
 
@@ -87,10 +89,17 @@ class FixedStep:
         self.step_size = step_size
         self.ticks = ticks
         self.current: Node | None = None
+        self.runner = None
         period = math.lcm(*[n.multiple for n in nodes]) if nodes else 1
         self.table = schedule(nodes, period) if period <= 100_000 else None
         self.period = period
         self.tail = ticks - max((n.multiple for n in nodes), default=1)
+
+    def stepping(self) -> Node | None:
+        """The node being stepped (or stepped last), by the compiled loop or by ``step``."""
+        runner = self.runner
+        node = None if runner is None else runner.current
+        return self.current if node is None else node
 
     def active(self, k: int) -> list[Node]:
         table = self.table

@@ -50,7 +50,8 @@ class Lifecycle:
         """``(who, what)`` did not finish: ``("component c: ", "fmi3Terminate did not
         return")`` for a lifecycle call, the node being stepped in the loop."""
         if self.phase == "loop" or self.current is None:
-            node = getattr(self.algorithm, "current", None)
+            stepping = getattr(self.algorithm, "stepping", None)
+            node = stepping() if stepping is not None else getattr(self.algorithm, "current", None)
             return (f"component {node.name}: " if node is not None else ""), "step did not finish"
         return f"component {self.current[0]}: ", f"{self.current[1]} did not return"
 

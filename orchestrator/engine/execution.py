@@ -54,6 +54,7 @@ from ..structure import System
 from . import ending
 from .algorithm import ALGORITHMS, FixedStep, gauss_seidel_order
 from .initialization import initialize
+from .native import choose
 from .node import Node
 from .plan import plan_batches
 from .signals import Reaper, Signals, StepTimeout
@@ -86,11 +87,16 @@ def _due(tick: int, when: int | None, never: int) -> int:
     return never if when is None else max(tick, when)
 
 
-def step_ticks(step, ticks: int, observers, manipulators, watchdog, start: int = 0) -> int:
+def step_ticks(step, ticks: int, observers, manipulators, watchdog, start: int = 0,
+               runner=None) -> int:  # fmt: skip
     """Step ticks ``start`` to ``ticks`` with ``step(k)``, calling each manipulator before the
     ticks its ``next_tick`` asks for and each observer every ``interval`` ticks (those due at
     one tick in the order given); between two due ticks the loop does nothing else. Returns
-    the tick reached (``.tick`` of an error raised on the way holds it too)."""
+    the tick reached (``.tick`` of an error raised on the way holds it too).
+
+    ``runner`` (:class:`orchestrator.engine.native.CompiledLoop`): steps the ticks between
+    two due ticks itself, watchdog included (``runner.run(tick, end)``; ``runner.tick`` is
+    the tick it reached), instead of ``step``."""
     # the observers on a heap of (next due tick, position, interval, observer); the
     # manipulators as [next due tick, manipulator]; the nearest due tick of each kind apart,
     # so that a stretch between two due ticks costs two comparisons
@@ -110,6 +116,11 @@ def step_ticks(step, ticks: int, observers, manipulators, watchdog, start: int =
                         entry[0] = _due(tick + 1, entry[1].next_tick(tick + 1), ticks)
                 next_manipulator = min([entry[0] for entry in acting])
             end = next_observer if next_observer < next_manipulator else next_manipulator
+            if runner is not None and tick < end:  # the compiled loop
+                try:
+                    tick = runner.run(tick, end)
+                finally:
+                    tick = runner.tick
             while tick < end:  # the tick loop: step, advance time
                 if watchdog is not None:
                     watchdog.start()
@@ -142,13 +153,16 @@ class Execution:
         environment=None,
         report=None,
         hard_exit=None,
+        loop: str | None = None,
     ):
         """``observers``, ``manipulators``: see :mod:`orchestrator.engine.observers` (the
         recorder and the event scheduler are among them only if given: ``simulate`` gives
         them); ``slaves``: a function of a :class:`Component` that returns its slave, or
         None for its FMU; ``environment``: variables set while each FMU is instantiated;
         ``report(info)``: writes the run's record (called before the cleanup, again after
-        it); ``hard_exit(status, message)``: ends the process (see the module docstring)."""
+        it); ``hard_exit(status, message)``: ends the process (see the module docstring);
+        ``loop``: ``"python"`` or ``"compiled"`` (:func:`orchestrator.engine.native.choose`;
+        None: the compiled loop where it can run)."""
         self.system = system
         self.observers = list(observers)
         self.watching: list = []  # the observers set up: those told of the end
@@ -158,10 +172,12 @@ class Execution:
         self.environment = environment
         self.report = report
         self.hard_exit = hard_exit
+        self.loop = loop
+        self.runner = None
         self.slaves: list = []
         self.info: dict = {}
 
-    def _start(self, lifecycle) -> FixedStep:
+    def _start(self, lifecycle, watchdog=None) -> FixedStep:
         """Slaves, nodes, plan and the observers' setup, initialization; the algorithm."""
         system, exp = self.system, self.system.experiment
         open_slaves(system, self.slaves, lifecycle, self.make_slave, self.logging,
@@ -183,6 +199,7 @@ class Execution:
         self.info["delayed"] = sorted(f"{s} -> {d}" for s, d in gauss_seidel_order(names, edges)[1])
         algorithm = kind([nodes[n] for n in self.info["order"]], exp.start, exp.step, exp.ticks)
         lifecycle.algorithm = algorithm
+        algorithm.runner, self.info["loop"] = choose(algorithm, watchdog, self.loop)
         for observer in self.observers:
             observer.simulation_initialized(0)
         return algorithm
@@ -206,10 +223,10 @@ class Execution:
         reaper = None if self.hard_exit is None else Reaper(reap)
         try:
             signals.armed = True
-            algorithm = self._start(lifecycle)
+            algorithm = self._start(lifecycle, signals.watchdog)
             self.info["setup_wall_time"] = clock.perf_counter() - started
             tick = step_ticks(algorithm.step, exp.ticks, self.observers, self.manipulators,
-                              signals.watchdog)  # fmt: skip
+                              signals.watchdog, runner=algorithm.runner)  # fmt: skip
         except BaseException as error:  # noqa: BLE001 - every failure ends the run one way
             tick = getattr(error, "tick", tick)
             failure = self._failure(error, signals, lifecycle, tick)

@@ -14,7 +14,8 @@ The batches are added with :meth:`Node.add_get`, :meth:`Node.add_set` and
 :meth:`Node.connect` (:mod:`orchestrator.engine.plan` does it for a system); what the
 algorithms read on the hot path (``real_sum``, ``set_plan``) is derived here as they are
 added. A manipulator overrides a connected input with :meth:`Node.detach` and gives it back
-with :meth:`Node.attach`.
+with :meth:`Node.attach` (which count in ``revision``: the compiled loop,
+:mod:`orchestrator.engine.native`, then takes the node's pulls again).
 """
 
 from __future__ import annotations
@@ -69,6 +70,7 @@ class Node:
         self.fresh = True  # stepped since its cold gets were last read
         self.pulls: list[tuple] = []  # (target values, index, source values, index)
         self.scaled: list[tuple] = []  # the same with (..., factor, offset)
+        self.revision = 0  # counts detach/attach (the compiled loop takes the pulls again)
 
     # -- building ----------------------------------------------------------------------------
 
@@ -104,12 +106,14 @@ class Node:
         scaled = [p for p in self.scaled if feeds(p)]
         self.pulls[:] = [p for p in self.pulls if not feeds(p)]
         self.scaled[:] = [p for p in self.scaled if not feeds(p)]
+        self.revision += 1
         return plain, scaled
 
     def attach(self, detached: tuple[list, list]) -> None:
         """Pull again what :meth:`detach` returned."""
         self.pulls.extend(detached[0])
         self.scaled.extend(detached[1])
+        self.revision += 1
 
     # -- reading -----------------------------------------------------------------------------
 

@@ -35,11 +35,15 @@ from .versions import fmi_version
 
 class ModelBatch:
     """A batched get or set of model attributes (the :class:`orchestrator.fmi.slave.Batch`
-    interface: ``function``, ``n``, ``refs``, ``values`` and ``call() -> status``)."""
+    interface: ``function``, ``n``, ``refs``, ``values`` and ``call() -> status``).
+
+    ``attributes``: ``(the model's attribute dictionary, the names of the values, whether a
+    set converts with bool)``, what the compiled loop (:mod:`orchestrator.engine.native`)
+    reads and writes itself, with the conversions of :meth:`_get` and :meth:`_set`."""
 
     __slots__ = (
-        "kind", "function", "n", "refs", "values", "call", "_names", "_attributes", "_convert",
-        "_pick", "_view",
+        "kind", "function", "n", "refs", "values", "call", "attributes", "_names",
+        "_attributes", "_convert", "_pick", "_view",
     )  # fmt: skip
 
     def __init__(self, slave: ModelSlave, kind: str, refs: list[int], setter: bool):
@@ -62,6 +66,7 @@ class ModelBatch:
         real = ctype is c_double and self.n > 0
         self._view = memoryview(self.values).cast("B").cast("d") if real else None
         self.call = self._set if setter else self._get
+        self.attributes = (self._attributes, tuple(names), self._convert is bool)
 
     def _get(self) -> int:
         if self._convert is float:  # a C double takes any Python or numpy number as it is

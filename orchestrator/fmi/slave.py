@@ -27,7 +27,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping
 from contextlib import contextmanager
-from ctypes import c_size_t
+from ctypes import c_size_t, c_void_p, cast
 from pathlib import Path
 
 from fmpy.fmi1 import FMICallException
@@ -167,6 +167,25 @@ class Slave(Instance):
         self._step = self.fmi.stepper(raw, self._fmu.component, self)
         return self._step
 
+    def native_step(self) -> tuple[str, int, int] | None:
+        """``(major version, address of doStep, address of the instance)`` for a compiled
+        loop that calls the FMU's C functions itself (:mod:`orchestrator.engine.native`);
+        None before :meth:`instantiate` or after a fatal status."""
+        if not self.instantiated or self.dead:
+            return None
+        raw = self._fmu._functions[self.fmi.do_step]
+        return self.fmi.major, _address(raw), _pointer(self._fmu.component)
+
+
+def _address(function) -> int:
+    """The address of a ctypes function (the FMU's own C function)."""
+    return cast(function, c_void_p).value
+
+
+def _pointer(component) -> int:
+    """fmpy's instance pointer (an int, as ctypes returns a ``c_void_p``) as an int."""
+    return getattr(component, "value", component) or 0
+
 
 @contextmanager
 def _environment(values: Mapping[str, str]):
@@ -198,10 +217,12 @@ class Batch:
     ``values`` is a ctypes array (index it, or view it with ``numpy.ctypeslib.as_array``);
     ``call()`` returns the raw FMI status (0 ok, 1 warning, 2 discard, 3 error, 4 fatal) and
     is the hot-path call of the master: no list is built and no wrapper runs. Build it after
-    :meth:`Slave.instantiate`. Check a non-zero status with :meth:`Slave.check`.
+    :meth:`Slave.instantiate`. Check a non-zero status with :meth:`Slave.check`. ``native``
+    is ``(major version, address of the C function, address of the instance)``: what the
+    compiled loop calls instead of ``call()`` (:mod:`orchestrator.engine.native`).
     """
 
-    __slots__ = ("kind", "function", "n", "refs", "vr", "values", "call")
+    __slots__ = ("kind", "function", "n", "refs", "vr", "values", "call", "native")
 
     def __init__(self, slave: Slave, kind: str, refs: list[int], setter: bool):
         ctype, suffix = call(slave.description.fmiVersion, kind)
@@ -216,3 +237,4 @@ class Batch:
         self.call = slave.fmi.batch_call(
             raw, slave._fmu.component, self.vr, c_size_t(self.n), self.values
         )
+        self.native = (slave.fmi.major, _address(raw), _pointer(slave._fmu.component))
