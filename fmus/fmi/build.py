@@ -176,13 +176,24 @@ def compiler_stamp() -> str | None:
     return f"mypy {mypy.version.__version__}\n{first}\n{' '.join(_kernels.CFLAGS)}\n"
 
 
+@functools.cache
+def _say_pure() -> None:
+    """Say once per process why the kernels run as Python (no mypyc or no C compiler)."""
+    warnings.warn("no C compiler (or no mypyc) here: the kernels run as Python (the same "
+                  "results, slower; docs/fmus.md, Compiled kernels)", stacklevel=3)  # fmt: skip
+
+
 def compile_kernel(name: str) -> Path | None:
     """The compiled extension of the kernel ``name`` (``fmus/kernels/<name>.py``), built with
     mypyc unless the cache has it for this source, flags, Python, mypyc and compiler; None
     when it cannot be compiled here (no mypyc, no C compiler, ``QUADTRACK_KERNELS=pure``, or a
-    failed build, with a warning): then the kernel runs as Python."""
-    stamp = None if _kernels.pure_forced() else compiler_stamp()
+    failed build, with a warning; the first two said once per process): then the kernel runs
+    as Python."""
+    if _kernels.pure_forced():
+        return None
+    stamp = compiler_stamp()
     if stamp is None:
+        _say_pure()
         return None
     folder = _kernels.compiled_folder(name)
     extension = folder / _kernels.extension_name(name)

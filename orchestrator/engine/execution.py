@@ -51,10 +51,9 @@ from datetime import UTC, datetime
 from ..errors import CosimError, Interrupted, SimulationError, SlaveError
 from ..fmi.slave import open_slave
 from ..structure import System
-from . import ending
+from . import ending, native
 from .algorithm import ALGORITHMS, FixedStep, gauss_seidel_order
 from .initialization import initialize
-from .native import choose
 from .node import Node
 from .plan import plan_batches
 from .signals import Reaper, Signals, StepTimeout
@@ -172,7 +171,7 @@ class Execution:
         self.environment = environment
         self.report = report
         self.hard_exit = hard_exit
-        self.loop = loop
+        self.loop = native.checked(loop)
         self.runner = None
         self.slaves: list = []
         self.info: dict = {}
@@ -199,7 +198,7 @@ class Execution:
         self.info["delayed"] = sorted(f"{s} -> {d}" for s, d in gauss_seidel_order(names, edges)[1])
         algorithm = kind([nodes[n] for n in self.info["order"]], exp.start, exp.step, exp.ticks)
         lifecycle.algorithm = algorithm
-        algorithm.runner, self.info["loop"] = choose(algorithm, watchdog, self.loop)
+        algorithm.runner, self.info["loop"] = native.choose(algorithm, watchdog, self.loop)
         for observer in self.observers:
             observer.simulation_initialized(0)
         return algorithm

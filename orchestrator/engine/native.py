@@ -152,14 +152,20 @@ class CompiledLoop:
         return self.loop.current
 
 
+def checked(loop: str | None) -> str | None:
+    """``loop`` if it names a loop (or is None), else ValueError."""
+    if loop not in (None, PYTHON, COMPILED):
+        raise ValueError(f"loop {loop!r}: expected {PYTHON!r} or {COMPILED!r}")
+    return loop
+
+
 def choose(algorithm, watchdog=None, loop: str | None = None):
     """``(runner, description)``: a :class:`CompiledLoop` of ``algorithm`` or None (the
     Python loop), and what ``info["loop"]`` says. ``loop``: ``"python"``, ``"compiled"`` (an
     error where it cannot run) or None (the compiled one where it can, unless the
     environment variable :data:`ENVIRONMENT` says ``python``)."""
-    wanted = loop or (PYTHON if os.environ.get(ENVIRONMENT, "").lower() == PYTHON else None)
-    if wanted not in (None, PYTHON, COMPILED):
-        raise ValueError(f"loop {loop!r}: expected {PYTHON!r} or {COMPILED!r}")
+    wanted = checked(loop) or (PYTHON if os.environ.get(ENVIRONMENT, "").lower() == PYTHON
+                               else None)  # fmt: skip
     if wanted == PYTHON:
         why = "asked for" if loop else f"{ENVIRONMENT}={PYTHON}"
         return None, f"{PYTHON} ({why})"
