@@ -170,6 +170,7 @@ def test_run_json_says_the_loop_and_the_kernels_compiled_where_they_can_be(tmp_p
     else:
         assert record["loop"].startswith("python (the compiled loop is not built")
     if compiler_stamp() is not None:
-        assert log["uav"] == ["Quadrotor: kernels: plant compiled (mypyc)"]
+        assert log["uav"] == ["Quadrotor: kernels: plant compiled (mypyc)",
+                              "Quadrotor: FMI access compiled (mypyc)"]  # fmt: skip
     else:
-        assert log["uav"] == ["Quadrotor: kernels: plant Python"]
+        assert log["uav"] == ["Quadrotor: kernels: plant Python", "Quadrotor: FMI access Python"]

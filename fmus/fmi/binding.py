@@ -15,8 +15,11 @@ gives both:
 * the model instance, and per type (``float``/``int``/``bool``) value reference -> attribute
   name, with what may be set before and after initialization (FMI: never an output, a fixed
   parameter only until the end of initialization mode);
-* the fast get/set (no pythonfmu wrapper per value: about 1 us each saved) and the refusal of
-  a forbidden write (:class:`ForbiddenWrite`, which the library turns into a fatal status);
+* the fast get/set (:meth:`ModelBinding._access`: the functions of :mod:`fmus.kernels.access`
+  bound to the model, compiled with mypyc where a C compiler is, which the adapters install
+  as the instance's ``get_real``/``set_real``... so that pythonfmu's call by name runs no
+  Python frame; no pythonfmu wrapper per value) and the refusal of a forbidden write
+  (:class:`ForbiddenWrite`, which the library turns into a fatal status);
 * the failure report (:meth:`_fail`: the message logged with status error, one line), the
   model's initialization and step with every exception kept inside, and the exit guard.
 """
@@ -24,7 +27,9 @@ gives both:
 from __future__ import annotations
 
 import traceback
+from functools import partial
 
+from ..kernels import access
 from ..model import INPUT, OUTPUT, PARAMETER, Model, ModelError, Var
 from .description import unit_of
 from .exit_guard import guard_library_exit
@@ -33,6 +38,12 @@ from .exit_guard import guard_library_exit
 #: the name (``quadtrack.project`` passes it to the generic master; docs/fmus.md).
 MASTER_ENVIRONMENT = "QUADTRACK_MASTER"
 KINDS = (float, int, bool)
+#: per type: the batched get and set of :mod:`fmus.kernels.access`
+ACCESS = {
+    float: (access.get_floats, access.set_floats),
+    int: (access.get_ints, access.set_ints),
+    bool: (access.get_bools, access.set_bools),
+}
 
 
 class ForbiddenWrite(Exception):
@@ -98,21 +109,17 @@ class ModelBinding:
 
     # -- get/set: the hot path -------------------------------------------------------------
 
-    def _get(self, kind, vrs, convert):
-        names, values = self._names[kind], self.model.__dict__
-        try:
-            return [convert(values[names[vr]]) for vr in vrs]
-        except KeyError:
-            bad = next(vr for vr in vrs if vr not in names)
-            raise TypeError(f"value reference {bad} is not a {kind.__name__} variable") from None
+    def _access(self, kind):
+        """``(get(vrs) -> list, set(vrs, values))`` of the model's variables of type
+        ``kind`` (a set takes what may be set now: call again once initialization ends)."""
+        get, put = ACCESS[kind]
+        values = self.model.__dict__
+        return (partial(get, values, self._names[kind]),
+                partial(put, values, self._settable[kind], partial(self._refuse, kind)))
 
-    def _set(self, kind, vrs, values, convert):
-        names, attributes = self._settable[kind], self.model.__dict__
-        for vr, value in zip(vrs, values):
-            name = names.get(vr)
-            if name is None:
-                self._refuse(kind, vr)
-            attributes[name] = convert(value)
+    def _bind_access(self) -> None:
+        """Install the adapter's get and set functions (:meth:`_access`) on the instance."""
+        raise NotImplementedError
 
     def _refuse(self, kind, vr) -> None:
         """Report a write FMI forbids and fail the call (the library returns fatal)."""
@@ -147,9 +154,12 @@ class ModelBinding:
         """Leave initialization mode: fixed parameters are frozen, the model initialized
         (a failure is reported, never raised), the exit guard registered."""
         self._settable = self._settable_after
+        self._bind_access()  # the sets now refuse the fixed parameters
         implementation = self.model_class.implementation()
         if implementation:
             self.log(f"{self.modelName}: {implementation}", self.STATUS.ok)
+        how = "compiled (mypyc)" if access.COMPILED else "Python"
+        self.log(f"{self.modelName}: FMI access {how}", self.STATUS.ok)
         try:
             self.model.initialize()
         except Exception as error:  # never let it escape (the library: fatal)

@@ -108,25 +108,15 @@ class FmuAdapter(ModelBinding, Fmi2Slave):
         # hosted by quadtrack's master (it reads the log): see the module docstring
         self.in_master = MASTER_ENVIRONMENT in os.environ
         self._bind_model()
+        self._bind_access()
         self._guard_exit()
 
-    def get_real(self, vrs):
-        return self._get(float, vrs, float)
-
-    def get_integer(self, vrs):
-        return self._get(int, vrs, int)
-
-    def get_boolean(self, vrs):
-        return self._get(bool, vrs, bool)
-
-    def set_real(self, vrs, values):
-        self._set(float, vrs, values, float)
-
-    def set_integer(self, vrs, values):
-        self._set(int, vrs, values, int)
-
-    def set_boolean(self, vrs, values):
-        self._set(bool, vrs, values, bool)
+    def _bind_access(self) -> None:
+        """pythonfmu calls these by name: the instance's own attributes, which shadow
+        pythonfmu's methods (:meth:`fmus.fmi.binding.ModelBinding._access`)."""
+        self.get_real, self.set_real = self._access(float)
+        self.get_integer, self.set_integer = self._access(int)
+        self.get_boolean, self.set_boolean = self._access(bool)
 
     # -- modelDescription.xml ------------------------------------------------------------
 

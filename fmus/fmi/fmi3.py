@@ -88,32 +88,26 @@ class Fmu3Adapter(ModelBinding, Fmi3Slave):
                 getter=lambda: self.time,
             )  # fmt: skip
         )
+        self._bind_access()
         self._guard_exit()
+
+    def _bind_access(self) -> None:
+        """pythonfmu3 calls these by name: the instance's own attributes, which shadow
+        pythonfmu3's methods (:meth:`fmus.fmi.binding.ModelBinding._access`); the Float64
+        get keeps a method for the independent variable."""
+        self._get_float64, self.set_float64 = self._access(float)
+        self.get_int32, self.set_int32 = self._access(int)
+        self.get_boolean, self.set_boolean = self._access(bool)
 
     def get_float64(self, vrs):
         try:  # the hot path: the model's variables only (no search for the time's reference)
-            return self._get(float, vrs, float)
+            return self._get_float64(vrs)
         except TypeError:  # a reference that is no model Float64: the time's, or a bad one
             if self._time_vr not in vrs:
                 raise
         # the independent variable is the adapter's, not the model's
-        return [self.time if vr == self._time_vr else self._get(float, (vr,), float)[0]
+        return [self.time if vr == self._time_vr else self._get_float64([vr])[0]
                 for vr in vrs]  # fmt: skip
-
-    def get_int32(self, vrs):
-        return self._get(int, vrs, int)
-
-    def get_boolean(self, vrs):
-        return self._get(bool, vrs, bool)
-
-    def set_float64(self, vrs, values):
-        self._set(float, vrs, values, float)
-
-    def set_int32(self, vrs, values):
-        self._set(int, vrs, values, int)
-
-    def set_boolean(self, vrs, values):
-        self._set(bool, vrs, values, bool)
 
     # -- modelDescription.xml ------------------------------------------------------------
 

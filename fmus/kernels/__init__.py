@@ -26,7 +26,7 @@ import sysconfig
 from pathlib import Path
 
 #: the kernels, each a module of this package
-NAMES = ("plant", "smc", "mems")
+NAMES = ("plant", "smc", "mems", "access")
 #: the C compiler flags of a compiled kernel: no -march=native, no FMA contraction
 CFLAGS = ("-O2", "-ffp-contract=off")
 HERE = Path(__file__).resolve().parent
