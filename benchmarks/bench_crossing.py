@@ -77,7 +77,7 @@ def _loop(slave, batches, setter: bool, steps: bool, calls: int):
             node.add_get(batch, [str(r) for r in batch.refs], hot=True, checked=False)
     spec = native._node(node)
     if not steps:  # no step: a Python "step" that does nothing
-        spec = spec[:3] + (lambda t, h: 0, 0, None, None) + spec[7:]
+        spec = spec[:3] + (lambda t, h: 0, 0, None, None) + spec[7:14] + (None, None)
     loop = native._tickloop.Loop([spec], False, 0.0, 0.001, calls + 1, calls + 1, None, None)
     return lambda: loop.run(0, calls)
 

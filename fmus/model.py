@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from operator import itemgetter
 
 INPUT = "input"
 OUTPUT = "output"
@@ -138,7 +139,10 @@ class Model:
 
     def check_inputs_finite(self) -> None:
         """Raise :class:`ModelError` naming the first Real input that is NaN or infinite."""
-        total = sum(map(self.__dict__.__getitem__, self._real_inputs()))
+        pick = type(self).__dict__.get("_real_input_pick")  # this class's own, not a parent's
+        if pick is None:
+            pick = type(self)._real_input_getter()
+        total = sum(pick(self.__dict__))  # the inputs' values in one C call (itemgetter)
         if total - total == 0.0:  # fast path: a NaN or an infinity makes this NaN
             return
         for name in self._real_inputs():
@@ -155,6 +159,17 @@ class Model:
             )
             cls._real_input_names = cached
         return cached
+
+    @classmethod
+    def _real_input_getter(cls):
+        """``pick(attributes) -> tuple``: the Real inputs' values (cached on the class)."""
+        names = cls._real_inputs()
+        if len(names) > 1:
+            pick = itemgetter(*names)
+        else:  # itemgetter of one name returns the value, not a tuple
+            pick = lambda attributes: tuple(attributes[n] for n in names)  # noqa: E731
+        cls._real_input_pick = pick
+        return pick
 
     @classmethod
     def implementation(cls) -> str:

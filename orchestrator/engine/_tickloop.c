@@ -6,9 +6,9 @@
  * offset), the batched sets (the discrete ones made only when a value changed), the raw
  * doStep, the hot gets and the 64-bit float get summed for the NaN/inf check. A batch or
  * step of an FMU is one call through the FMU's C function pointer (taken from fmpy's
- * ctypes functions); anything else (an in-process model) goes through its Python call()
- * in the same loop, or, for a model slave's batch of attributes, straight through the
- * model's __dict__. Loop.run(tick, end) steps ticks tick..end-1 and returns end; on a
+ * ctypes functions); an in-process model's batches go straight through the model's
+ * __dict__ and its step through the model's own step (and input check); anything else
+ * through its Python call() and do_step in the same loop. Loop.run(tick, end) steps ticks tick..end-1 and returns end; on a
  * non-OK status, a NaN, a signal or a Python exception it returns with the exception
  * raised by the same Python code the Python loop calls (slave.check, node.check_finite,
  * the signal handlers), Loop.tick holding the tick reached.
@@ -24,6 +24,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 #include <string.h>
+#include <time.h>
 
 /* The FMI signatures (every values pointer is passed as a pointer: one signature per call
  * kind serves every type). */
@@ -32,7 +33,7 @@ typedef int (*fmi2_batch_t)(void *, const unsigned int *, size_t, void *);
 typedef int (*fmi3_step_t)(void *, double, double, bool, bool *, bool *, bool *, double *);
 typedef int (*fmi3_batch_t)(void *, const unsigned int *, size_t, void *, size_t);
 
-enum { VIA_PYTHON = 0, VIA_DICT = 1, VIA_FMI2 = 2, VIA_FMI3 = 3 };
+enum { VIA_PYTHON = 0, VIA_DICT = 1, VIA_FMI2 = 2, VIA_FMI3 = 3, VIA_MODEL = 4 };
 /* element types (orchestrator/engine/native.py: CODES) */
 enum { T_F64, T_F32, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_I64, T_U64, T_BOOL };
 
@@ -59,6 +60,7 @@ typedef struct {
 
 typedef struct {
     PyObject *node, *slave, *step_function, *do_step, *h_obj;
+    PyObject *check_inputs, *model_step; /* VIA_MODEL: the model's own calls */
     int via;
     void *step_fn, *component;
     long long multiple;
@@ -70,6 +72,7 @@ typedef struct {
     const double *real;
     Py_ssize_t nreal;
     int stepped;
+    long long ns_set, ns_step, ns_get, steps; /* with profiling: wall ns in each part */
 } Node;
 
 typedef struct {
@@ -80,10 +83,19 @@ typedef struct {
     double start, step;
     long long ticks, tail, tick;
     Py_ssize_t current;
+    int profiling;
+    long long ns_run; /* with profiling: wall ns in run() */
     PyObject *watch_start, *watch_stop, *keep;
 } Loop;
 
-static PyObject *s_check, *s_check_finite, *s_fresh, *s_terminate;
+static long long now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (long long)ts.tv_sec * 1000000000LL + ts.tv_nsec;
+}
+
+static PyObject *s_check, *s_check_finite, *s_fresh, *s_terminate, *s_failed, *s_step_error;
 
 /* -- values ------------------------------------------------------------------------------- */
 
@@ -257,11 +269,64 @@ static int fail(Node *node, PyObject *function, int status, double time)
 
 /* -- the steps ---------------------------------------------------------------------------- */
 
+/* An in-process model's step, as orchestrator/fmi/model_slave.py's ModelSlave._step does it:
+ * after a failure the slave's own step (which refuses); else the input check and the
+ * model's step, an Exception becoming the slave's step_error(t, error) (a discard). */
+static int model_step(Node *node, double t)
+{
+    PyObject *failed = PyObject_GetAttr(node->slave, s_failed), *args[2], *r;
+    int refused;
+    if (failed == NULL)
+        return -1;
+    refused = PyObject_IsTrue(failed);
+    Py_DECREF(failed);
+    if (refused < 0)
+        return -1;
+    args[0] = PyFloat_FromDouble(t);
+    args[1] = node->h_obj;
+    if (args[0] == NULL)
+        return -1;
+    if (refused) {
+        int status = status_of(PyObject_Vectorcall(node->do_step, args, 2, NULL));
+        Py_DECREF(args[0]);
+        return status;
+    }
+    r = node->check_inputs == Py_None ? Py_NewRef(Py_None)
+                                      : PyObject_CallNoArgs(node->check_inputs);
+    if (r != NULL) {
+        Py_DECREF(r);
+        r = PyObject_Vectorcall(node->model_step, args, 2, NULL);
+    }
+    if (r != NULL) {
+        Py_DECREF(r);
+        Py_DECREF(args[0]);
+        return 0;
+    }
+    if (!PyErr_ExceptionMatches(PyExc_Exception)) { /* KeyboardInterrupt and the like */
+        Py_DECREF(args[0]);
+        return -1;
+    }
+    {
+        PyObject *type, *value, *traceback;
+        PyErr_Fetch(&type, &value, &traceback);
+        PyErr_NormalizeException(&type, &value, &traceback);
+        if (traceback != NULL)
+            PyException_SetTraceback(value, traceback);
+        r = PyObject_CallMethodObjArgs(node->slave, s_step_error, args[0], value, NULL);
+        Py_XDECREF(type);
+        Py_XDECREF(value);
+        Py_XDECREF(traceback);
+        Py_DECREF(args[0]);
+        return status_of(r);
+    }
+}
+
 static int set_and_step(Loop *self, Py_ssize_t index, double t)
 {
     Node *node = &self->nodes[index];
     Py_ssize_t i;
     int status;
+    long long t0 = self->profiling ? now_ns() : 0, t1 = 0;
     self->current = index;
     for (i = 0; i < node->npulls; i++)
         pull(&node->pulls[i]);
@@ -278,6 +343,10 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
             return -1;
         if (status > 1)
             return fail(node, b->function, status, t);
+    }
+    if (self->profiling) {
+        t1 = now_ns();
+        node->ns_set += t1 - t0;
     }
     if (node->via == VIA_FMI2) {
         Py_BEGIN_ALLOW_THREADS
@@ -298,6 +367,11 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
             return -1;
         if (PyErr_CheckSignals() < 0)
             return -1;
+    } else if (node->via == VIA_MODEL) {
+        status = model_step(node, t);
+        node->stepped = 1;
+        if (status < 0)
+            return -1;
     } else {
         PyObject *args[2] = {PyFloat_FromDouble(t), node->h_obj};
         if (args[0] == NULL)
@@ -307,6 +381,10 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
         node->stepped = 1;
         if (status < 0)
             return -1;
+    }
+    if (self->profiling) {
+        node->ns_step += now_ns() - t1;
+        node->steps++;
     }
     if (status > 1)
         return fail(node, node->step_function, status, t);
@@ -318,6 +396,7 @@ static int get(Loop *self, Py_ssize_t index, long long k)
     Node *node = &self->nodes[index];
     double t = self->start + (double)k * self->step;
     Py_ssize_t i;
+    long long t0 = self->profiling ? now_ns() : 0;
     for (i = 0; i < node->ngets; i++) {
         int status = batch_call(&node->gets[i]);
         if (status < 0)
@@ -340,6 +419,8 @@ static int get(Loop *self, Py_ssize_t index, long long k)
             Py_DECREF(r);
         }
     }
+    if (self->profiling)
+        node->ns_get += now_ns() - t0;
     return 0;
 }
 
@@ -393,8 +474,10 @@ static PyObject *Loop_run(Loop *self, PyObject *args)
 {
     long long tick, end;
     int failed = 0;
+    long long started;
     if (!PyArg_ParseTuple(args, "LL", &tick, &end))
         return NULL;
+    started = self->profiling ? now_ns() : 0;
     self->tick = tick;
     while (self->tick < end) {
         if (self->watch_start != Py_None) {
@@ -420,6 +503,8 @@ static PyObject *Loop_run(Loop *self, PyObject *args)
         self->tick++;
     }
     sync_fresh(self);
+    if (self->profiling)
+        self->ns_run += now_ns() - started;
     if (failed)
         return NULL;
     return PyLong_FromLongLong(self->tick);
@@ -518,14 +603,14 @@ static int parse_batches(PyObject *list, Batch **out, Py_ssize_t *count)
 }
 
 /* node: (node, slave, step_function, do_step, via, step fn, component, multiple, h, pulls,
- * sets, gets, real address or None, real count) */
+ * sets, gets, real address or None, real count, check_inputs or None, model_step or None) */
 static int parse_node(Node *node, PyObject *spec)
 {
     PyObject *step_fn, *component, *pulls, *sets, *gets, *real;
-    if (!PyArg_ParseTuple(spec, "OOOOiOOLdOOOOn", &node->node, &node->slave,
+    if (!PyArg_ParseTuple(spec, "OOOOiOOLdOOOOnOO", &node->node, &node->slave,
                           &node->step_function, &node->do_step, &node->via, &step_fn,
                           &component, &node->multiple, &node->h, &pulls, &sets, &gets, &real,
-                          &node->nreal))
+                          &node->nreal, &node->check_inputs, &node->model_step))
         return -1;
     if (node->multiple < 1) {
         PyErr_SetString(PyExc_ValueError, "a step multiple must be at least 1");
@@ -607,6 +692,35 @@ static PyObject *Loop_set_pulls(Loop *self, PyObject *args)
     Py_RETURN_NONE;
 }
 
+static PyObject *Loop_profile(Loop *self, PyObject *on)
+{
+    int truth = PyObject_IsTrue(on);
+    if (truth < 0)
+        return NULL;
+    self->profiling = truth;
+    Py_RETURN_NONE;
+}
+
+/* [(node, steps, ns in sets, ns in steps, ns in gets), ...] and the ns in run() */
+static PyObject *Loop_timings(Loop *self, PyObject *unused)
+{
+    PyObject *nodes = PyList_New(self->n);
+    Py_ssize_t i;
+    if (nodes == NULL)
+        return NULL;
+    for (i = 0; i < self->n; i++) {
+        Node *node = &self->nodes[i];
+        PyObject *row = Py_BuildValue("OLLLL", node->node, node->steps, node->ns_set,
+                                      node->ns_step, node->ns_get);
+        if (row == NULL) {
+            Py_DECREF(nodes);
+            return NULL;
+        }
+        PyList_SET_ITEM(nodes, i, row);
+    }
+    return Py_BuildValue("NL", nodes, self->ns_run);
+}
+
 static PyObject *Loop_get_tick(Loop *self, void *closure)
 {
     return PyLong_FromLongLong(self->tick);
@@ -626,6 +740,10 @@ static PyMethodDef Loop_methods[] = {
      "run(tick, end) -> end: step ticks tick .. end - 1 (on an error .tick is the tick reached)"},
     {"set_pulls", (PyCFunction)Loop_set_pulls, METH_VARARGS,
      "set_pulls(index, pulls): the pulls of node index (after a detach or attach)"},
+    {"profile", (PyCFunction)Loop_profile, METH_O,
+     "profile(on): time the sets, steps and gets of every node (wall clock)"},
+    {"timings", (PyCFunction)Loop_timings, METH_NOARGS,
+     "timings() -> ([(node, steps, ns sets, ns steps, ns gets), ...], ns in run)"},
     {NULL, NULL, 0, NULL},
 };
 
@@ -662,7 +780,9 @@ PyMODINIT_FUNC PyInit__tickloop(void)
     s_check_finite = PyUnicode_InternFromString("check_finite");
     s_fresh = PyUnicode_InternFromString("fresh");
     s_terminate = PyUnicode_InternFromString("terminate_requested");
-    if (!s_check || !s_check_finite || !s_fresh || !s_terminate)
+    s_failed = PyUnicode_InternFromString("failed");
+    s_step_error = PyUnicode_InternFromString("step_error");
+    if (!s_check || !s_check_finite || !s_fresh || !s_terminate || !s_failed || !s_step_error)
         return NULL;
     m = PyModule_Create(&module);
     if (m == NULL)

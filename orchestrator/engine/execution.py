@@ -229,6 +229,9 @@ class Execution:
         except BaseException as error:  # noqa: BLE001 - every failure ends the run one way
             tick = getattr(error, "tick", tick)
             failure = self._failure(error, signals, lifecycle, tick)
+        runner = getattr(lifecycle.algorithm, "runner", None)
+        if runner is not None and runner.profiling:
+            self.info["loop_profile"] = runner.profile()
         signals.armed = False  # the outputs: a signal now only marks
         if signals.alarm:
             signal.setitimer(signal.ITIMER_REAL, 0.0)

@@ -10,7 +10,8 @@ gets and the NaN/inf check of the 64-bit float get, with the multi-rate schedule
 rule (no step ends after the stop time). An FMU's batches and step are calls through its C
 function pointers (:meth:`orchestrator.fmi.slave.Slave.native_step`, ``Batch.native``), not a
 ctypes call each; an in-process model's batches read and write the model's attributes
-directly (``ModelBatch.attributes``); anything else goes through its Python ``call()`` and
+directly (``ModelBatch.attributes``) and its step is the model's own
+(``ModelSlave.model_calls``); anything else goes through its Python ``call()`` and
 ``do_step`` in the same loop. The loop returns to Python at every tick an observer or a
 manipulator is due, on a non-OK status (then ``slave.check`` raises today's error), on a NaN
 (``node.check_finite`` names it), on a signal (``PyErr_CheckSignals`` after every FMU call)
@@ -21,7 +22,9 @@ Which loop runs (:func:`choose`): ``simulate(..., loop="python")`` or the enviro
 variable :data:`ENVIRONMENT` = ``python`` forces the Python loop; otherwise the compiled one
 runs where the extension was built and the system has nothing it cannot move (a String
 connection or set, an algorithm other than Gauss-Seidel and Jacobi); ``info["loop"]``
-(``run.json``) says which ran and why.
+(``run.json``) says which ran and why. With the environment variable :data:`PROFILE` = ``1``
+the compiled loop also times every node's sets, steps and gets (``info["loop_profile"]``:
+what ``benchmarks/bench_mission.py`` splits into master, crossings and models).
 """
 
 from __future__ import annotations
@@ -39,6 +42,8 @@ else:
 
 #: ``python`` forces the Python loop everywhere (every test passes either way).
 ENVIRONMENT = "COSIM_LOOP"
+#: ``1``: the compiled loop times each node's sets, steps and gets (``info["loop_profile"]``).
+PROFILE = "COSIM_LOOP_PROFILE"
 #: What each loop is called in ``info["loop"]``.
 COMPILED, PYTHON = "compiled", "python"
 #: The element types the C loop moves: ctypes type code -> (signed, size) -> code of the C enum.
@@ -46,7 +51,7 @@ _FLOAT = {("d", 8): 0, ("f", 4): 1}
 _INTEGER = {(True, 1): 2, (False, 1): 3, (True, 2): 4, (False, 2): 5, (True, 4): 6,
             (False, 4): 7, (True, 8): 8, (False, 8): 9}  # fmt: skip
 _BOOL = 10
-_VIA = {"python": 0, "attributes": 1, "2": 2, "3": 3}
+_VIA = {"python": 0, "attributes": 1, "2": 2, "3": 3, "model": 4}
 
 
 class Unsupported(Exception):
@@ -105,6 +110,10 @@ def _node(node) -> tuple:
     native = getattr(node.slave, "native_step", None)
     step = native() if callable(native) else None
     via, fn, component = ("python", None, None) if step is None else step
+    check = model = None
+    own = getattr(node.slave, "model_calls", None)
+    if step is None and callable(own) and getattr(node.do_step, "__self__", None) is node.slave:
+        via, (check, model) = "model", own()  # an in-process model: its step called directly
     real, count = None, 0
     if node.real_get is not None:
         real, count = ctypes.addressof(node.real_get.values), node.real_get.n
@@ -113,7 +122,7 @@ def _node(node) -> tuple:
     sets = [_batch(b, True, last is not None) for b, last in node.set_plan]
     gets = [_batch(b, False, False) for b in node.gets]
     return (node, node.slave, node.step_function, node.do_step, _VIA[via], fn, component,
-            node.multiple, node.h, _pulls(node), sets, gets, real, count)  # fmt: skip
+            node.multiple, node.h, _pulls(node), sets, gets, real, count, check, model)  # fmt: skip
 
 
 class CompiledLoop:
@@ -132,6 +141,8 @@ class CompiledLoop:
                                    algorithm.step_size, algorithm.ticks, algorithm.tail,
                                    start, stop)  # fmt: skip
         self.revisions = [n.revision for n in self.nodes]
+        self.profiling = os.environ.get(PROFILE, "") == "1"
+        self.loop.profile(self.profiling)
 
     def run(self, tick: int, end: int) -> int:
         """Step ticks ``tick`` to ``end - 1``; returns ``end`` (on an error :attr:`tick` is
@@ -145,6 +156,16 @@ class CompiledLoop:
     @property
     def tick(self) -> int:
         return self.loop.tick
+
+    def profile(self) -> dict:
+        """With :data:`PROFILE`: wall seconds in the loop (``run``) and per node in its sets
+        (pulls included), steps and gets (NaN check included), and its steps; else {}."""
+        if not self.profiling:
+            return {}
+        nodes, run = self.loop.timings()
+        return {"run_s": run * 1e-9, "nodes": {
+            node.name: {"steps": steps, "set_s": sets * 1e-9, "step_s": step * 1e-9,
+                        "get_s": gets * 1e-9} for node, steps, sets, step, gets in nodes}}
 
     @property
     def current(self):

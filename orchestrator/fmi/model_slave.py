@@ -152,8 +152,18 @@ class ModelSlave(Instance):
             self._model_step(t, h)
             return OK
         except Exception as error:
-            self._fail(f"step at t={t:.6g} s failed", error)
-            return DISCARD
+            return self.step_error(t, error)
+
+    def step_error(self, t: float, error: Exception) -> int:
+        """A step at ``t`` that raised ``error``: reported, and every later step refused."""
+        self._fail(f"step at t={t:.6g} s failed", error)
+        return DISCARD
+
+    def model_calls(self) -> tuple:
+        """``(check_inputs or None, step)``: what :meth:`_step` calls while the model has not
+        failed, for a compiled loop that calls them itself (then :meth:`step_error` on an
+        exception, :meth:`_step` once :attr:`failed`)."""
+        return self._check_inputs, self._model_step
 
     # -- values ------------------------------------------------------------------------------
 
