@@ -1,19 +1,86 @@
-"""Shared fixtures: the project's FMUs (built on demand, content-hash cached, into
-build/fmus) and the master's small test FMUs (tests/fmu_sources, built once per session)."""
+"""Shared fixtures and the suite's rules (docs/testing.md).
+
+- Outputs of tests go to temporary folders: the project's FMUs (built on demand, content-hash
+  cached) and the compiled kernels go to ``$QUADTRACK_BUILD_DIR`` when it is set (a cache a
+  developer keeps between sessions), otherwise to a folder made for this session; never to the
+  tree's ``build/``. The variable is set here before anything of the project is imported, so
+  every subprocess a test starts builds into the same folder.
+- Hypothesis profiles: ``dev`` (the default: new examples each run) and ``ci`` (derandomized:
+  the same examples every run; ``.ci/run`` passes ``--hypothesis-profile=ci``). Neither has a
+  deadline: a wall-clock bound per example would make a loaded machine fail a correct test.
+- ``--strict-skips`` (``.ci/run``): any skipped or xfailed test whose reason is not in
+  ``tests/allowed_skips.yaml`` fails the session, with the list of them.
+"""
 
 import os
+import re
+import tempfile
+from pathlib import Path
 
-import pytest
-from hypothesis import settings
+if not os.environ.get("QUADTRACK_BUILD_DIR"):
+    os.environ["QUADTRACK_BUILD_DIR"] = tempfile.mkdtemp(prefix="quadtrack_test_build_")
 
-from fmus.fmi.build import fmu_path
-from tests.helpers.master_fmus import build_test_fmus
+import pytest  # noqa: E402
+import yaml  # noqa: E402
+from hypothesis import settings  # noqa: E402
 
-# CI replays the same examples every run (a found failure stays found, and nothing flakes);
-# locally hypothesis explores new ones.
-settings.register_profile("ci", derandomize=True, print_blob=True)
-if os.environ.get("CI"):
-    settings.load_profile("ci")
+from fmus.fmi.build import fmu_path  # noqa: E402
+from tests.helpers.master_fmus import build_test_fmus  # noqa: E402
+
+ALLOWED_SKIPS = Path(__file__).resolve().parent / "allowed_skips.yaml"
+
+settings.register_profile("dev", deadline=None, print_blob=True)
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True, database=None)
+settings.load_profile("dev")  # --hypothesis-profile=ci (hypothesis's own option) overrides it
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--strict-skips",
+        action="store_true",
+        help="fail the session on a skip or xfail whose reason is not in tests/allowed_skips.yaml",
+    )
+
+
+def allowed_skips() -> dict[str, str]:
+    """``{reason pattern: why it may skip}`` from tests/allowed_skips.yaml."""
+    return yaml.safe_load(ALLOWED_SKIPS.read_text()) or {}
+
+
+def skip_reason(report) -> str:
+    if hasattr(report, "wasxfail"):
+        return f"xfail: {report.wasxfail}"
+    longrepr = report.longrepr
+    reason = longrepr[2] if isinstance(longrepr, tuple) else str(longrepr)
+    return reason.removeprefix("Skipped: ")
+
+
+_skipped: list[tuple[str, str]] = []
+
+
+def pytest_runtest_logreport(report):
+    if report.skipped or (hasattr(report, "wasxfail") and report.when == "call"):
+        _skipped.append((report.nodeid, skip_reason(report)))
+
+
+def unexpected_skips(skipped, patterns) -> list[tuple[str, str]]:
+    """The ``(test, reason)`` of ``skipped`` that match none of ``patterns`` (re.search)."""
+    return [(test, why) for test, why in skipped if not any(re.search(p, why) for p in patterns)]
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if not session.config.getoption("--strict-skips"):
+        return
+    unexpected = unexpected_skips(_skipped, allowed_skips())
+    if unexpected:
+        reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+        lines = [f"{len(unexpected)} skip(s) not in {ALLOWED_SKIPS.name} (--strict-skips):"]
+        lines += [f"  {test}: {why}" for test, why in unexpected]
+        if reporter is not None:
+            reporter.write_line("\n".join(lines), red=True)
+        else:
+            print("\n".join(lines))
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
 @pytest.fixture(scope="session")

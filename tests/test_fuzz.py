@@ -7,7 +7,6 @@ import copy
 import zipfile
 from pathlib import Path
 
-import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -16,6 +15,7 @@ from orchestrator.config.checks import COMPONENT_KEYS, EXPERIMENT_KEYS
 from orchestrator.config.loader import CORE_KEYS
 from orchestrator.config.wiring import EVENT_KEYS
 from orchestrator.errors import ConfigError
+from orchestrator.ssp import reader as ssp  # a broken SSP reader fails here, never skips
 from orchestrator.structure import System
 from quadtrack import load
 
@@ -150,7 +150,6 @@ def test_mutated_configs_as_files(tmp_path_factory, data):
 
 # -- the SSP reader -------------------------------------------------------------------------
 
-ssp = pytest.importorskip("orchestrator.ssp.reader")
 with zipfile.ZipFile(BAD / "ssp_dangling_element.ssp") as _archive:
     SSD = _archive.read("SystemStructure.ssd").decode()
     INNER = _archive.read("resources/a.fmu")

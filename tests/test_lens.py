@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+import cv2
 import numpy as np
 import pytest
 
@@ -18,8 +19,6 @@ from estimators.imaging.scene import Scene, camera_pose, render
 from estimators.parameters import CameraIntrinsics, LensDistortion
 from fmus.camera import CameraModel
 from quadtrack import simulate_single
-
-cv2 = pytest.importorskip("cv2")
 
 CAM = CameraIntrinsics()
 #: docs/rendering.md "Lens distortion": a small drone camera's lens, and its calibration.

@@ -236,7 +236,12 @@ def test_result_files_and_cli_run(test_fmus, tmp_path, capsys):
     meta = json.loads((out / "run.json").read_text())
     assert meta["status"] == "completed" and meta["experiment"]["seed"] == 0
     assert len(meta["fmus"]["gain"]["sha256"]) == 64 and meta["versions"]["fmpy"]
-    assert meta["wall_time"] > 0 and meta["real_time_factor"] > 0
+    # what run.json says of time is consistent (no bound on the wall clock, which a loaded
+    # machine may stretch): the simulated time, and the real-time factor it over the wall time
+    assert meta["simulated_time"] == pytest.approx(0.004) and meta["ticks_done"] == 4
+    assert meta["wall_time"] >= 0
+    if meta["wall_time"] > 0:
+        assert meta["real_time_factor"] == pytest.approx(0.004 / meta["wall_time"])
     assert meta["component_values"]["gain"]["k"] == 3
 
 

@@ -8,7 +8,6 @@ a config or an FMU's description never loads an FMU library)."""
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import io
 import json
 import os
@@ -34,7 +33,6 @@ from quadtrack.cli import main
 ROOT = Path(__file__).resolve().parent.parent
 BAD = Path(__file__).resolve().parent / "data" / "bad"
 EXPECTED = yaml.safe_load((BAD / "expected.yaml").read_text())
-SSP_SUPPORTED = importlib.util.find_spec("orchestrator.ssp.reader") is not None
 
 
 def cli(*args, timeout=120, **kwargs) -> subprocess.CompletedProcess:
@@ -70,14 +68,7 @@ def test_the_corpus_is_big_enough():
     assert len(files) + len(COMMANDS) >= 128
 
 
-def _case(name):
-    marks = []
-    if name.endswith(".ssp") and not SSP_SUPPORTED:
-        marks.append(pytest.mark.xfail(reason="SSP import (orchestrator/ssp.py) not there yet"))
-    return pytest.param(name, marks=marks, id=name)
-
-
-@pytest.mark.parametrize("name", [_case(n) for n in sorted(EXPECTED)])
+@pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_bad_input_gives_one_line_and_status_2(name, tmp_path):
     path = BAD / name
     command = ["info", str(path)] if name.endswith(".fmu") else ["run", str(path)]
@@ -131,7 +122,7 @@ def faults_config(test_fmus, mode, **experiment):
             "src": {"fmu": str(test_fmus["QttIntegrator"]), "start": {"u": 1.0}},
             "bad": {
                 "fmu": str(test_fmus["QttFaults"]),
-                "parameters": {"mode": mode, "fail_at": 0.004, "hang": 20.0},
+                "parameters": {"mode": mode, "fail_at": 0.004, "hang": 3600.0},
             },
         },
         "record": {"variables": ["src.y", "bad.y"]},
@@ -155,7 +146,7 @@ def test_a_fault_ends_the_run_cleanly_in_a_subprocess(test_fmus, tmp_path, mode,
     config = tmp_path / "faults.yaml"
     extra = {"step_timeout": 0.5} if mode == 4 else {}
     config.write_text(yaml.safe_dump(faults_config(test_fmus, mode, **extra)))
-    started = time.perf_counter()
+    # the hang (mode 4) is an hour: only the watchdog ends it within cli's safety net of 60 s
     done = cli("run", config, "--quiet", "--out", tmp_path / "out", timeout=60)
     assert done.returncode == 1, (done.returncode, done.stderr)  # not a signal: no segfault
     line = one_error_line(done.stderr)
@@ -172,8 +163,8 @@ def test_a_fault_ends_the_run_cleanly_in_a_subprocess(test_fmus, tmp_path, mode,
         assert result["time"][-1] == pytest.approx((rows - 1) * 0.001)
     meta = json.loads((tmp_path / "out" / "run.json").read_text())
     assert meta["status"] == "failed" and "component bad" in meta["message"]
-    if mode == 4:
-        assert time.perf_counter() - started < 15  # the 20 s hang was cut short
+    if mode == 4:  # the hour-long hang was cut short by the watchdog, as run.json says
+        assert "experiment.step_timeout = 0.5 s" in meta["message"] and meta["phase"] == "loop"
 
 
 def test_watchdog_off_and_generous_changes_nothing(test_fmus):
@@ -369,14 +360,14 @@ def test_same_config_and_seed_give_identical_files(tmp_path):
 
 # -- hangs in every phase -------------------------------------------------------------------
 
-#: (FMU, parameters, the phase it hangs in, what the test waits for before the signal)
+#: (FMU, parameters, the phase it hangs in); a test waits for the FMU's marker of the hang
 HANGS = {
-    "py-instantiate": ("QttHangs", {}, "instantiate", ".lock"),  # QTT_HANG_INSTANTIATE set
-    "py-enter-init": ("QttHangs", {"where": 1}, "initialization", "result.csv"),
-    "py-terminate": ("QttHangs", {"where": 3, "busy": True}, "terminate", "run.json"),
-    "py-step": ("QttHangs", {"where": 4}, "loop", "result.csv"),
-    "c-terminate": ("CHangTerminate", {}, "terminate", "run.json"),
-    "c-step": ("CHangStep", {}, "loop", "result.csv"),
+    "py-instantiate": ("QttHangs", {}, "instantiate"),  # QTT_HANG_INSTANTIATE set
+    "py-enter-init": ("QttHangs", {"where": 1}, "initialization"),
+    "py-terminate": ("QttHangs", {"where": 3, "busy": True}, "terminate"),
+    "py-step": ("QttHangs", {"where": 4}, "loop"),
+    "c-terminate": ("CHangTerminate", {}, "terminate"),
+    "c-step": ("CHangStep", {}, "loop"),
 }
 
 
@@ -398,7 +389,7 @@ HANGS3 = {
 
 
 def hang_config(test_fmus, tmp_path, case, **experiment) -> Path:
-    name, parameters, _phase, _wait = HANGS[case] if case in HANGS else HANGS3[case]
+    name, parameters, *_ = HANGS[case] if case in HANGS else HANGS3[case]
     if name not in test_fmus:
         pytest.skip("no C compiler")
     data = {
@@ -415,8 +406,11 @@ def hang_config(test_fmus, tmp_path, case, **experiment) -> Path:
 
 
 def start_hang(config, out, case, **environment) -> subprocess.Popen:
+    """The run of ``config`` in a subprocess; its hanging FMU creates ``<out>.hanging`` as the
+    hang begins (``QTT_HANG_MARKER``, tests/fmu_sources): :func:`hang_marker`."""
     hang_instantiate = case.endswith("-instantiate")
     env = {**os.environ, **({"QTT_HANG_INSTANTIATE": "1"} if hang_instantiate else {})}
+    env["QTT_HANG_MARKER"] = str(hang_marker(out))
     env.update(environment)
     return subprocess.Popen(
         [sys.executable, "-m", "quadtrack.cli", "run", str(config), "--quiet", "--out", out],
@@ -424,12 +418,23 @@ def start_hang(config, out, case, **environment) -> subprocess.Popen:
     )  # fmt: skip
 
 
-def ended_within(process, seconds: float) -> str:
+def hang_marker(out: Path) -> Path:
+    return out.parent / f"{out.name}.hanging"
+
+
+#: the safety net of a test whose FMU hangs (an hour, or for ever in C): nothing but the
+#: mechanism under test (the watchdog, a signal) can end the process before it
+SAFETY_NET = 120.0
+
+
+def ended(process) -> str:
+    """``process``'s stderr once it has ended; a failure if it still runs after the safety
+    net (then what was to end the hang did not)."""
     try:
-        _out, err = process.communicate(timeout=seconds)
+        _out, err = process.communicate(timeout=SAFETY_NET)
     except subprocess.TimeoutExpired:
         process.kill()
-        raise AssertionError(f"still running {seconds} s later: {process.communicate()}") from None
+        raise AssertionError(f"the hang was not ended: {process.communicate()}") from None
     return err
 
 
@@ -438,8 +443,8 @@ def test_the_watchdog_ends_a_hang_in_any_phase(test_fmus, tmp_path, case):
     config = hang_config(test_fmus, tmp_path, case, step_timeout=0.5)
     out = tmp_path / "out"
     process = start_hang(config, out, case)
-    wait_for(out / ".lock", process)  # the run has started: from here 5 s
-    err = ended_within(process, 5.0)
+    wait_for(hang_marker(out), process)  # the FMU hangs (an hour, or for ever in C)
+    err = ended(process)
     assert process.returncode == 1, err
     line = one_error_line(err)
     assert "experiment.step_timeout = 0.5 s" in line or "within 0.5 s" in line, line
@@ -457,8 +462,8 @@ def test_a_hang_of_an_fmi3_fmu_names_its_component_and_fmi3_function(test_fmus, 
     config = hang_config(test_fmus, tmp_path, case, step_timeout=0.5)
     out = tmp_path / "out"
     process = start_hang(config, out, case)
-    wait_for(out / ".lock", process)
-    err = ended_within(process, 5.0)
+    wait_for(hang_marker(out), process)
+    err = ended(process)
     assert process.returncode == 1, err
     line = one_error_line(err)
     assert f"component bad: {HANGS3[case][3]}" in line and "fmi2" not in line, line
@@ -478,8 +483,8 @@ def test_a_hard_exit_flushes_what_was_written_and_removes_the_extraction_folder(
     temporary.mkdir()
     out = tmp_path / "out"
     process = start_hang(config, out, "c3-step", TMPDIR=str(temporary))
-    wait_for(out / ".lock", process)
-    err = ended_within(process, 5.0)
+    wait_for(hang_marker(out), process)
+    err = ended(process)
     assert process.returncode == 1, err
     assert "hung in native code" in one_error_line(err)
     assert "partial result written to" in err and "(6 rows), run.json" in err
@@ -487,18 +492,20 @@ def test_a_hard_exit_flushes_what_was_written_and_removes_the_extraction_folder(
     assert list(temporary.iterdir()) == []  # cosim_archives_* was there during the run
 
 
-@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-@pytest.mark.parametrize("case", sorted(HANGS))
+#: SIGINT in every phase; SIGTERM takes the same path, two phases are enough
+SIGNAL_CASES = [(case, signal.SIGINT, 130) for case in sorted(HANGS)] + [
+    (case, signal.SIGTERM, 143) for case in ("c-step", "py-terminate")
+]
+
+
+@pytest.mark.parametrize("case, signum, status", SIGNAL_CASES)
 def test_a_signal_ends_a_hang_in_any_phase(test_fmus, tmp_path, case, signum, status):
-    if signum == signal.SIGTERM and case not in ("py-terminate", "c-step"):
-        pytest.skip("SIGTERM: the same path as SIGINT; two phases are enough")
     config = hang_config(test_fmus, tmp_path, case)  # no step_timeout
     out = tmp_path / "out"
     process = start_hang(config, out, case)
-    wait_for(out / HANGS[case][3], process)
-    time.sleep(1.5 if case == "py-instantiate" else 0.5)  # well inside the hang
+    wait_for(hang_marker(out), process)  # inside the hang (an hour, or for ever in C)
     process.send_signal(signum)
-    err = ended_within(process, 5.0)
+    err = ended(process)
     assert process.returncode == status, err
     assert "Traceback" not in err and signal.Signals(signum).name in err, err
     meta = json.loads((out / "run.json").read_text())
@@ -540,17 +547,19 @@ def test_cleanup_is_bounded_without_step_timeout(test_fmus, tmp_path):
 
 def test_in_library_use_a_hung_cleanup_is_abandoned(test_fmus, tmp_path, monkeypatch):
     """orchestrator.simulation.simulate returns (raises) with the status; the instance, hung
-    in a 2 s sleep in its helper thread, is abandoned."""
+    in a 30 s sleep in its helper thread, is abandoned: the error says so, which it could not
+    if the cleanup had waited for the call (it would have returned, without an error)."""
     import orchestrator.engine.signals as signals
     from orchestrator.errors import SimulationError
 
     monkeypatch.setattr(signals, "CLEANUP_TIMEOUT", 0.3)
     data = yaml.safe_load(hang_config(test_fmus, tmp_path, "py-terminate").read_text())
-    data["components"]["bad"]["parameters"] = {"where": 3, "hang": 2.0}
-    started = time.perf_counter()
+    data["components"]["bad"]["parameters"] = {"where": 3, "hang": 30.0}
     with pytest.raises(SimulationError, match="fmi2Terminate did not return") as caught:
         simulate(load(data), out=tmp_path / "out")
-    assert time.perf_counter() - started < 1.5
+    assert "within 0.3 s of wall time (the cleanup timeout): instance abandoned" in str(
+        caught.value
+    )
     assert caught.value.info["phase"] == "terminate" and len(caught.value.result) == 11
     assert json.loads((tmp_path / "out" / "run.json").read_text())["status"] == "failed"
 

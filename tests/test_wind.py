@@ -155,7 +155,8 @@ def test_turbulence_spectra_and_variances_are_drydens():
 
 
 def test_welch_matches_scipy():
-    signal = pytest.importorskip("scipy.signal")
+    from scipy import signal
+
     x = np.random.default_rng(0).standard_normal(20000)
     f, psd = welch(x, 100.0, 1024)
     f_ref, psd_ref = signal.welch(x, 100.0, window="hann", nperseg=1024)

@@ -2,7 +2,9 @@
 ``busy`` an endless-looking busy loop in Python) in the lifecycle call ``where``:
 1 enter_initialization_mode, 2 exit_initialization_mode, 3 terminate, 4 do_step from
 ``hang_at`` on, 0 nowhere. With the environment variable ``QTT_HANG_INSTANTIATE`` set, every
-instance hangs in fmi2Instantiate (its ``__init__``: parameters are not set yet) for 60 s."""
+instance hangs in fmi2Instantiate (its ``__init__``: parameters are not set yet) for an hour; the
+hang (``hang``, an hour by default: only the master's watchdog or a signal ends it)
+begins by creating the file ``$QTT_HANG_MARKER`` when that is set."""
 
 import os
 import time
@@ -11,6 +13,14 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
 _GLOBALS_REFS = [globals()]
+
+
+def _marker():
+    """Create the file ``$QTT_HANG_MARKER`` (if set) as the hang begins: what a test waits
+    for before it sends a signal (no sleep-based synchronisation)."""
+    path = os.environ.get("QTT_HANG_MARKER")
+    if path:
+        open(path, "w").close()
 
 
 class QttHangs(Fmi2Slave):
@@ -22,9 +32,10 @@ class QttHangs(Fmi2Slave):
         # never took (see fmus/fmi_adapter.py): hold one per instance, or the process crashes.
         _GLOBALS_REFS.append(globals())
         if os.environ.get("QTT_HANG_INSTANTIATE"):
-            time.sleep(60.0)
+            _marker()
+            time.sleep(3600.0)
         self.where = 0
-        self.hang = 60.0
+        self.hang = 3600.0
         self.hang_at = 0.005
         self.busy = False
         self.y = 0.0
@@ -36,6 +47,7 @@ class QttHangs(Fmi2Slave):
         self.register_variable(Real("y", causality=Fmi2Causality.output))
 
     def _hang(self):
+        _marker()
         if not self.busy:
             time.sleep(self.hang)
             return

@@ -2,7 +2,9 @@
 (a sleep, or with ``busy`` a busy loop in Python) in the lifecycle call ``where``:
 1 enter_initialization_mode, 2 exit_initialization_mode, 3 terminate, 4 do_step from
 ``hang_at`` on, 0 nowhere. With ``QTT_HANG_INSTANTIATE`` set, every instance hangs in
-fmi3InstantiateCoSimulation (its ``__init__``) for 60 s."""
+fmi3InstantiateCoSimulation (its ``__init__``) for an hour; the
+hang (``hang``, an hour by default: only the master's watchdog or a signal ends it)
+begins by creating the file ``$QTT_HANG_MARKER`` when that is set."""
 
 import os
 import time
@@ -11,6 +13,14 @@ from pythonfmu3 import Boolean, Float64, Fmi3Slave, Fmi3StepResult, Int32
 from pythonfmu3.enums import Fmi3Causality, Fmi3Variability
 
 _GLOBALS_REFS = [globals()]
+
+
+def _marker():
+    """Create the file ``$QTT_HANG_MARKER`` (if set) as the hang begins: what a test waits
+    for before it sends a signal (no sleep-based synchronisation)."""
+    path = os.environ.get("QTT_HANG_MARKER")
+    if path:
+        open(path, "w").close()
 
 
 class QttHangs3(Fmi3Slave):
@@ -22,9 +32,10 @@ class QttHangs3(Fmi3Slave):
         # instantiation that it never took)
         _GLOBALS_REFS.append(globals())
         if os.environ.get("QTT_HANG_INSTANTIATE"):
-            time.sleep(60.0)
+            _marker()
+            time.sleep(3600.0)
         self.where = 0
-        self.hang = 60.0
+        self.hang = 3600.0
         self.hang_at = 0.005
         self.busy = False
         self.time = 0.0
@@ -41,6 +52,7 @@ class QttHangs3(Fmi3Slave):
         self.register_variable(Float64("y", causality=Fmi3Causality.output))
 
     def _hang(self):
+        _marker()
         if not self.busy:
             time.sleep(self.hang)
             return

@@ -34,7 +34,14 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) { return fmi2OK; }
    cannot interrupt: 1 in fmi2Terminate, 2 in fmi2DoStep from t = 0.005 s on */
 #if defined(QTT_HANG)
 #include <unistd.h>
-static void hang(void) { for (;;) sleep(1); }
+#include <stdio.h>
+#include <stdlib.h>
+/* the file $QTT_HANG_MARKER (if set) is created as the hang begins: what a test waits for */
+static void hang(void) {
+    const char *marker = getenv("QTT_HANG_MARKER");
+    if (marker) { FILE *f = fopen(marker, "w"); if (f) fclose(f); }
+    for (;;) sleep(1);
+}
 #endif
 fmi2Status fmi2Terminate(fmi2Component c) {
 #if defined(QTT_HANG) && QTT_HANG == 1

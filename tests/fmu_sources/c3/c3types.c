@@ -62,7 +62,14 @@ fmi3Status fmi3ExitInitializationMode(fmi3Instance instance) { return fmi3OK; }
    cannot interrupt: 1 in fmi3Terminate, 2 in fmi3DoStep from t = 0.005 s on */
 #if defined(QTT_HANG)
 #include <unistd.h>
-static void hang(void) { for (;;) sleep(1); }
+#include <stdio.h>
+#include <stdlib.h>
+/* the file $QTT_HANG_MARKER (if set) is created as the hang begins: what a test waits for */
+static void hang(void) {
+    const char *marker = getenv("QTT_HANG_MARKER");
+    if (marker) { FILE *f = fopen(marker, "w"); if (f) fclose(f); }
+    for (;;) sleep(1);
+}
 #endif
 fmi3Status fmi3Terminate(fmi3Instance instance) {
 #if defined(QTT_HANG) && QTT_HANG == 1
