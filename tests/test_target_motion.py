@@ -1,8 +1,8 @@
-"""The kinematic Kalman filters of the tracking phase (estimators/target_motion.py) against a
-second implementation (filterpy's KalmanFilter) and analytic cases (the steady state of the
-discrete Riccati equation, a constant target acceleration)."""
+"""The kinematic Kalman filters of the tracking phase (estimators/tracking/target_motion.py)
+against a second implementation (filterpy's KalmanFilter on the continuous system discretized
+by matrix exponentials, not on the filter's own matrices) and analytic cases (the steady state
+of the discrete Riccati equation, a constant target acceleration)."""
 
-import math
 import random
 
 import numpy as np
@@ -10,15 +10,18 @@ import pytest
 from filterpy.kalman import KalmanFilter
 from scipy.linalg import solve_discrete_are
 
-from estimators.tracking.target_motion import KinematicFilter, input_gain, process_noise
+from estimators.tracking.target_motion import KinematicFilter
+from tests.helpers.references import van_loan
 
 
 def _filterpy(order, h, q, sigma_u, x0, std, r):
+    """filterpy's filter on the continuous system discretized by matrix exponentials (Van
+    Loan's method, tests/helpers/references.py): F, B and Q are not the project's."""
     kf = KalmanFilter(dim_x=order, dim_z=1, dim_u=1)
-    kf.F = np.array([[h ** (j - i) / math.factorial(j - i) if j >= i else 0.0
-                      for j in range(order)] for i in range(order)])  # fmt: skip
-    kf.B = np.array(input_gain(order, h)).reshape(order, 1)
-    kf.Q = np.array(process_noise(order, h, q, sigma_u))
+    F, G, Q = van_loan(order, h, q, sigma_u)
+    kf.F = F
+    kf.B = G.reshape(order, 1)
+    kf.Q = Q
     kf.H = np.zeros((1, order))
     kf.H[0, 0] = 1.0
     kf.R = np.array([[r]])
@@ -72,9 +75,9 @@ def test_the_covariance_converges_to_the_discrete_riccati_solution():
         kf.predict(0.0, h)
         prior = np.array(kf.P)
         kf.update(0, 0.0, r)
-    F = np.array([[1.0, h, h * h / 2], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
+    F, _G, Q = van_loan(3, h, q, sigma_u)  # the continuous system by expm, not the filter's
     H = np.array([[1.0, 0.0, 0.0]])
-    expected = solve_discrete_are(F.T, H.T, np.array(process_noise(3, h, q, sigma_u)), [[r]])
+    expected = solve_discrete_are(F.T, H.T, Q, [[r]])
     assert np.allclose(prior, expected, rtol=1e-6)
 
 
