@@ -10,6 +10,8 @@
   deadline: a wall-clock bound per example would make a loaded machine fail a correct test.
 - ``--strict-skips`` (``.ci/run``): any skipped or xfailed test whose reason is not in
   ``tests/allowed_skips.yaml`` fails the session, with the list of them.
+- ``--no-project-fmus`` (tools/mutation.py): only the tests that need none of the project's
+  FMUs (no ``fmu`` or ``fmu3`` fixture).
 """
 
 import os
@@ -40,6 +42,22 @@ def pytest_addoption(parser):
         action="store_true",
         help="fail the session on a skip or xfail whose reason is not in tests/allowed_skips.yaml",
     )
+    parser.addoption(
+        "--no-project-fmus",
+        action="store_true",
+        help="deselect the tests that build the project's FMUs (the fmu and fmu3 fixtures): "
+        "tools/mutation.py runs the in-process tests of a module on each mutant",
+    )
+
+
+def pytest_collection_modifyitems(config, items):
+    if not config.getoption("--no-project-fmus"):
+        return
+    builds = {"fmu", "fmu3"}
+    kept = [item for item in items if not builds & set(getattr(item, "fixturenames", ()))]
+    if len(kept) < len(items):
+        config.hook.pytest_deselected(items=[i for i in items if i not in kept])
+        items[:] = kept
 
 
 def allowed_skips() -> dict[str, str]:

@@ -41,15 +41,15 @@ EQUIVALENT = Path(__file__).resolve().with_name("mutation_equivalent.yaml")
 #: module -> the tests that check it (in process: a mutant is selected in the test process)
 MODULES: dict[str, list[str]] = {
     "fmus/kernels/plant.py": [
-        "tests/test_references.py", "tests/test_kernels.py", "tests/test_quadrotor.py",
-        "tests/test_kinematics.py", "tests/test_sensors.py", "tests/test_mutants_plant.py",
+        "tests/test_references.py", "tests/test_kinematics.py", "tests/test_quadrotor.py",
+        "tests/test_kernels.py::test_the_kernels_copies_of_the_kinematics_agree_to_the_last_bit",
+        "tests/test_mutants_plant.py",
     ],
     "fmus/kernels/smc.py": [
-        "tests/test_references.py", "tests/test_controller.py", "tests/test_kernels.py",
-        "tests/test_mutants_smc.py",
+        "tests/test_references.py", "tests/test_controller.py", "tests/test_mutants_smc.py",
     ],
     "fmus/parts/mems.py": ["tests/test_sensors.py", "tests/test_accelerometer.py",
-                           "tests/test_allan.py", "tests/test_mutants_imu.py"],
+                           "tests/test_mutants_imu.py"],
     "fmus/parts/sensors.py": ["tests/test_sensors.py", "tests/test_accelerometer.py",
                               "tests/test_mutants_imu.py"],
     "estimators/attitude/complementary.py": ["tests/test_attitude.py",
@@ -65,20 +65,17 @@ MODULES: dict[str, list[str]] = {
     "fmus/wind.py": ["tests/test_references.py", "tests/test_wind.py",
                      "tests/test_mutants_wind.py"],
     "estimators/imaging/projection.py": [
-        "tests/test_references.py", "tests/test_scene.py", "tests/test_camera_render.py",
-        "tests/test_mutants_imaging.py",
+        "tests/test_references.py", "tests/test_scene.py", "tests/test_mutants_imaging.py",
     ],
     "estimators/imaging/lens.py": ["tests/test_lens.py", "tests/test_mutants_imaging.py"],
     "orchestrator/engine/node.py": [
-        "tests/test_references.py", "tests/test_algorithm.py", "tests/test_master.py",
-        "tests/test_inprocess.py", "tests/test_mutants_engine.py",
+        "tests/test_references.py", "tests/test_algorithm.py", "tests/test_mutants_engine.py",
     ],
     "orchestrator/engine/algorithm.py": [
-        "tests/test_references.py", "tests/test_algorithm.py", "tests/test_master.py",
-        "tests/test_inprocess.py", "tests/test_mutants_engine.py",
+        "tests/test_references.py", "tests/test_algorithm.py", "tests/test_mutants_engine.py",
     ],
-    "orchestrator/fmi/archive.py": ["tests/test_references.py", "tests/test_reliability.py",
-                                    "tests/test_mutants_engine.py"],
+    "orchestrator/fmi/archive.py": ["tests/test_references.py", "tests/test_mutants_engine.py",
+                                    "tests/test_reliability.py::test_unsafe_archive_entries_are_rejected"],
 }  # fmt: skip
 
 #: mutmut's exit-code classes (mutmut.stats.status_by_exit_code) counted as a kill
@@ -86,7 +83,7 @@ KILLED = {"killed", "timeout", "segfault", "caught by type check"}
 
 
 def existing(tests: list[str]) -> list[str]:
-    return [t for t in tests if (ROOT / t).is_file()]
+    return [t for t in tests if (ROOT / t.split("::")[0]).is_file()]
 
 
 def copy_tree(dest: Path) -> None:
@@ -111,7 +108,8 @@ def mutmut_config(module: str, tests: list[str]) -> str:
         "only_mutate": [module],
         "also_copy": others + ["configs/", "docs/", "results/", "benchmarks/", "tools/"],
         "pytest_add_cli_args_test_selection": tests,
-        "pytest_add_cli_args": ["-p", "no:cacheprovider", "--hypothesis-profile=ci"],
+        "pytest_add_cli_args": ["-p", "no:cacheprovider", "--hypothesis-profile=ci",
+                                "--no-project-fmus"],
         "timeout_multiplier": 30.0,
         "timeout_constant": 10.0,
     }
