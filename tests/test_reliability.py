@@ -209,8 +209,18 @@ def long_run(test_fmus, tmp_path, stop=1000.0):
     data["experiment"]["stop"] = stop
     config.write_text(yaml.safe_dump(data))
     out = tmp_path / "out"
+    # the reaper's grace (2 s for a hang in native code, tested below) raised to 60 s: on a
+    # loaded machine the main thread may take longer than 2 s to write its outputs, and the
+    # reaper would then end the process instead (run.json without ticks_done)
+    script = (
+        "import functools, sys\n"
+        "import orchestrator.engine.execution as execution\n"
+        "from quadtrack.cli import main\n"
+        "execution.Reaper = functools.partial(execution.Reaper, grace=60.0)\n"
+        f"sys.exit(main(['run', {str(config)!r}, '--quiet', '--out', {str(out)!r}]))\n"
+    )
     process = subprocess.Popen(
-        [sys.executable, "-m", "quadtrack.cli", "run", str(config), "--quiet", "--out", out],
+        [sys.executable, "-c", script],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
