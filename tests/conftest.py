@@ -101,6 +101,33 @@ def pytest_sessionfinish(session, exitstatus):
         session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
+#: tests/test_mission.py's short mission: tracking forced at 14 s, during the climb, on a
+#: target walking east at 0.8 m/s that is at (8.5, 7.5) then (paper.yaml otherwise)
+SHORT_MISSION = {
+    "guidance.track_start_time": 14.0,
+    "target.motion": 1,
+    "target.xt0": -2.7,
+    "target.yt0": 7.5,
+    "target.psit0": 0.0,
+    "target.speed": 0.8,
+}
+
+
+@pytest.fixture(scope="session")
+def short_mission(tmp_path_factory):
+    """The folder ``quadtrack run configs/paper.yaml --stop 24`` wrote for the short mission
+    (result.csv, run.json, metrics.json and the figures): run once, read by tests/test_mission.py
+    and tests/test_commands.py."""
+    from quadtrack.cli import main
+
+    out = tmp_path_factory.mktemp("short_mission") / "short"
+    sets = [a for key, value in SHORT_MISSION.items() for a in ("--set", f"{key}={value}")]
+    root = Path(__file__).resolve().parents[1]
+    args = ["run", str(root / "configs" / "paper.yaml"), "--stop", "24", "--quiet"]
+    assert main([*args, "--out", str(out), *sets]) == 0
+    return out
+
+
 @pytest.fixture(scope="session")
 def fmu():
     """``fmu("Quadrotor")`` -> path of the up-to-date built FMU."""

@@ -130,26 +130,6 @@ def test_a_foreign_target_is_refused_at_load_by_the_mission(test_fmus, tmp_path,
     assert not (tmp_path / "out").exists()
 
 
-def test_plot_compare_and_animate_a_run_without_a_mission(test_fmus, tmp_path, capsys):
-    config = tmp_path / "plain.yaml"
-    config.write_text(
-        "experiment: {stop: 0.05}\n"
-        f"components:\n  src: {{fmu: {test_fmus['QttIntegrator']}, start: {{u: 1.0}}}}\n"
-        f"  gain: {{fmu: {test_fmus['QttGain']}, parameters: {{k: 2.0}}}}\n"
-        "connections: [src.y -> gain.u]\n"
-    )
-    out = tmp_path / "out"
-    assert main(["run", str(config), "--quiet", "--out", str(out)]) == 0
-    assert main(["plot", str(out)]) == 0
-    assert (out / "time_series.png").stat().st_size > 5_000
-    assert main(["compare", str(out), str(out), "--out", str(tmp_path / "cmp")]) == 0
-    assert (tmp_path / "cmp" / "compare.png").stat().st_size > 5_000
-    (out / "time_series.png").unlink()
-    assert main(["animate", str(out)]) == 0
-    assert (out / "time_series.png").is_file()
-    assert "no mission in this run" in capsys.readouterr().out
-
-
 def test_an_output_that_is_not_finite_after_initialization_is_named_so(test_fmus):
     """CGain's y = k u overflows to inf as soon as it is initialized: the error says so, at
     the start time (not at the end of the first step)."""

@@ -11,21 +11,16 @@ import pytest
 
 from quadtrack import run
 from quadtrack.mission.metrics import mission_metrics
+from quadtrack.mission.outputs import load_run
 from quadtrack.mission.spec import MissionSpec
-
-SHORT = {
-    "guidance.track_start_time": 14.0,
-    "target.motion": 1,  # a straight walk east at 0.8 m/s, at (8.5, 7.5) when tracking starts
-    "target.xt0": -2.7,
-    "target.yt0": 7.5,
-    "target.psit0": 0.0,
-    "target.speed": 0.8,
-}
+from tests.conftest import SHORT_MISSION as SHORT
 
 
 @pytest.fixture(scope="module")
-def short_run():
-    return run("configs/paper.yaml", stop=24.0, set=SHORT)
+def short_run(short_mission):
+    """The 24 s run of ``quadtrack run`` (tests/conftest.py), read back from its result.csv
+    (written with 17 significant digits: the run's values to the bit)."""
+    return load_run(short_mission)[0]
 
 
 def test_phases_in_order_and_tracking_starts_when_forced(short_run):
@@ -57,29 +52,6 @@ def test_same_config_and_seed_give_the_same_result(short_run):
     assert np.array_equal(first["time"], again["time"])
     for name in ("uav.x", "uav.z", "camera.u1", "vision.ex", "controller.U2"):
         assert np.array_equal(first[name], again[name]), name
-
-
-def test_plot_compare_and_animate_from_a_run_folder(short_run, tmp_path, capsys):
-    from orchestrator.engine.results import write_csv
-    from quadtrack.cli import main
-    from quadtrack.mission.figures import figure_names
-
-    folder = tmp_path / "short"
-    folder.mkdir()
-    write_csv(folder / "result.csv", short_run)
-    assert main(["plot", str(folder)]) == 0
-    names = figure_names()  # no run.json: a saturation run's numbers (Fig. 8 and 10)
-    assert "fig08_visual_errors.png" in names and "fig10_vertical_distance.png" in names
-    for name in names:
-        assert (folder / name).stat().st_size > 10_000, name
-    metrics = (folder / "metrics.json").read_text()
-    assert '"phases": [\n    0,\n    1,\n    2\n  ]' in metrics
-    assert main(["compare", str(folder), str(folder), "--out", str(tmp_path / "cmp")]) == 0
-    assert "chattering_index" in capsys.readouterr().out
-    assert (tmp_path / "cmp" / "compare.png").stat().st_size > 10_000
-    gif = tmp_path / "a.gif"
-    assert main(["animate", str(folder), "--out", str(gif), "--fps", "2", "--speed", "8"]) == 0
-    assert gif.read_bytes()[:6] in (b"GIF89a", b"GIF87a")
 
 
 def test_the_metric_names_are_the_metrics(short_run):
