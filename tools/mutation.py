@@ -110,8 +110,8 @@ def mutmut_config(module: str, tests: list[str]) -> str:
         "pytest_add_cli_args_test_selection": tests,
         "pytest_add_cli_args": ["-p", "no:cacheprovider", "--hypothesis-profile=ci",
                                 "--no-project-fmus"],
-        "timeout_multiplier": 30.0,
-        "timeout_constant": 10.0,
+        "timeout_multiplier": 10.0,
+        "timeout_constant": 3.0,
     }
     lines = ["", "[tool.mutmut]"]
     lines += [f"{key} = {json.dumps(value)}" for key, value in config.items()]
