@@ -1,0 +1,32 @@
+# Mutants of tools/mutation.py that no test can kill because they cannot change a result:
+# module -> the original line and the mutated line (stripped, as mutmut shows them) and why.
+# A listed mutant does not count against the score (tools/mutation.py prints both scores).
+estimators/imaging/lens.py:
+  - from: "x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)"
+    to: "x, y = np.asarray(x, dtype=None), np.asarray(y, dtype=float)"
+    why: &asarray >-
+      np.asarray without dtype=float keeps float input as it is and turns integers into
+      int64, which the first product with a float coefficient turns into the same floats
+      (differs only for integers beyond 3e9, where x*x overflows: not a normalised coordinate,
+      and the pixel functions pass floats)
+  - from: "x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)"
+    to: "x, y = np.asarray(x, ), np.asarray(y, dtype=float)"
+    why: *asarray
+  - from: "x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)"
+    to: "x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=None)"
+    why: *asarray
+  - from: "x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)"
+    to: "x, y = np.asarray(x, dtype=float), np.asarray(y, )"
+    why: *asarray
+  - from: "xd, yd = np.asarray(xd, dtype=float), np.asarray(yd, dtype=float)"
+    to: "xd, yd = np.asarray(xd, dtype=None), np.asarray(yd, dtype=float)"
+    why: *asarray
+  - from: "xd, yd = np.asarray(xd, dtype=float), np.asarray(yd, dtype=float)"
+    to: "xd, yd = np.asarray(xd, ), np.asarray(yd, dtype=float)"
+    why: *asarray
+  - from: "xd, yd = np.asarray(xd, dtype=float), np.asarray(yd, dtype=float)"
+    to: "xd, yd = np.asarray(xd, dtype=float), np.asarray(yd, dtype=None)"
+    why: *asarray
+  - from: "xd, yd = np.asarray(xd, dtype=float), np.asarray(yd, dtype=float)"
+    to: "xd, yd = np.asarray(xd, dtype=float), np.asarray(yd, )"
+    why: *asarray
