@@ -41,7 +41,7 @@ from .config.checks import load
 from .engine.execution import Execution
 from .engine.manipulators import EventScheduler
 from .engine.observers import Progress
-from .engine.recorder import Recorder, check_budget
+from .engine.recorder import MEMORY_BUDGET, Recorder, check_budget, holds_result
 from .engine.results import write_csv
 from .engine.run_record import write_run_json
 from .errors import CosimError, WriteError
@@ -102,6 +102,7 @@ def write_outputs(out: str | Path, system, result, info: dict, csv: bool = True,
 def simulate(
     system, out=None, progress=None, logging: bool = True, slaves=None, sections=None,
     hard_exit=None, observers=(), manipulators=(), environment=None, provenance=None,
+    block: float = 1.0,
 ):  # fmt: skip
     """Run a loaded :class:`orchestrator.structure.System`; returns ``(result, info)``.
 
@@ -112,12 +113,14 @@ def simulate(
     end of a process stuck in native code (without it, a library caller gets the error and
     the stuck instance is abandoned); ``observers``, ``manipulators``: run after the
     recorder and the event scheduler; ``environment``: variables set while each FMU is
-    instantiated; ``provenance()``: entries added to ``versions`` in ``run.json``.
+    instantiated; ``provenance()``: entries added to ``versions`` in ``run.json``;
+    ``block``: simulated seconds of rows streamed to ``result.csv`` at once (a paced run
+    takes smaller blocks: each write is a pause of the loop).
 
     A failure is raised with ``.result`` (the rows kept), ``.info`` and ``.outputs``."""
     check_budget(system, streamed=out is not None)
     extension = dict(observers=observers, manipulators=manipulators, environment=environment,
-                     provenance=provenance)  # fmt: skip
+                     provenance=provenance, block=block)  # fmt: skip
     if out is None:
         return _simulate(system, None, progress, logging, slaves, sections, hard_exit,
                          **extension)  # fmt: skip
@@ -128,11 +131,13 @@ def simulate(
 
 
 def _simulate(system, out, progress, logging, slaves, sections, hard_exit, observers,
-              manipulators, environment, provenance):  # fmt: skip
+              manipulators, environment, provenance, block):  # fmt: skip
     # with out, result.csv is streamed during the run (engine.recorder): a crash loses at
     # most the last block (one simulated second)
     outputs = {"result.csv": None, "run.json": False}
-    recorder = Recorder(stream=None if out is None else out / "result.csv")
+    keep = out is None or holds_result(system)  # else streaming-only: nothing held in memory
+    recorder = Recorder(stream=None if out is None else out / "result.csv", keep=keep,
+                        block=block)  # fmt: skip
 
     def report(info):
         info["rows"] = recorder.count()
@@ -159,17 +164,42 @@ def _simulate(system, out, progress, logging, slaves, sections, hard_exit, obser
     except BaseException as error:
         error.result = recorder.result()
         error.outputs = outputs
+        if out is not None and system.experiment.endless and isinstance(error, KeyboardInterrupt):
+            # a run without an end ends so: its sections' outputs from the streamed rows
+            outputs["notes"] = _after_run(system, sections, _read_streamed(recorder, out), out)
         raise
     result = recorder.result()
     info["outputs"] = outputs
     if out is not None:
-        for name, section in (sections or {}).items():
-            if section.after_run is not None and name in system.sections:
-                try:
-                    section.after_run(system.sections[name], system, result, out)
-                except OSError as error:  # a full disk while writing the section's outputs
-                    raise WriteError(error.filename or out, error) from None
+        outputs["notes"] = _after_run(system, sections, result, out)
     return result, info
+
+
+def _read_streamed(recorder: Recorder, out: Path):
+    """The rows streamed to ``<out>/result.csv`` as a structured array, or None when they
+    would not fit in the memory budget (or cannot be read)."""
+    rows = recorder.count() or 0
+    if recorder.rows is None or rows * (1 + len(recorder.order)) * 8 > MEMORY_BUDGET:
+        return None
+    try:
+        return recorder.rows.read_back(recorder.order)
+    except (OSError, ValueError):
+        return None
+
+
+def _after_run(system, sections, result, out: Path) -> list[str]:
+    """Each section's ``after_run`` hook (``result`` None: the run was streaming-only);
+    returns the notes the hooks returned (what they wrote, or why they wrote nothing)."""
+    notes = []
+    for name, section in (sections or {}).items():
+        if section.after_run is not None and name in system.sections:
+            try:
+                note = section.after_run(system.sections[name], system, result, out)
+            except OSError as error:  # a full disk while writing the section's outputs
+                raise WriteError(error.filename or out, error) from None
+            if note:
+                notes.append(str(note))
+    return notes
 
 
 def run(

@@ -24,6 +24,17 @@ class Experiment:
         """Simulated time of ``tick`` (never accumulated: no drift)."""
         return self.start + tick * self.step
 
+    @property
+    def endless(self) -> bool:
+        """``stop: .inf``: the run goes on until it is stopped (``ticks`` is then the bound
+        of the loop, :data:`orchestrator.config.checks.MAX_TICKS`)."""
+        return self.stop == float("inf")
+
+    @property
+    def stop_time(self) -> float | None:
+        """The stop time the FMUs are told: None (not defined) for an endless run."""
+        return None if self.endless else self.stop
+
 
 @dataclass(frozen=True)
 class Variable:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 from orchestrator.errors import CosimError, describe_error, silence_stdout
 
@@ -42,79 +41,15 @@ def cmd_validate(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from pathlib import Path
+    from .run_command import cmd_run as run
 
-    from .project import load, simulate
-
-    system = load(args.config, args.set, args.fmi, stop=args.stop)
-    if not args.quiet:
-        for warning in system.warnings:
-            print(f"warning: {warning}", file=sys.stderr)
-    out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
-    exp = system.experiment
-    bar = None
-    progress = None
-    if not args.quiet:
-        from tqdm import tqdm
-
-        started = time.perf_counter()
-        bar = tqdm(
-            total=round(exp.stop - exp.start, 9),
-            unit="s",
-            unit_scale=False,
-            desc="simulated",
-            bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}{postfix}]",
-        )
-
-        def progress(tick):
-            bar.n = round(tick * exp.step, 9)
-            wall = time.perf_counter() - started
-            bar.set_postfix_str(f"RTF {bar.n / wall:.2f}" if wall > 0 else "", refresh=False)
-            bar.refresh()
-
-    def hard_exit(status: int, message: str, outputs=None) -> None:  # from a daemon thread
-        # the main thread is stuck in an FMU's native code: say what happened and what was
-        # written, then end the process from here (orchestrator.engine.signals.end_process)
-        from orchestrator.engine.signals import end_process
-
-        print(f"error: {message}", file=sys.stderr)
-        print(written_note(out, outputs), file=sys.stderr)
-        end_process(status)
-
-    try:
-        _result, info = simulate(system, out=out, progress=progress, hard_exit=hard_exit)
-    except KeyboardInterrupt as error:  # SIGINT 130, SIGTERM 143 (orchestrator.errors)
-        if bar is not None:
-            bar.close()
-        note = written_note(out, getattr(error, "outputs", None))
-        print(f"{error or 'interrupted'}" + (f"; {note}" if note else ""), file=sys.stderr)
-        return getattr(error, "exit_status", 130)
-    except CosimError as error:
-        if bar is not None:
-            bar.close()
-        note = written_note(out, getattr(error, "outputs", None))
-        if note:
-            print(note, file=sys.stderr)
-        raise
-    if bar is not None:
-        bar.close()
-    if not args.quiet:
-        rtf = info.get("real_time_factor") or 0.0
-        print(f"{out}/result.csv: {info['wall_time']:.2f} s wall, real-time factor {rtf:.2f}")
-    return 0
+    return run(args)
 
 
-def written_note(out, outputs: dict | None) -> str:
-    """What a run that did not complete left in ``out`` (``simulate``'s ``outputs``)."""
-    if outputs is None:
-        return ""
-    rows = outputs.get("result.csv")
-    files = ([f"result.csv ({rows} rows)"] if rows is not None else []) + (
-        ["run.json"] if outputs.get("run.json") else []
-    )
-    if not files:
-        return f"nothing was written to {out}"
-    return f"partial result written to {out}: {', '.join(files)}"
+def cmd_view(args) -> int:
+    from .live.launch import serve_run
+
+    return serve_run(args.dir, host=args.host, port=args.port)
 
 
 def cmd_plot(args) -> int:
@@ -248,6 +183,27 @@ def add_sweep_command(sub) -> None:
     sweep.set_defaults(func=cmd_sweep)
 
 
+#: The port of the live view and of ``quadtrack view`` unless told otherwise.
+DEFAULT_PORT = 8765
+
+
+def add_host_option(parser) -> None:
+    parser.add_argument(
+        "--host", default="127.0.0.1",
+        help="the address the page is served on (default 127.0.0.1: this machine only)",
+    )  # fmt: skip
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a port number, got {text!r}") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"expected a port from 0 to 65535, got {value}")
+    return value
+
+
 def add_fmi_option(parser) -> None:
     parser.add_argument(
         "--fmi", type=int, choices=(2, 3), default=2,
@@ -306,7 +262,10 @@ def make_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run a co-simulation from a YAML config")
     run.add_argument("config", help="YAML config (docs/config.md)")
     run.add_argument("--out", default=None, help="output folder (default: runs/<config name>)")
-    run.add_argument("--stop", type=float, default=None, help="override experiment.stop [s]")
+    run.add_argument(
+        "--stop", type=float, default=None,
+        help="override experiment.stop [s]; inf: until Ctrl-C (the result streamed only)",
+    )  # fmt: skip
     run.add_argument(
         "--set",
         action="append",
@@ -315,8 +274,24 @@ def make_parser() -> argparse.ArgumentParser:
         help="override a parameter or start value (or any dotted key); repeatable",
     )
     run.add_argument("--quiet", action="store_true", help="no progress bar, no warnings")
+    run.add_argument(
+        "--realtime", type=_positive, nargs="?", const=1.0, default=None, metavar="FACTOR",
+        help="keep simulated time at FACTOR x the wall clock (default 1)",
+    )  # fmt: skip
+    run.add_argument(
+        "--live", type=_port, nargs="?", const=DEFAULT_PORT, default=None, metavar="PORT",
+        help=f"serve a live view of the run (default port {DEFAULT_PORT}; 0: any free port)",
+    )  # fmt: skip
+    add_host_option(run)
     add_fmi_option(run)
     run.set_defaults(func=cmd_run)
+
+    view = sub.add_parser("view", help="serve the live view's page over a finished run")
+    view.add_argument("dir", help="a folder written by quadtrack run")
+    view.add_argument("--port", type=_port, default=DEFAULT_PORT,
+                      help=f"default {DEFAULT_PORT}; 0: any free port")  # fmt: skip
+    add_host_option(view)
+    view.set_defaults(func=cmd_view)
 
     plot = sub.add_parser("plot", help="redraw the figures and metrics of a run folder")
     plot.add_argument("dir", help="a folder written by quadtrack run")

@@ -79,17 +79,18 @@ def load(config, overrides=None, fmi: int = 2, **updates):
 
 def simulate(
     system, out=None, progress=None, logging: bool = True, in_process: bool = False,
-    hard_exit=None, observers=(), manipulators=(),
+    hard_exit=None, observers=(), manipulators=(), block: float = 1.0,
 ):  # fmt: skip
     """Run a loaded system (``orchestrator.simulation.simulate`` with the mission section,
     the project's environment and provenance); ``in_process``: the project's models without
     FMI (see the module docstring); ``observers``, ``manipulators``: a user's, after the
-    recorder and the event scheduler (docs/extending.md)."""
+    recorder and the event scheduler (docs/extending.md); ``block``: simulated seconds of
+    rows streamed at once."""
     slaves = in_process_slave if in_process else None
     return core.simulate(
         system, out, progress, logging, slaves=slaves, sections=SECTIONS, hard_exit=hard_exit,
         observers=observers, manipulators=manipulators, environment=environment(),
-        provenance=provenance,
+        provenance=provenance, block=block,
     )  # fmt: skip
 
 

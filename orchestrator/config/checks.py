@@ -65,7 +65,11 @@ def _experiment(data: dict, check: Problems):
     p = ("experiment",)
     start = check.number(exp, "start", p, DEFAULTS["start"])
     # a non-mapping experiment is one problem, not also a missing stop
-    stop = check.number(exp, "stop", p) if raw is None or isinstance(raw, dict) else None
+    endless = isinstance(exp.get("stop"), float) and exp.get("stop") == math.inf
+    if endless:  # stop: .inf (--stop inf): until stopped, at most MAX_TICKS steps
+        stop = math.inf
+    else:
+        stop = check.number(exp, "stop", p) if raw is None or isinstance(raw, dict) else None
     step = check.number(exp, "step", p, DEFAULTS["step"], positive=True)
     seed = check.integer(exp, "seed", p, DEFAULTS["seed"])
     if seed is not None and not INT_MIN <= seed <= INT_MAX:
@@ -89,13 +93,16 @@ def _experiment(data: dict, check: Problems):
     if start is not None and stop is not None:
         if stop <= start:
             check.add((*p, "stop"), f"expected stop > start ({start:g}), got {stop:g}")
+        elif step is not None and endless:
+            ticks = MAX_TICKS  # times up to 1e12 steps resolve to 2e-4 of a step
         elif step is not None:
             ticks = _grid(start, stop, step, check)
     return Experiment(start, stop, step, ticks, seed, algorithm, iterations, tolerance,
                       step_timeout)  # fmt: skip
 
 
-#: At most this many base steps in a run (the tick counter stays exact far beyond it).
+#: At most this many base steps in a run (the tick counter stays exact far beyond it); an
+#: endless run (``stop: .inf``) ends after them at the latest (31 years at a 1 ms step).
 MAX_TICKS = 10**12
 #: A time grid must resolve its step to this fraction of it in double precision (the times
 #: start + k step then stay distinct and within a thousandth of a step of the exact grid).

@@ -156,10 +156,23 @@ class Execution:
         self.make_slave = slaves or (lambda component: None)
         self.logging = logging
         self.environment = environment
-        self.report = report
+        self.report = None if report is None else self._record(report)
         self.hard_exit = hard_exit
         self.slaves: list = []
         self.info: dict = {}
+
+    def _record(self, report):
+        """``report`` after every observer's and manipulator's ``report(info)`` (what each
+        adds to the run's record: the pacing's lag, say)."""
+
+        def record(info: dict) -> None:
+            for part in [*self.watching, *self.manipulators]:
+                add = getattr(part, "report", None)
+                if add is not None:
+                    add(info)
+            report(info)
+
+        return record
 
     def _start(self, lifecycle) -> FixedStep:
         """Slaves, nodes, plan and the observers' setup, initialization; the algorithm."""

@@ -30,9 +30,9 @@ def initialize(system: System, slaves, nodes: dict, plan, call, info: dict) -> N
     exp = system.experiment
     for comp, slave in zip(system.components, slaves):
         if slave.fmi.setup is not None:
-            call(slave, slave.fmi.setup, slave.setup, exp.start, exp.stop)
+            call(slave, slave.fmi.setup, slave.setup, exp.start, exp.stop_time)
         else:  # FMI 3.0: the times go with the entry into initialization mode
-            slave.setup(exp.start, exp.stop)
+            slave.setup(exp.start, exp.stop_time)
         call(slave, slave.fmi.set_any, slave.set_values, dict(comp.values))
     for slave in slaves:
         call(slave, slave.fmi.enter_initialization, slave.enter_initialization)

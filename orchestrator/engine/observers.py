@@ -28,6 +28,10 @@ The calls, in order (``tick`` is the number of base steps done; its time is
    CLI's hard exit), it is called from that thread with ``tick`` None, just before the
    process ends.
 
+5. ``report(info)`` on each observer and manipulator just before the run's record
+   (``run.json``) is written (at the end, and again after the cleanup): what it adds to the
+   dict ``info`` is recorded (the real-time pacing's lag, say).
+
 Every method has a default that does nothing, so a subclass writes only what it needs. What
 an observer or manipulator raises during the run fails it like an FMU's error (an
 :class:`orchestrator.errors.CosimError` as it is, anything else as a
@@ -55,6 +59,9 @@ class Observer:
     def simulation_ended(self, tick: int | None, failure: BaseException | None) -> None:
         """The run ended at ``tick``: completed (``failure`` None), failed or interrupted."""
 
+    def report(self, info: dict) -> None:
+        """Add entries to ``info``, the run's record, before it is written."""
+
 
 class Manipulator:
     """Acts on the run before the ticks it asks for (see the module docstring)."""
@@ -69,6 +76,9 @@ class Manipulator:
 
     def step_commencing(self, tick: int) -> None:
         """Before the algorithm steps tick ``tick``."""
+
+    def report(self, info: dict) -> None:
+        """Add entries to ``info``, the run's record, before it is written."""
 
 
 class Progress(Observer):

@@ -19,9 +19,12 @@ whole line and raised as :class:`orchestrator.errors.WriteError` (``<file>: cann
 :func:`orchestrator.engine.results.write_csv` would write for the same result: both format
 with :func:`orchestrator.engine.results.format_rows`.
 
-Memory budget: the result is returned in memory (``simulate``), streamed or not; a run whose
-result would take more than :data:`MEMORY_BUDGET` bytes (rows x columns x 8) is refused before
-any FMU loads (:func:`check_budget`).
+Memory budget: the result is returned in memory (``simulate``), streamed or not, when it
+fits in :data:`MEMORY_BUDGET` bytes (rows x columns x 8). A run not streamed whose result
+would not fit, or that has no end (``stop: .inf``), is refused before any FMU loads
+(:func:`check_budget`); a streamed one is *streaming-only* (:func:`holds_result` false): its
+rows go to the file and nothing of them stays in memory (``Recorder(keep=False)``:
+``result()`` is None), so an endless run can go on for hours in the memory of one block.
 """
 
 from __future__ import annotations
@@ -44,11 +47,30 @@ BLOCK_BYTES = 64 * 2**20
 MEMORY_BUDGET = 2 * 2**30
 
 
+def result_bytes(system) -> int:
+    """Bytes the whole result of ``system`` would take in memory (float64 rows)."""
+    rows = system.experiment.ticks // system.record_every + 1
+    return rows * (1 + len(system.record)) * 8
+
+
+def holds_result(system) -> bool:
+    """Whether the run's result is kept and returned in memory: a run with an end whose
+    result fits in :data:`MEMORY_BUDGET` (else a streamed run is streaming-only)."""
+    return not system.experiment.endless and result_bytes(system) <= MEMORY_BUDGET
+
+
 def check_budget(system, streamed: bool = False) -> None:
-    """Refuse (``ConfigError``, one line) a result over :data:`MEMORY_BUDGET`."""
+    """Refuse (``ConfigError``, one line) a run not ``streamed`` whose result would not fit
+    in :data:`MEMORY_BUDGET` or that has no end; a streamed run is never refused (it is
+    streaming-only when the result would not fit: :func:`holds_result`)."""
+    if streamed:
+        return
     exp = system.experiment
+    if exp.endless:
+        raise ConfigError("experiment: a run without an end (stop: .inf) streams its result: "
+                          "give it an output folder (out=...)")  # fmt: skip
     rows = exp.ticks // system.record_every + 1
-    size = rows * (1 + len(system.record)) * 8
+    size = result_bytes(system)
     if size > MEMORY_BUDGET:
         raise ConfigError(
             f"experiment: the result would hold {rows} rows x {1 + len(system.record)} "
@@ -72,13 +94,14 @@ class ResultRows:
         step: float,
         stream: str | Path | None = None,
         order=None,
+        block: float = 1.0,
     ):
         """``columns``: recorded Variables in column order; ``slices``: ``(view, first,
         last)`` with ``view`` a numpy view of a get batch's values whose first entries are the
         columns ``first:last``; ``rows``: how many rows the run records at most, one every
         ``every`` ticks of ``step`` seconds from ``start``. With ``stream``, rows go to that
-        CSV file in blocks of one simulated second (``order``: the file's column order,
-        default ``columns``)."""
+        CSV file in blocks of ``block`` simulated seconds (``order``: the file's column
+        order, default ``columns``)."""
         self.columns = list(columns)
         self.slices = list(slices)
         self.every = every
@@ -96,7 +119,7 @@ class ResultRows:
         index = {v.full: 1 + i for i, v in enumerate(self.columns)}
         self.permutation = [0] + [index[v.full] for v in self.order]
         self.formats = ["%.17g"] + [TYPES[v.type].csv_format for v in self.order]
-        second = int(min(1.0 / (every * step) + 1e-9, rows))  # a block: one simulated second
+        second = int(min(block / (every * step) + 1e-9, rows))  # a block: ``block`` seconds
         by_size = BLOCK_BYTES // (25 * (1 + len(self.columns)))  # the text is the larger
         self.capacity = max(1, min(rows, second, by_size))
         self.data = np.zeros((self.capacity, 1 + len(self.columns)))
@@ -161,7 +184,7 @@ class ResultRows:
         the recording order). When streaming, flushes, closes and reads the file back."""
         if self.path is not None:
             self.close()
-            return self._read_back(order)
+            return self.read_back(order)
         index = {v.full: 1 + i for i, v in enumerate(self.columns)}
         chosen = list(order) if order is not None else self.columns
         dtype = [("time", np.float64)] + [(v.full, TYPES[v.type].dtype) for v in chosen]
@@ -171,7 +194,8 @@ class ResultRows:
             out[v.full] = self.data[: self.rows, index[v.full]]
         return out
 
-    def _read_back(self, order=None) -> np.ndarray:
+    def read_back(self, order=None) -> np.ndarray:
+        """The rows of the (closed) streamed file as a structured array."""
         chosen = list(order) if order is not None else self.order
         index = {v.full: 1 + i for i, v in enumerate(self.order)}
         dtype = [("time", np.float64)] + [(v.full, TYPES[v.type].dtype) for v in chosen]
@@ -189,8 +213,13 @@ class Recorder(Observer):
     (a :class:`ResultRows`, streamed to ``stream`` when given), from the first row after
     initialization to the end of the run, whatever ended it."""
 
-    def __init__(self, stream: str | Path | None = None):
+    def __init__(self, stream: str | Path | None = None, keep: bool = True, block: float = 1.0):
+        """``keep`` false (streamed runs only): streaming-only, :meth:`result` is None and
+        nothing is read back from the file; ``block``: simulated seconds of rows written at
+        once (a paced run writes smaller blocks, each a shorter pause of the loop)."""
         self.stream = stream
+        self.keep = keep or stream is None
+        self.block = block
         self.rows: ResultRows | None = None  # made in setup (the batches exist then)
 
     def setup(self, run) -> None:
@@ -207,6 +236,7 @@ class Recorder(Observer):
             exp.step,
             stream=self.stream,
             order=system.record,
+            block=self.block,
         )
 
     def simulation_initialized(self, tick: int) -> None:
@@ -226,5 +256,11 @@ class Recorder(Observer):
 
     def result(self, order=None) -> np.ndarray | None:
         """The rows kept as a structured array, columns in ``order`` (default: the
-        system's record), or None before setup."""
-        return None if self.rows is None else self.rows.result(order or self.order)
+        system's record), or None before setup or when streaming-only (the file is closed
+        then, the rows it holds are the result)."""
+        if self.rows is None:
+            return None
+        if not self.keep:
+            self.rows.close()
+            return None
+        return self.rows.result(order or self.order)

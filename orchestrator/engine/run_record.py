@@ -123,7 +123,8 @@ def write_run_json(path: str | Path, system, info: dict, provenance=None) -> Non
         "resolved": _portable_config(system, config_dir),
         "experiment": {
             "start": exp.start,
-            "stop": exp.stop,
+            "stop": None if exp.endless else exp.stop,
+            "endless": exp.endless,
             "step": exp.step,
             "ticks": exp.ticks,
             "seed": exp.seed,

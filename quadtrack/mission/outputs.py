@@ -33,8 +33,16 @@ def write_mission(out: str | Path, result: np.ndarray, spec: MissionSpec) -> dic
     return metrics
 
 
-def _after_run(spec: MissionSpec, system, result, out) -> None:
+def _after_run(spec: MissionSpec, system, result, out) -> str | None:
+    """The section's hook: metrics and figures of a run (``result`` None: the run was
+    streaming-only, its result too large to hold in memory); returns a note when skipped."""
+    if result is None:
+        return ("metrics and figures skipped: the result was streamed only (too large to "
+                f"hold in memory); quadtrack plot {out} draws them from result.csv")  # fmt: skip
+    if len(result) < 2:
+        return f"metrics and figures skipped: {len(result)} row(s) recorded"
     write_mission(out, result, spec)
+    return None
 
 
 #: The ``mission:`` config section: checked at load, metrics and figures after a run.
