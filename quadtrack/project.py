@@ -29,11 +29,15 @@ import time
 from orchestrator import config as core_config
 from orchestrator import simulation as core
 from orchestrator.fmi.model_slave import ModelSlave
+from orchestrator.structure import Section
 
+from .live.report import mission_after_run
 from .mission.outputs import SECTION as MISSION
 from .provenance import provenance
 
-SECTIONS = {"mission": MISSION}
+#: The ``mission:`` section: checked at load; after a run its metrics, figures and
+#: report.html (quadtrack.live.report).
+SECTIONS = {"mission": Section(MISSION.check, mission_after_run)}
 
 
 def environment() -> dict[str, str]:

@@ -93,7 +93,7 @@ def cmd_run(args) -> int:
     if args.live is not None:
         from .live.launch import LiveServer
 
-        live = LiveServer.start(system, args.config, host=args.host, port=args.live)
+        live = LiveServer.start(system, args.config, out, host=args.host, port=args.live)
         print(f"live view: {live.url}", flush=True)  # the first line of output
         if args.host not in ("127.0.0.1", "localhost", "::1"):
             print(f"warning: the live view listens on {args.host}: anyone who reaches this "

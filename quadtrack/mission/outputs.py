@@ -33,7 +33,7 @@ def write_mission(out: str | Path, result: np.ndarray, spec: MissionSpec) -> dic
     return metrics
 
 
-def _after_run(spec: MissionSpec, system, result, out) -> str | None:
+def after_run(spec: MissionSpec, system, result, out) -> str | None:
     """The section's hook: metrics and figures of a run (``result`` None: the run was
     streaming-only, its result too large to hold in memory); returns a note when skipped."""
     if result is None:
@@ -46,7 +46,7 @@ def _after_run(spec: MissionSpec, system, result, out) -> str | None:
 
 
 #: The ``mission:`` config section: checked at load, metrics and figures after a run.
-SECTION = Section(check_section, _after_run)
+SECTION = Section(check_section, after_run)
 
 
 def load_run(folder: str | Path):
