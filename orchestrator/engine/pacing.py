@@ -80,6 +80,7 @@ class RealTime(Manipulator):
         due = wall0 + (simulated - time0) / self.factor + self.held
         if due > now:
             self.sleep(due - now)
+            self.lag = 0.0
             self._keeping_up(now)
             return
         lag = (now - due) * self.factor  # simulated seconds behind

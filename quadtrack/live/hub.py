@@ -111,6 +111,7 @@ class Hub:
         self.render = asyncio.Event()
         self.command = None  # command(dict): to the run (live)
         self.pace: list[tuple[float, float]] = []  # (wall, simulated) of recent frames
+        self.factors: list[tuple[float, float]] = []  # (simulated, real-time factor)
         self.opened = asyncio.Event()  # the hello is in
 
     def start(self, hello: dict) -> None:
@@ -157,6 +158,10 @@ class Hub:
         self.pace = [p for p in self.pace if wall - p[0] <= 2.0] + [(wall, simulated)]
         (w0, s0), (w1, s1) = self.pace[0], self.pace[-1]
         rtf = (s1 - s0) / (w1 - w0) if w1 > w0 else None
+        if rtf is not None:
+            self.factors.append((simulated, rtf))
+            if len(self.factors) > 4000:  # an endless run's: every other point
+                self.factors = self.factors[::2]
         self.set_status(state=self.status.get("state") if self.status.get("state") == "paused"
                         else "running", time=simulated, rtf=rtf, lag=meta.get("lag"),
                         factor=meta.get("factor"))  # fmt: skip
@@ -209,6 +214,10 @@ class Hub:
         rows = SNAPSHOT_ROWS if self.mode == "live" else 6 * SNAPSHOT_ROWS
         await client.websocket.send_bytes(rows_message(self.history.snapshot(rows)))
         await client.websocket.send_text(json.dumps(self.status_message()))
+        if self.factors:
+            t, v = zip(*self.factors)
+            await client.websocket.send_text(json.dumps(finite({"type": "factors", "t": t,
+                                                                "v": v})))  # fmt: skip
         self.clients.add(client)
         if self.image is not None:
             await client.websocket.send_bytes(self.image)

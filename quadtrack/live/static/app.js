@@ -27,6 +27,7 @@
   function onText(message) {
     if (message.type === "hello") start(message);
     else if (message.type === "status") { status = message; showStatus(); }
+    else if (message.type === "factors") { rtf.t = message.t; rtf.v = message.v; chartsDirty = true; }
   }
 
   function onBinary(buffer) {
@@ -45,6 +46,7 @@
 
   function start(message) {
     hello = message; mission = message.mission;
+    rtf.t = []; rtf.v = [];
     store = new QT.Store(message.names, message.units);
     keep = null; picture = null; pixels = null;
     $("config").textContent = message.config || "";
@@ -66,7 +68,7 @@
     const first = mission ? [] : message.names.slice(1, 1 + DEFAULT_VARIABLES);
     for (const n of (wanted || first)) if (store.index[n] !== undefined) addVariable(n, false);
     if (message.mode === "live" && !rtfChart) {
-      rtfChart = QT.chart($("rtf-chart"), "", [{ label: "real-time factor", stroke: "#1f4e9c", width: 1.5 }]);
+      rtfChart = QT.chart($("rtf-chart"), "", [{ label: "real-time factor", stroke: "#1f4e9c", width: 1.5, points: { show: false } }]);
     }
     showFiles(message.files || []);
     dirty = chartsDirty = true;

@@ -232,7 +232,8 @@ const QT = (() => {
   function errorCharts(container, store, m, getTime) {
     const units = { ex: "m", ey: "m", ez: "m", dex: "m/s", dey: "m/s", dez: "m/s" };
     const charts = m.errors.map((name) => ({ name, ...chart(container, name + " [" + units[name] + "]", [
-      { label: "truth", stroke: "#222", width: 1.2 }, { label: "estimate", stroke: "#d62728", width: 1.2 },
+      { label: "truth", stroke: "rgba(20,20,20,0.55)", width: 3, points: { show: false } },
+      { label: "estimate", stroke: "#d62728", width: 1, points: { show: false } },
     ], null, getTime) }));
     return {
       update() {
@@ -250,7 +251,7 @@ const QT = (() => {
 
   function variableChart(container, store, name, getTime) {
     const i = store.index[name], unit = store.units[i] ? " [" + store.units[i] + "]" : "";
-    const ch = chart(container, name + unit, [{ label: name, stroke: "#1f4e9c", width: 1.2 }], null, getTime);
+    const ch = chart(container, name + unit, [{ label: name, stroke: "#1f4e9c", width: 1.2, points: { show: false } }], null, getTime);
     return { name, ...ch, update() { ch.plot.setData([store.cols[0], store.col(name)]); }, redraw() { ch.plot.redraw(false); } };
   }
 

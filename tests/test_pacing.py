@@ -1,0 +1,130 @@
+"""Real-time pacing (orchestrator/engine/pacing.py) on a clock of the test's own: the run's
+work and the pacing's sleeps advance it, so every number is exact and no test waits."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from orchestrator.config import load
+from orchestrator.engine.observers import Observer
+from orchestrator.engine.pacing import RealTime
+from orchestrator.simulation import simulate
+from tests.test_master import chain
+
+
+class Clock:
+    """A wall clock that moves only when told: ``cost`` seconds per base step (the run's
+    work, :class:`Work`) and the pacing's sleeps."""
+
+    def __init__(self):
+        self.t = 100.0
+        self.slept = 0.0
+
+    def now(self) -> float:
+        return self.t
+
+    def sleep(self, seconds: float) -> None:
+        assert seconds > 0
+        self.slept += seconds
+        self.t += seconds
+
+
+class Work(Observer):
+    """Each base step costs ``cost(tick)`` wall seconds of the test's clock."""
+
+    interval = 1
+
+    def __init__(self, clock: Clock, cost):
+        self.clock, self.cost = clock, cost
+
+    def step_complete(self, tick: int) -> None:
+        self.clock.t += self.cost(tick)
+
+
+def paced(test_fmus, factor, cost, stop=0.4, tmp_path=None, extra=()):
+    clock = Clock()
+    told = []
+    pacer = RealTime(factor, on_behind=told.append, now=clock.now, sleep=clock.sleep)
+    system = load(chain(test_fmus, stop=stop))
+    started = clock.t
+    _result, info = simulate(system, out=tmp_path, observers=[Work(clock, cost), *extra],
+                             manipulators=[pacer])  # fmt: skip
+    return pacer, clock.t - started, told, info
+
+
+@pytest.mark.parametrize("factor", [1.0, 4.0])
+def test_a_fast_run_is_held_to_the_pace(test_fmus, factor):
+    # each 1 ms step costs 0.1 ms: without the pacing 0.4 s take 0.04 s of wall clock
+    pacer, wall, told, _info = paced(test_fmus, factor, lambda k: 1e-4)
+    assert pacer.every == max(1, int(RealTime.period * factor / 1e-3))
+    # the last pacing is at the last multiple of ``every`` before the stop: the wall clock
+    # then is that tick's time over the factor, and the ticks after it cost their work
+    last = (400 - 1) // pacer.every * pacer.every
+    assert wall == pytest.approx(last * 1e-3 / factor + (400 - last) * 1e-4, abs=1e-9)
+    summary = pacer.summary()
+    assert summary["kept_up"] and summary["episodes_behind"] == 0 and not told
+    assert summary["max_lag"] == 0.0
+
+
+def test_a_slow_run_is_reported_behind_and_not_slowed(test_fmus):
+    # each step costs 2 ms at factor 1: it falls behind by 1 ms per simulated ms
+    pacer, wall, told, _info = paced(test_fmus, 1.0, lambda k: 2e-3)
+    assert wall == pytest.approx(400 * 2e-3)  # never slept: flat out
+    summary = pacer.summary()
+    assert not summary["kept_up"] and summary["episodes_behind"] == 1
+    # behind beyond the 20 ms tolerance from about 20 ms of simulated time on
+    assert summary["max_lag"] == pytest.approx(0.398, abs=2e-3)
+    assert summary["max_lag_at"] == pytest.approx(0.398, abs=2e-3)
+    assert summary["seconds_behind"] == pytest.approx(wall - 0.04, abs=0.01)
+    assert told[0]["behind"] and told[0]["lag"] > RealTime.tolerance
+
+
+def test_a_run_that_catches_up_ends_its_episode(test_fmus):
+    # slow for the first 50 steps (5 ms each), then nearly free: it catches up
+    pacer, _wall, told, _info = paced(test_fmus, 1.0, lambda k: 5e-3 if k <= 50 else 1e-5)
+    summary = pacer.summary()
+    assert summary["kept_up"] is False and summary["episodes_behind"] == 1
+    assert told[-1]["behind"] is False and told[-1]["duration"] > 0
+    assert pacer.lag <= RealTime.tolerance  # back on the pace at the end
+    assert summary["max_lag"] == pytest.approx(0.2, abs=0.01)  # 50 steps of 4 ms too many
+
+
+def test_a_hold_shifts_the_pace(test_fmus):
+    clock_jump = []
+
+    class Pause(Observer):  # the run held 0.5 s of wall clock at 0.2 s (a live view's pause)
+        interval = 200
+
+        def __init__(self):
+            self.pacer = None
+
+        def step_complete(self, tick):
+            if tick == 200:
+                clock_jump.append(tick)
+                self.clock.t += 0.5
+                self.pacer.hold(0.5)
+
+    pause = Pause()
+    clock = Clock()
+    pause.clock = clock
+    pacer = RealTime(1.0, now=clock.now, sleep=clock.sleep)
+    pause.pacer = pacer
+    system = load(chain(test_fmus, stop=0.4))
+    simulate(system, observers=[Work(clock, lambda k: 1e-4), pause], manipulators=[pacer])
+    assert clock_jump == [200]
+    assert pacer.summary()["kept_up"] and pacer.summary()["held"] == 0.5
+
+
+def test_the_pacing_is_in_run_json(test_fmus, tmp_path):
+    pacer, _wall, _told, info = paced(test_fmus, 2.0, lambda k: 1e-4, tmp_path=tmp_path)
+    record = json.loads((tmp_path / "run.json").read_text())
+    assert record["realtime"]["factor"] == 2.0 and record["realtime"]["kept_up"] is True
+    assert info["realtime"] == pacer.summary() or info["realtime"]["factor"] == 2.0
+
+
+@pytest.mark.parametrize("factor", [0.0, -1.0, float("inf"), float("nan")])
+def test_a_factor_must_be_finite_and_positive(factor):
+    with pytest.raises(ValueError, match="real-time factor"):
+        RealTime(factor)
