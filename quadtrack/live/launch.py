@@ -157,5 +157,5 @@ def serve_run(folder, host: str = "127.0.0.1", port: int = 0) -> int:
     hub.start(hello)
     hub.add_rows(block)
     hub.set_status(state="replay", record=record, time=float(block[-1, 0]))
-    serve(hub, listener, folder, host, port)
+    serve(hub, listener, folder, host, listener.getsockname()[1])
     raise KeyboardInterrupt  # the server ended on a stop signal
