@@ -56,6 +56,7 @@
     $("pause").hidden = message.mode !== "live";
     $("replay").hidden = message.mode !== "replay";
     $("rtf-panel").hidden = message.mode !== "live";
+    $("rtf").parentElement.hidden = message.mode !== "live";
     if (mission) {
       $("camera-kind").textContent = mission.camera.renders ? "(rendered from the recorded pose)" : "(the target's projected vertices)";
       $("errors").innerHTML = "";
@@ -133,7 +134,7 @@
       if (cursor === null) $("slider").value = 1000;
     }
     if (mission) {
-      keep = QT.drawTop($("top"), store, mission, i, cursor === null ? keep : null);
+      keep = QT.drawTop($("top"), store, mission, i, keep, hello.mode === "replay");
       const phase = QT.phaseAt(store, mission, i);
       if (phase) { $("phase").textContent = phase.name; $("phase").style.background = phase.colour; }
       const lock = QT.lockAt(store, mission, i);

@@ -84,6 +84,8 @@ const QT = (() => {
       if (x === null || y === null) continue;
       if (x < x0) x0 = x; if (x > x1) x1 = x; if (y < y0) y0 = y; if (y > y1) y1 = y;
     }
+    const rc = store.get(m.columns["camera.r_cca"], upto), xc = store.get(m.columns["camera.x_cca"], upto), yc = store.get(m.columns["camera.y_cca"], upto);
+    if (rc > 0 && rc < 50) { x0 = Math.min(x0, xc - rc); x1 = Math.max(x1, xc + rc); y0 = Math.min(y0, yc - rc); y1 = Math.max(y1, yc + rc); }
     const r = searchRadius(store, m, upto);
     if (r) { x0 = Math.min(x0, m.search_centre[0] - r); x1 = Math.max(x1, m.search_centre[0] + r); y0 = Math.min(y0, m.search_centre[1] - r); y1 = Math.max(y1, m.search_centre[1] + r); }
     if (previous && previous.upto <= upto) {
@@ -92,11 +94,13 @@ const QT = (() => {
     return { x0, x1, y0, y1, upto, radius: r };
   }
 
-  function drawTop(canvas, store, m, upto, keep) {
+  // the top view up to row ``upto``; its bounds those of ``keep`` grown to the rows so far,
+  // or with ``whole`` those of every row (a replay: the map stays put under the slider)
+  function drawTop(canvas, store, m, upto, keep, whole) {
     const g = canvas.getContext("2d"), W = canvas.width, H = canvas.height;
     g.clearRect(0, 0, W, H);
     if (upto < 0) return keep;
-    const b = topBounds(store, m, upto, keep), pad = 36;
+    const b = whole ? topBounds(store, m, store.n - 1, null) : topBounds(store, m, upto, keep), pad = 36;
     const span = Math.max(b.x1 - b.x0, b.y1 - b.y0) * 1.08;
     const scale = Math.min((W - 2 * pad) / span, (H - 2 * pad) / span);
     const cx = (b.x0 + b.x1) / 2, cy = (b.y0 + b.y1) / 2;

@@ -17,7 +17,7 @@
     const t = store.cols[0][i];
     $("slider-time").textContent = "t = " + t.toFixed(2) + " s";
     if (!mission) return;
-    keep = QT.drawTop($("top"), store, mission, i, null);
+    keep = QT.drawTop($("top"), store, mission, i, null, true);
     const phase = QT.phaseAt(store, mission, i);
     if (phase) { $("phase").textContent = phase.name; $("phase").style.background = phase.colour; }
     const lock = QT.lockAt(store, mission, i);
