@@ -57,7 +57,10 @@ def cmd_plot(args) -> int:
 
     written = plot_run(args.dir)
     if written.is_dir():
-        print(f"figures and metrics.json written to {written}")
+        from .live.report import report_run
+
+        report_run(args.dir)
+        print(f"figures, metrics.json and report.html written to {written}")
     else:
         print(f"no mission in this run: time series written to {written}")
     return 0

@@ -58,6 +58,12 @@ def finite(value):
     return value
 
 
+def record_summary(record: dict) -> dict:
+    """What the page shows of the run's record (run.json): status, times, the pacing."""
+    keys = ("status", "message", "simulated_time", "wall_time", "real_time_factor", "realtime")
+    return finite({k: record.get(k) for k in keys if k in record})
+
+
 class Client:
     """One open page: what it has not been sent yet."""
 

@@ -7,22 +7,13 @@ the mission's spec, the camera's parameters), the rows and the run's record.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from ..mission.outputs import load_run
-from .server import record_summary
-
-
-def read_record(folder: Path) -> dict:
-    """``run.json`` of ``folder`` ({} when absent or unreadable)."""
-    try:
-        record = json.loads((folder / "run.json").read_text())
-    except (OSError, ValueError):
-        return {}
-    return record if isinstance(record, dict) else {}
+from .hub import record_summary
+from .report import read_record
 
 
 def replay_hello(folder: Path) -> tuple[dict, np.ndarray, dict]:

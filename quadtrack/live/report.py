@@ -159,3 +159,27 @@ def _read_metrics(out: Path) -> dict | None:
     except (OSError, ValueError):
         return None
     return value if isinstance(value, dict) else None
+
+
+def report_run(folder) -> Path | None:
+    """Write ``report.html`` of the mission run in ``folder`` (``quadtrack plot``); None for
+    a run without a mission."""
+    from ..mission.outputs import load_run
+
+    folder = Path(folder)
+    result, spec = load_run(folder)
+    if spec is None:
+        return None
+    values = read_record(folder).get("component_values") or {}
+    camera = values.get(spec.roles.get("camera")) if isinstance(values, dict) else None
+    return write_report(folder, result, spec, _read_metrics(folder),
+                        camera if isinstance(camera, dict) else None)  # fmt: skip
+
+
+def read_record(folder: Path) -> dict:
+    """``run.json`` of ``folder`` ({} when absent or unreadable)."""
+    try:
+        record = json.loads((Path(folder) / "run.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return record if isinstance(record, dict) else {}

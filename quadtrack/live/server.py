@@ -31,7 +31,7 @@ from orchestrator.engine.feed import (
 )
 
 from .app import make_app
-from .hub import Hub, finite
+from .hub import Hub, record_summary
 
 
 def serve(hub: Hub, listener: socket.socket, root: Path | None, host: str, port: int,
@@ -55,12 +55,6 @@ def serve(hub: Hub, listener: socket.socket, root: Path | None, host: str, port:
                 task.cancel()
 
     asyncio.run(main())
-
-
-def record_summary(record: dict) -> dict:
-    """What the page shows of the run's record (run.json): status, times, the pacing."""
-    keys = ("status", "message", "simulated_time", "wall_time", "real_time_factor", "realtime")
-    return finite({k: record.get(k) for k in keys if k in record})
 
 
 async def read_feed(hub: Hub, sock: socket.socket, server) -> None:
