@@ -12,10 +12,11 @@ so that the load of the shared machine falls on each alike:
   playwright) from the first line of output to the end (the browser's own CPU competes for
   the machine's 2 cores too: the whole cost of watching).
 
-The figure is the loop's wall time from ``run.json`` (``wall_time - setup_wall_time``: the
-FMUs' loading and the figures after the run are left out) and the process's CPU time; the
-cost is the median's ratio to plain's. With ``--realtime``, the pacing's record instead (a
-paced run takes its pace's time: what counts is whether it kept up).
+The figures are the loop's wall time from ``run.json`` (``wall_time - setup_wall_time``:
+the FMUs' loading and the figures after the run are left out) and the CPU time of the run's
+process and of its server process (the whole command: start-up and figures included; the
+browser's own is not); the cost is the medians' ratio to plain's. With ``--realtime``, the
+pacing's record too (a paced run takes its pace's time: what counts is whether it kept up).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import argparse
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -38,7 +40,15 @@ from tests.live_helpers import Browser, Served  # noqa: E402
 MODES = ("plain", "live", "page")
 
 
+def cpu_of_children() -> float:
+    """CPU seconds (user and system) of the ended children so far: a run's process and its
+    server process (which the run waits for)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def run_once(mode: str, config: str, stop: float, realtime, browser) -> dict:
+    cpu = cpu_of_children()
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "run"
         arguments = ["run", config, "--stop", str(stop), "--out", str(out), "--quiet"]
@@ -62,6 +72,7 @@ def run_once(mode: str, config: str, stop: float, realtime, browser) -> dict:
         "loop": record["wall_time"] - record["setup_wall_time"],
         "rtf": record["real_time_factor"],
         "realtime": record.get("realtime"),
+        "cpu": cpu_of_children() - cpu,
         "load": os.getloadavg()[0],
     }
 
@@ -88,8 +99,10 @@ def main() -> None:
             browser.close()
     median = {m: statistics.median(r["loop"] for r in rows if r["mode"] == m) for m in args.modes}
     base = median.get("plain")
-    lines = ["| way | loop wall [s] (each run) | median [s] | against plain | real-time factor | "
-             "pacing | load (1 min) |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+    cpu = {m: statistics.median(r["cpu"] for r in rows if r["mode"] == m) for m in args.modes}
+    lines = ["| way | loop wall [s] (each run) | median [s] | against plain | CPU [s] (median) | "
+             "CPU against plain | real-time factor | pacing | load (1 min) |",
+             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for mode in args.modes:
         mine = [r for r in rows if r["mode"] == mode]
         cost = f"{100 * (median[mode] / base - 1):+.1f} %" if base else "-"
@@ -101,8 +114,9 @@ def main() -> None:
         loops = ", ".join(f"{r['loop']:.2f}" for r in mine)
         factors = ", ".join(f"{r['rtf']:.2f}" for r in mine)
         loads = ", ".join(f"{r['load']:.1f}" for r in mine)
-        lines.append(f"| {mode} | {loops} | {median[mode]:.2f} | {cost} | {factors} | {pacing} | "
-                     f"{loads} |")  # fmt: skip
+        cpu_cost = f"{100 * (cpu[mode] / cpu['plain'] - 1):+.1f} %" if base else "-"
+        lines.append(f"| {mode} | {loops} | {median[mode]:.2f} | {cost} | {cpu[mode]:.1f} | "
+                     f"{cpu_cost} | {factors} | {pacing} | {loads} |")  # fmt: skip
     machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     paced = f" --realtime {args.realtime:g}" if args.realtime is not None else ""
     text = (f"Command: `python benchmarks/bench_live.py --config {args.config} --stop "
