@@ -60,6 +60,7 @@
     if (mission) {
       $("camera-kind").textContent = mission.camera.renders ? "(rendered from the recorded pose)" : "(the target's projected vertices)";
       $("errors").innerHTML = "";
+      for (const old of document.querySelectorAll("#errors-panel .note")) old.remove();
       errors = QT.errorCharts($("errors"), store, mission, () => cursor);
     }
     const names = $("var-names"); names.innerHTML = "";

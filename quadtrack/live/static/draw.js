@@ -84,8 +84,7 @@ const QT = (() => {
       if (x === null || y === null) continue;
       if (x < x0) x0 = x; if (x > x1) x1 = x; if (y < y0) y0 = y; if (y > y1) y1 = y;
     }
-    const rc = store.get(m.columns["camera.r_cca"], upto), xc = store.get(m.columns["camera.x_cca"], upto), yc = store.get(m.columns["camera.y_cca"], upto);
-    if (rc > 0 && rc < 50) { x0 = Math.min(x0, xc - rc); x1 = Math.max(x1, xc + rc); y0 = Math.min(y0, yc - rc); y1 = Math.max(y1, yc + rc); }
+    x0 -= 3; x1 += 3; y0 -= 3; y1 += 3;  // room for the markers and a low footprint
     const r = searchRadius(store, m, upto);
     if (r) { x0 = Math.min(x0, m.search_centre[0] - r); x1 = Math.max(x1, m.search_centre[0] + r); y0 = Math.min(y0, m.search_centre[1] - r); y1 = Math.max(y1, m.search_centre[1] + r); }
     if (previous && previous.upto <= upto) {
@@ -155,6 +154,7 @@ const QT = (() => {
     g.fillStyle = "#1f4e9c"; g.strokeStyle = "#fff"; g.lineWidth = 1.5;
     g.beginPath(); g.moveTo(12, 0); g.lineTo(-8, 7); g.lineTo(-4, 0); g.lineTo(-8, -7); g.closePath(); g.fill(); g.stroke();
     g.restore();
+    g.strokeStyle = "#d62728"; g.lineWidth = 2; g.strokeRect(tx - 5, ty - 5, 10, 10);  // on top
     // the altitude beside the UAV
     const z = store.get(c["uav.z"], upto);
     if (z !== null) { g.fillStyle = "#1d2430"; g.font = "12px system-ui, sans-serif"; g.fillText("z " + z.toFixed(1) + " m", ux + 12, uy - 10); }
@@ -235,6 +235,9 @@ const QT = (() => {
   // the estimated against the true errors: a chart per error, null where the estimate is not valid
   function errorCharts(container, store, m, getTime) {
     const units = { ex: "m", ey: "m", ez: "m", dex: "m/s", dey: "m/s", dez: "m/s" };
+    const note = document.createElement("div"); note.className = "caption muted note";
+    note.textContent = "no estimate yet: the vision estimate is valid once the target is in view";
+    container.before(note);
     const charts = m.errors.map((name) => ({ name, ...chart(container, name + " [" + units[name] + "]", [
       { label: "truth", stroke: "rgba(20,20,20,0.55)", width: 3, points: { show: false } },
       { label: "estimate", stroke: "#d62728", width: 1, points: { show: false } },
@@ -242,6 +245,7 @@ const QT = (() => {
     return {
       update() {
         const t = store.cols[0], valid = store.col(m.columns["vision.valid"]);
+        note.hidden = valid.some((v) => v > 0.5);
         for (const ch of charts) {
           const est = store.col(m.columns["vision." + ch.name]), truth = store.col("truth." + ch.name);
           const e = new Array(store.n), tr = new Array(store.n);
