@@ -35,11 +35,15 @@ from .versions import fmi_version
 
 class ModelBatch:
     """A batched get or set of model attributes (the :class:`orchestrator.fmi.slave.Batch`
-    interface: ``function``, ``n``, ``refs``, ``values`` and ``call() -> status``)."""
+    interface: ``function``, ``n``, ``refs``, ``values`` and ``call() -> status``).
+
+    ``attributes``: ``(the model's attribute dictionary, the names of the values, whether a
+    set converts with bool)``, what the compiled loop (:mod:`orchestrator.engine.native`)
+    reads and writes itself, with the conversions of :meth:`_get` and :meth:`_set`."""
 
     __slots__ = (
-        "kind", "function", "n", "refs", "values", "call", "_names", "_attributes", "_convert",
-        "_pick", "_view",
+        "kind", "function", "n", "refs", "values", "call", "attributes", "_names",
+        "_attributes", "_convert", "_pick", "_view",
     )  # fmt: skip
 
     def __init__(self, slave: ModelSlave, kind: str, refs: list[int], setter: bool):
@@ -62,6 +66,7 @@ class ModelBatch:
         real = ctype is c_double and self.n > 0
         self._view = memoryview(self.values).cast("B").cast("d") if real else None
         self.call = self._set if setter else self._get
+        self.attributes = (self._attributes, tuple(names), self._convert is bool)
 
     def _get(self) -> int:
         if self._convert is float:  # a C double takes any Python or numpy number as it is
@@ -147,8 +152,18 @@ class ModelSlave(Instance):
             self._model_step(t, h)
             return OK
         except Exception as error:
-            self._fail(f"step at t={t:.6g} s failed", error)
-            return DISCARD
+            return self.step_error(t, error)
+
+    def step_error(self, t: float, error: Exception) -> int:
+        """A step at ``t`` that raised ``error``: reported, and every later step refused."""
+        self._fail(f"step at t={t:.6g} s failed", error)
+        return DISCARD
+
+    def model_calls(self) -> tuple:
+        """``(check_inputs or None, step)``: what :meth:`_step` calls while the model has not
+        failed, for a compiled loop that calls them itself (then :meth:`step_error` on an
+        exception, :meth:`_step` once :attr:`failed`)."""
+        return self._check_inputs, self._model_step
 
     # -- values ------------------------------------------------------------------------------
 
