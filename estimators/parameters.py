@@ -15,9 +15,15 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 
-def parameter(default, description: str, unit: str = ""):
-    """A dataclass field with its FMI description and unit (FMI type: that of ``default``)."""
-    return field(default=default, metadata={"description": description, "unit": unit})
+def parameter(default, description: str, unit: str = "", low=None, high=None):
+    """A dataclass field with its FMI description, unit and bounds (``low``, ``high``: the
+    FMI ``min`` and ``max``, None for none; FMI type: that of ``default``)."""
+    return field(default=default, metadata={"description": description, "unit": unit,
+                                            "low": low, "high": high})  # fmt: skip
+
+
+#: Largest image side [px]: the rendered image's passes hold a few arrays of its size.
+MAX_IMAGE_SIDE = 4096
 
 
 @dataclass(frozen=True)
@@ -33,8 +39,10 @@ class CameraIntrinsics:
     ky: float = parameter(125000.0, "pixels per metre along n (y_cam)", "px/m")
     u0: float = parameter(320.0, "principal point u", "px")
     n0: float = parameter(240.0, "principal point n", "px")
-    width: int = parameter(640, "image width [px]: the range of u (along x_cam)")
-    height: int = parameter(480, "image height [px]: the range of n (along y_cam)")
+    width: int = parameter(640, "image width [px]: the range of u (along x_cam)", "", 1,
+                           MAX_IMAGE_SIDE)  # fmt: skip
+    height: int = parameter(480, "image height [px]: the range of n (along y_cam)", "", 1,
+                            MAX_IMAGE_SIDE)  # fmt: skip
 
     @property
     def fu(self) -> float:

@@ -53,7 +53,10 @@ class Var:
 
     ``type`` is ``float`` (FMI Real), ``int`` (Integer) or ``bool`` (Boolean). ``tunable``
     parameters may be changed between steps (a scheduled event); other parameters are fixed
-    after initialization.
+    after initialization. ``low`` and ``high`` (None: unbounded) are the variable's ``min`` and
+    ``max`` in the model description, which a master checks before it sets a value
+    (quadtrack's does at load) and the FMU checks at initialization; every parameter that sizes
+    work or memory has one.
     """
 
     name: str
@@ -63,6 +66,8 @@ class Var:
     unit: str = ""
     type: type = float
     tunable: bool = False
+    low: float | int | None = None
+    high: float | int | None = None
 
     def __post_init__(self):
         if self.causality not in (INPUT, OUTPUT, PARAMETER):
@@ -74,6 +79,27 @@ class Var:
             raise ValueError(f"{self.name}: type must be float, int or bool")
         if not self.description:
             raise ValueError(f"{self.name}: every variable needs a description")
+        if self.type is bool and (self.low, self.high) != (None, None):
+            raise ValueError(f"{self.name}: a Boolean has no min or max")
+
+    @property
+    def bounds_text(self) -> str:
+        """The bounds in words ("0 to 64", ">= 0", "<= 5"; "" when unbounded)."""
+        if self.low is not None and self.high is not None:
+            return f"{self.low:g} to {self.high:g}"
+        if self.low is not None:
+            return f">= {self.low:g}"
+        return f"<= {self.high:g}" if self.high is not None else ""
+
+    def out_of_bounds(self, value) -> bool:
+        """Whether ``value`` is outside [low, high] (NaN is: it is in no interval)."""
+        if self.low is None and self.high is None:
+            return False
+        if value != value:  # NaN
+            return True
+        return (self.low is not None and value < self.low) or (
+            self.high is not None and value > self.high
+        )
 
 
 def inputs(description: str, names: str, unit: str = "", start=0.0, type=float):
@@ -92,8 +118,8 @@ def outputs(description: str, names: str, unit: str = "", start=0.0, type=float)
 
 def parameter_vars(table: type, tunable: bool = False) -> tuple[Var, ...]:
     """The FMI parameters of a parameter table (a dataclass of :func:`estimators.parameters.
-    parameter` fields), in field order: name, default, description and unit from the field,
-    the FMI type from the default's type."""
+    parameter` fields), in field order: name, default, description, unit and bounds from the
+    field, the FMI type from the default's type."""
     return tuple(
         Var(
             f.name,
@@ -103,6 +129,8 @@ def parameter_vars(table: type, tunable: bool = False) -> tuple[Var, ...]:
             f.metadata["unit"],
             type(f.default),
             tunable,
+            f.metadata.get("low"),
+            f.metadata.get("high"),
         )
         for f in fields(table)
     )
@@ -136,6 +164,16 @@ class Model:
     def set(self, name: str, value) -> None:
         var = self.variable(name)
         setattr(self, name, var.type(value))
+
+    def check_bounds(self) -> None:
+        """Raise :class:`ModelError` naming the first variable outside its ``low`` and
+        ``high`` (called before :meth:`initialize`: a host may not check the model
+        description's min and max)."""
+        for var in self.VARIABLES:
+            value = getattr(self, var.name)
+            if var.out_of_bounds(value):
+                raise ModelError(f"parameter {var.name} = {value}: expected {var.bounds_text}"
+                                 f"{' ' + var.unit if var.unit else ''}", var.name)  # fmt: skip
 
     def check_inputs_finite(self) -> None:
         """Raise :class:`ModelError` naming the first Real input that is NaN or infinite."""

@@ -78,8 +78,20 @@ from .model import (
     require_positive,
 )
 
+#: The parameters' bounds (their ``min`` and ``max``). Speeds [m/s]: a storm's; intensities
+#: [m/s]: MIL-F-8785C's severe turbulence stays below 30 m/s; scale lengths [m]: its low and
+#: high altitude forms lie between a few metres and 1750 ft (533 m); V_ref [m/s]: tau = L / V
+#: stays below 1e5 s (the shaping filters' state variance grows as tau^3); the gust [s]: a
+#: duration of a base step at least.
+MAX_SPEED = 100.0
+MAX_SIGMA = 30.0
+MIN_SCALE, MAX_SCALE = 1.0, 1e4
+MIN_V_REF = 0.1
+MIN_GUST_LENGTH = 1e-3
+
 VARIABLES = (
-    Var("wind_speed", PARAMETER, 0.0, "mean wind speed (>= 0)", "m/s"),
+    Var("wind_speed", PARAMETER, 0.0, "mean wind speed", "m/s", low=0.0,
+        high=MAX_SPEED),
     Var(
         "wind_direction",
         PARAMETER,
@@ -87,16 +99,25 @@ VARIABLES = (
         "direction the mean wind blows to, in the x-y plane from +x towards +y",
         "rad",
     ),  # fmt: skip
-    Var("sigma_u", PARAMETER, 0.0, "Dryden intensity, along the mean wind", "m/s"),
-    Var("sigma_v", PARAMETER, 0.0, "Dryden intensity, lateral (horizontal)", "m/s"),
-    Var("sigma_w", PARAMETER, 0.0, "Dryden intensity, vertical", "m/s"),
-    Var("L_u", PARAMETER, 100.0, "Dryden scale length, along the mean wind", "m"),
-    Var("L_v", PARAMETER, 100.0, "Dryden scale length, lateral (MIL-F-8785C form)", "m"),
-    Var("L_w", PARAMETER, 20.0, "Dryden scale length, vertical (MIL-F-8785C form)", "m"),
-    Var("V_ref", PARAMETER, 5.0, "speed of the frozen turbulence field past the UAV", "m/s"),
+    Var("sigma_u", PARAMETER, 0.0, "Dryden intensity, along the mean wind", "m/s",
+        low=0.0, high=MAX_SIGMA),
+    Var("sigma_v", PARAMETER, 0.0, "Dryden intensity, lateral (horizontal)", "m/s",
+        low=0.0, high=MAX_SIGMA),
+    Var("sigma_w", PARAMETER, 0.0, "Dryden intensity, vertical", "m/s", low=0.0,
+        high=MAX_SIGMA),
+    Var("L_u", PARAMETER, 100.0, "Dryden scale length, along the mean wind", "m",
+        low=MIN_SCALE, high=MAX_SCALE),
+    Var("L_v", PARAMETER, 100.0, "Dryden scale length, lateral (MIL-F-8785C form)", "m",
+        low=MIN_SCALE, high=MAX_SCALE),
+    Var("L_w", PARAMETER, 20.0, "Dryden scale length, vertical (MIL-F-8785C form)", "m",
+        low=MIN_SCALE, high=MAX_SCALE),
+    Var("V_ref", PARAMETER, 5.0, "speed of the frozen turbulence field past the UAV",
+        "m/s", low=MIN_V_REF, high=MAX_SPEED),
     Var("gust_start", PARAMETER, 0.0, "start of the 1-cosine gust", "s"),
-    Var("gust_length", PARAMETER, 1.0, "duration of the 1-cosine gust", "s"),
-    Var("gust_amplitude", PARAMETER, 0.0, "peak speed of the 1-cosine gust", "m/s"),
+    Var("gust_length", PARAMETER, 1.0, "duration of the 1-cosine gust", "s",
+        low=MIN_GUST_LENGTH),
+    Var("gust_amplitude", PARAMETER, 0.0, "peak speed of the 1-cosine gust", "m/s",
+        low=-MAX_SPEED, high=MAX_SPEED),
     Var(
         "gust_direction",
         PARAMETER,

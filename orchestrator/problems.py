@@ -94,7 +94,8 @@ class Problems:
                 self.add((*path, str(key)), f"unknown key{close(key, allowed)}")
         return data
 
-    def number(self, data, key, path: tuple, default=None, positive=False) -> float | None:
+    def number(self, data, key, path: tuple, default=None, positive=False,
+               maximum=None) -> float | None:  # fmt: skip
         value = data.get(key, default)
         if value is None:
             self.add((*path, key), "expected a number (required)")
@@ -107,6 +108,9 @@ class Problems:
             return None
         if positive and value <= 0:
             self.add((*path, key), f"expected a number > 0, got {value!r}")
+            return None
+        if maximum is not None and value > maximum:
+            self.add((*path, key), f"expected a number <= {maximum:g}, got {value!r}")
             return None
         return float(value)
 

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import TARGET_HALF_SIDE
-from ..parameters import CameraIntrinsics, LensDistortion
+from ..parameters import MAX_IMAGE_SIDE, CameraIntrinsics, LensDistortion
 from .coverage import (
     bbox,
     box_coords,
@@ -77,10 +77,9 @@ __all__ = [
 ]  # fmt: skip
 
 #: Largest optical blur [px] and exposure motion [px] a scene may ask for (their kernels'
-#: sizes grow with them); largest image side [px] (the passes' memory).
+#: sizes grow with them); the largest image side is the Camera's parameter's (MAX_IMAGE_SIDE).
 MAX_BLUR = 5.0
 MAX_MOTION = 40.0
-MAX_IMAGE_SIDE = 4096
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ from functools import partial
 
 from ..kernels import access
 from ..model import INPUT, OUTPUT, PARAMETER, Model, ModelError, Var
-from .description import unit_of
+from .description import described, unit_of
 from .exit_guard import guard_library_exit
 
 #: Set (to any value) while an FMU is instantiated by quadtrack's master: the one place of
@@ -91,7 +91,7 @@ class ModelBinding:
             causality=getattr(self.CAUSALITY, var.causality),  # "input" -> CAUSALITY.input
             variability=variability,
             initial=self.INITIAL.calculated if var.causality == OUTPUT else None,
-            description=var.description,
+            description=described(var),
             getter=self._getter(var),
             setter=self._setter(var),
         )
@@ -161,6 +161,7 @@ class ModelBinding:
         how = "compiled (mypyc)" if access.COMPILED else "Python"
         self.log(f"{self.modelName}: FMI access {how}", self.STATUS.ok)
         try:
+            self.model.check_bounds()
             self.model.initialize()
         except Exception as error:  # never let it escape (the library: fatal)
             self._fail("initialization failed", error)

@@ -7,6 +7,9 @@ structure with its dependencies.
   exponents of the SI base units (kg, m, s, A, rad) where it is an SI unit
   (:data:`BASE_UNITS`); pixels, and the noise densities per sqrt(Hz) (a half power), are not,
   and are declared without one.
+* Bounds: a variable with ``low`` or ``high`` (:class:`~fmus.model.Var`) carries them as
+  ``min`` and ``max`` on its type element, and its description ends with them in words
+  ("number of decoys (0 to 64)"): :func:`add_bounds`, :func:`described`.
 * Model structure: none of the models has direct feedthrough (an output changes only in a
   step), so every output's ``Unknown`` in ``Outputs`` declares ``dependencies=""``; outputs
   are ``initial="calculated"`` (their values exist once the model is initialized from its
@@ -51,6 +54,29 @@ def unit_of(var: Var) -> str:
     if var.type is not float:
         return ""
     return var.unit or DIMENSIONLESS
+
+
+def described(var: Var) -> str:
+    """The description written for ``var``: its own, with its bounds in words if it has any."""
+    bounds = var.bounds_text
+    if not bounds:
+        return var.description
+    unit = f" {var.unit}" if var.unit and var.unit != DIMENSIONLESS else ""
+    return f"{var.description} ({bounds}{unit})"
+
+
+def add_bounds(root: Element, variables, fmi3: bool) -> None:
+    """Write each bounded variable's ``min`` and ``max`` onto its element of ``root`` (FMI
+    2.0: the type element inside its ``ScalarVariable``; FMI 3.0: the variable's element)."""
+    bounded = {v.name: v for v in variables if v.low is not None or v.high is not None}
+    for element in root.find("ModelVariables"):
+        var = bounded.get(element.get("name"))
+        if var is None:
+            continue
+        target = element if fmi3 else element[0]
+        for attribute, value in (("min", var.low), ("max", var.high)):
+            if value is not None:
+                target.set(attribute, repr(var.type(value)))
 
 
 def unit_definitions(variables) -> Element | None:

@@ -50,7 +50,7 @@ from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variabil
 from pythonfmu.variables import Boolean, Integer, Real
 
 from .binding import MASTER_ENVIRONMENT, ForbiddenWrite, ModelBinding
-from .description import model_structure, unit_definitions
+from .description import add_bounds, model_structure, unit_definitions
 
 __all__ = ["FmuAdapter", "ForbiddenWrite", "MASTER_ENVIRONMENT"]
 
@@ -129,6 +129,7 @@ class FmuAdapter(ModelBinding, Fmi2Slave):
             root.insert(position, definitions)
         # the model structure with its dependencies replaces pythonfmu's (which has none);
         # the variables are registered in table order, so the indices are the table's
+        add_bounds(root, self.model_class.VARIABLES, fmi3=False)
         root.remove(root.find("ModelStructure"))
         root.append(model_structure(self.model_class.VARIABLES))
         return root

@@ -41,7 +41,7 @@ from pythonfmu3.enums import Fmi3Causality, Fmi3Initial, Fmi3Status, Fmi3Variabi
 
 from ..model import OUTPUT, Var
 from .binding import ModelBinding
-from .description import model_structure, unit_definitions
+from .description import add_bounds, model_structure, unit_definitions
 
 __all__ = ["Fmu3Adapter"]
 
@@ -119,6 +119,7 @@ class Fmu3Adapter(ModelBinding, Fmi3Slave):
             # FMI 3.0 orders UnitDefinitions right after the CoSimulation element.
             position = list(root).index(root.find("CoSimulation")) + 1
             root.insert(position, definitions)
+        add_bounds(root, self.model_class.VARIABLES, fmi3=True)
         root.remove(root.find("ModelStructure"))
         root.append(model_structure(self.model_class.VARIABLES, self._references))
         return root

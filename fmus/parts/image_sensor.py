@@ -44,6 +44,14 @@ from estimators.parameters import CameraIntrinsics, LensDistortion, parameter
 
 #: Step between the samples of the target's start line that the decoys keep clear of [m].
 LINE_STEP = 0.25
+#: Largest decoy ring radius [m] (the start line the decoys keep clear of is sampled every
+#: LINE_STEP out to it), largest clearance [m], largest length or radius of the twins' path
+#: [m] (sampled likewise): the parameters' ``max``.
+MAX_RING = 50.0
+MAX_CLEARANCE = 10.0
+MAX_PATH = 200.0
+#: Largest exposure time [s] (the motion kernel's size grows with it).
+MAX_EXPOSURE = 0.05
 
 
 @dataclass(frozen=True)
@@ -51,52 +59,62 @@ class RenderParameters:
     """The Camera's parameters of the rendered image and the detector (FMI parameters)."""
 
     render: int = parameter(
-        0, "0 = exact projection of the vertices (eq 31-33), 1 = render an image and detect"
+        0, "0 = exact projection of the vertices (eq 31-33), 1 = render an image and detect",
+        "", 0, 1,
     )
     scene_seed: int = parameter(0, "seed of the ground texture, the image noise and the decoys")
     contrast: float = parameter(
         -70.0, "grey of the target (and decoys) minus the mean ground grey, < 0: dark", "DN"
     )
-    texture_std: float = parameter(12.0, "standard deviation of the ground texture", "DN")
+    texture_std: float = parameter(12.0, "standard deviation of the ground texture", "DN", 0.0,
+                                   64.0)  # fmt: skip
     image_noise: float = parameter(
-        2.0, "standard deviation of the image's additive Gaussian noise", "DN"
+        2.0, "standard deviation of the image's additive Gaussian noise", "DN", 0.0, 32.0
     )
-    salt_pepper: float = parameter(0.0, "share of the pixels set to 0 or 255 (0..0.2)", "1")
-    blur: float = parameter(0.0, "standard deviation of the optics' Gaussian blur, 0 = sharp", "px")
+    salt_pepper: float = parameter(0.0, "share of the pixels set to 0 or 255", "1", 0.0, 0.2)
+    blur: float = parameter(0.0, "standard deviation of the optics' Gaussian blur, 0 = sharp", "px",
+                            0.0, MAX_BLUR)  # fmt: skip
     exposure: float = parameter(
-        0.0, "exposure time: motion blur from the camera's motion during it (0..0.05)", "s"
+        0.0, "exposure time: motion blur from the camera's motion during it", "s", 0.0,
+        MAX_EXPOSURE,
     )
-    light_gradient: float = parameter(0.0, "illumination change centre to edge (0..0.8)", "1")
+    light_gradient: float = parameter(0.0, "illumination change centre to edge", "1", 0.0, 0.8)
     shadow_depth: float = parameter(
-        0.0, "share of the light a hard shadow takes (0..0.9; its edge through the target's start)",
-        "1",
+        0.0, "share of the light a hard shadow takes (its edge through the target's start)",
+        "1", 0.0, 0.9,
     )
     shadow_angle: float = parameter(0.0, "direction into the shadow on the ground", "rad")
     target_code: int = parameter(
         -1, "-1: the plain square of the paper; 0..7: the coded target with that code"
     )
-    decoys: int = parameter(0, "number of decoys near the target's start position (render 1)")
+    decoys: int = parameter(0, "number of decoys near the target's start position (render 1)",
+                            "", 0, MAX_OBJECTS)  # fmt: skip
     decoy_ring_min: float = parameter(
-        1.2, "smallest distance of a decoy from the target's start", "m"
+        1.2, "smallest distance of a decoy from the target's start", "m", 0.0, MAX_RING
     )
     decoy_ring_max: float = parameter(
-        3.0, "largest distance of a decoy from the target's start", "m"
+        3.0, "largest distance of a decoy from the target's start", "m", 0.0, MAX_RING
     )
     decoy_clearance: float = parameter(
-        1.0, "smallest distance of a decoy from the target's start line and the others", "m"
+        1.0, "smallest distance of a decoy from the target's start line and the others", "m",
+        0.0, MAX_CLEARANCE,
     )
     twins: int = parameter(
-        0, "squares identical in outline to the target on its path (coded: other codes)"
+        0, "squares identical in outline to the target on its path (coded: other codes)", "",
+        0, MAX_OBJECTS,
     )
     twin_turn_radius: float = parameter(
-        0.0, "radius of the target's path the twins lie on, 0 = its start line", "m"
+        0.0, "radius of the target's path the twins lie on, 0 = its start line", "m", 0.0,
+        MAX_PATH,
     )
     twin_path_length: float = parameter(
-        12.0, "length of the target's path ahead of its start the twins are spread on", "m"
+        12.0, "length of the target's path ahead of its start the twins are spread on", "m",
+        0.0, MAX_PATH,
     )
-    clutter: int = parameter(0, "target-like dark blobs scattered around the target's start")
+    clutter: int = parameter(0, "target-like dark blobs scattered around the target's start",
+                             "", 0, MAX_OBJECTS)  # fmt: skip
     min_confidence: float = parameter(
-        0.3, "smallest detection confidence accepted as the target (0..1)", "1"
+        0.3, "smallest detection confidence accepted as the target", "1", 0.0, 1.0
     )
     prior_source: int = parameter(
         0, "detector priors: 0 = the true pose (fallback), 1 = alt_prior, phi_prior, theta_prior"
@@ -106,8 +124,6 @@ class RenderParameters:
     )
 
 
-#: Largest exposure time [s] (the motion kernel's size grows with it).
-MAX_EXPOSURE = 0.05
 #: Largest gap [frames] between two detections, and from the last one, over which the
 #: target's image velocity is extrapolated (beyond it the previous detection is used as is).
 MAX_GAP = 3

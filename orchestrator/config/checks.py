@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ..engine.algorithm import ALGORITHMS
+from ..engine.signals import MAX_STEP_TIMEOUT
 from ..errors import ConfigError, FmuError
 from ..fmi.archive import unpacked
 from ..fmi.types import INT_MAX, INT_MIN, TYPES, bound, value_of
@@ -81,7 +82,8 @@ def _experiment(data: dict, check: Problems):
         check.add((*p, "init_tolerance"), f"expected a number >= 0, got {tolerance!r}")
     step_timeout = None
     if exp.get("step_timeout") is not None:
-        step_timeout = check.number(exp, "step_timeout", p, positive=True)
+        step_timeout = check.number(exp, "step_timeout", p, positive=True,
+                                    maximum=MAX_STEP_TIMEOUT)  # fmt: skip
     algorithm = exp.get("algorithm", DEFAULTS["algorithm"])
     names = tuple(ALGORITHMS)  # the engine's registry: an algorithm is added there only
     if algorithm not in names:

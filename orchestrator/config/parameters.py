@@ -233,14 +233,20 @@ def _bind(parameters, comps: dict, check: Problems) -> dict:
     loader gave itself, such as the seed)."""
     values: dict[str, dict] = {}
     for parameter in parameters:
+        refused: dict[str, list] = {}  # a message -> the bindings (index, variable) it is of
         for i, binding in enumerate(parameter.bindings):
             var = binding.target
             try:
                 value = value_of(bound_value(parameter, binding), var)
             except ValueError as error:
-                check.add(("parameters", parameter.name, "bind", str(i)), f"{var.full}: {error}")
+                refused.setdefault(str(error), []).append((i, var.full))
                 continue
             values.setdefault(var.component, {})[var.name] = value
+        # one value refused alike by several bindings is one problem, on one line
+        for message, where in refused.items():
+            names = ", ".join(full for _, full in where)
+            check.add(("parameters", parameter.name, "bind", str(where[0][0])),
+                      f"{names}: {message}")  # fmt: skip
     out = dict(comps)
     for name, bound in values.items():
         comp = comps[name]

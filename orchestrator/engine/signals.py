@@ -39,6 +39,9 @@ from ..errors import Interrupted
 
 #: Wall seconds each ``fmi2Terminate``/``fmi2FreeInstance`` may take without ``step_timeout``.
 CLEANUP_TIMEOUT = 10.0
+#: The largest ``step_timeout`` [s] (a day: the timers and waits take no more than the
+#: platform's time_t, and a longer watchdog is none).
+MAX_STEP_TIMEOUT = 86400.0
 #: Wall seconds the run has to end after a stop signal or a watchdog alarm (CLI: then
 #: ``os._exit``); also the bound of each cleanup call after a stop signal.
 STOP_GRACE = 2.0

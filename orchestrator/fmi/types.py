@@ -200,8 +200,8 @@ def value_of(value, variable):
     if (low is not None and value < low) or (high is not None and value > high):
         lo = "-inf" if low is None else f"{low:g}"
         hi = "inf" if high is None else f"{high:g}"
-        raise ValueError(f"expected a value in [{lo}, {hi}] (min and max of {variable.name} "
-                         f"in its model description), got {brief(value)}")  # fmt: skip
+        raise ValueError(f"expected a value in [{lo}, {hi}] (min and max in the model "
+                         f"description), got {brief(value)}")  # fmt: skip
     return value
 
 

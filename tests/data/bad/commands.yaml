@@ -103,3 +103,104 @@ run_an_fmu:
 set_negative_settle:
   args: [run, "{paper}", --set, mission.settle=-5, --out, "{out}"]
   message: "mission.settle: expected a number >= 0 [s], got -5.0"
+# Bounds of the parameters that size work or memory or overflow the numerics: refused at
+# load by their model description's min and max (tests/test_bounds.py).
+bound_decoys:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.decoys=1000000", --out, "{out}"]
+  message: "decoys: expected a value in [0, 64] (min and max in the model description), got 1000000"
+bound_decoys_negative:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.decoys=-1", --out, "{out}"]
+  message: "decoys: expected a value in [0, 64]"
+bound_twins:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.twins=65", --out, "{out}"]
+  message: "twins: expected a value in [0, 64]"
+bound_clutter:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.clutter=100000", --out, "{out}"]
+  message: "clutter: expected a value in [0, 64]"
+bound_blur:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.blur=1e6", --out, "{out}"]
+  message: "blur: expected a value in [0, 5]"
+bound_exposure:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.exposure=10", --out, "{out}"]
+  message: "exposure: expected a value in [0, 0.05]"
+bound_decoy_ring_max:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.decoy_ring_max=1e300", --out, "{out}"]
+  message: "decoy_ring_max: expected a value in [0, 50]"
+bound_decoy_ring_min:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.decoy_ring_min=1e9", --out, "{out}"]
+  message: "decoy_ring_min: expected a value in [0, 50]"
+bound_decoy_clearance:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.decoy_clearance=1e12", --out, "{out}"]
+  message: "decoy_clearance: expected a value in [0, 10]"
+bound_twin_path_length:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.twin_path_length=1e300", --out, "{out}"]
+  message: "twin_path_length: expected a value in [0, 200]"
+bound_twin_turn_radius:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.twin_turn_radius=-5", --out, "{out}"]
+  message: "twin_turn_radius: expected a value in [0, 200]"
+bound_image_noise:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.image_noise=1e300", --out, "{out}"]
+  message: "image_noise: expected a value in [0, 32]"
+bound_texture_std:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.texture_std=1e3", --out, "{out}"]
+  message: "texture_std: expected a value in [0, 64]"
+bound_salt_pepper:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.salt_pepper=0.5", --out, "{out}"]
+  message: "salt_pepper: expected a value in [0, 0.2]"
+bound_light_gradient:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.light_gradient=2", --out, "{out}"]
+  message: "light_gradient: expected a value in [0, 0.8]"
+bound_shadow_depth:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.shadow_depth=1", --out, "{out}"]
+  message: "shadow_depth: expected a value in [0, 0.9]"
+bound_min_confidence:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.min_confidence=1.5", --out, "{out}"]
+  message: "min_confidence: expected a value in [0, 1]"
+bound_render:
+  args: [run, "{paper}", --set, "camera.render=2", --out, "{out}"]
+  message: "render: expected a value in [0, 1]"
+bound_frame_rate:
+  args: [run, "{paper}", --set, "camera.frame_rate=1e9", --out, "{out}"]
+  message: "frame_rate: expected a value in [-inf, 1000]"
+bound_pixel_noise:
+  args: [run, "{paper}", --set, "camera.pixel_noise=1e300", --out, "{out}"]
+  message: "pixel_noise: expected a value in [0, 100000]"
+bound_image_width:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "parameters.camera_width=100000", --out, "{out}"]
+  message: "camera.width, vision.width, guidance.width: expected a value in [1, 4096]"
+bound_image_height:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "parameters.camera_height=0", --out, "{out}"]
+  message: "parameters.camera_height.bind.0: camera.height, vision.height, guidance.height: expected a value in [1, 4096]"
+bound_wind_L_v_tiny:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.L_v=1e-300", --out, "{out}"]
+  message: "L_v: expected a value in [1, 10000] (min and max in the model description), got 1e-300"
+bound_wind_L_u_tiny:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.L_u=5e-324", --out, "{out}"]
+  message: "L_u: expected a value in [1, 10000]"
+bound_wind_L_w_huge:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.L_w=1e308", --out, "{out}"]
+  message: "L_w: expected a value in [1, 10000]"
+bound_wind_V_ref_tiny:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.V_ref=1e-300", --out, "{out}"]
+  message: "V_ref: expected a value in [0.1, 100]"
+bound_wind_sigma_u_huge:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.sigma_u=1e300", --out, "{out}"]
+  message: "sigma_u: expected a value in [0, 30]"
+bound_wind_sigma_v_negative:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.sigma_v=-1", --out, "{out}"]
+  message: "sigma_v: expected a value in [0, 30]"
+bound_wind_sigma_w_huge:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.sigma_w=1e20", --out, "{out}"]
+  message: "sigma_w: expected a value in [0, 30]"
+bound_wind_speed:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.wind_speed=1e10", --out, "{out}"]
+  message: "wind_speed: expected a value in [0, 100]"
+bound_wind_gust_amplitude:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.gust_amplitude=-1e300", --out, "{out}"]
+  message: "gust_amplitude: expected a value in [-100, 100]"
+bound_wind_gust_length_tiny:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.gust_length=1e-300", --out, "{out}"]
+  message: "gust_length: expected a value in [0.001, inf]"
+step_timeout_huge:
+  args: [run, "{paper}", --set, "experiment.step_timeout=1e300", --out, "{out}"]
+  message: "experiment.step_timeout: expected a number <= 86400, got 1e+300"
