@@ -32,7 +32,7 @@ _CHILD = textwrap.dedent(
     from orchestrator.engine.observers import Observer
     from orchestrator.engine.pacing import RealTime
     from quadtrack import load, simulate
-    from quadtrack.run_command import PACED_BLOCK
+    from quadtrack.commands.run import PACED_BLOCK
 
     config, stop, factor, out = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4]
 

@@ -28,6 +28,7 @@ from orchestrator.engine.results import write_csv
 from quadtrack.cli import main, make_parser
 from quadtrack.mission.metrics import mission_metrics
 from quadtrack.mission.outputs import load_run
+from tests.helpers.master_fmus import write_chain_config
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "configs" / "paper.yaml"
@@ -96,7 +97,8 @@ def case_plot(request, tmp_path, capsys):
     source = request.getfixturevalue("short_mission")
     folder = copy_run(source, tmp_path / "again")
     assert main(["plot", str(folder)]) == 0
-    assert out_lines(capsys) == [f"figures and metrics.json written to {folder}"]
+    assert out_lines(capsys) == [f"figures, metrics.json and report.html written to {folder}"]
+    assert "<html" in (folder / "report.html").read_text()[:2000].lower()
     for name, size in FIGURES.items():
         assert_drawn(Image.open(folder / name), size)
         # the same drawing as the run's own (the same data, the same code path)
@@ -150,6 +152,26 @@ def case_animate(request, tmp_path, capsys):
         assert_drawn(Image.fromarray(frame), (1000, 460))
     for a, b in zip(frames, frames[1:]):
         assert np.mean(np.any(a != b, axis=2)) > 0.001  # something moved
+
+
+def case_view(request, tmp_path, capsys):
+    """The short mission's page served on a free port: the address first, the page and the
+    run's own run.json over HTTP, then Ctrl-C ends it with 130 (tests/test_live_server.py
+    tests the server itself)."""
+    from tests.live_helpers import Served
+
+    folder = request.getfixturevalue("short_mission")
+    served = Served("view", str(folder), "--port", "0")
+    try:
+        assert served.first.startswith("view: http://127.0.0.1:")
+        status, body = served.request("/")
+        assert status == 200 and b"quadtrack" in body
+        status, body = served.request("/run/run.json")
+        assert status == 200 and json.loads(body) == json.loads((folder / "run.json").read_text())
+        status, _out, _err = served.interrupt()
+        assert status == 130
+    finally:
+        served.kill()
 
 
 def case_info(request, tmp_path, capsys):
@@ -242,7 +264,7 @@ def case_validate(request, tmp_path, capsys):
 
 CASES = {
     "run": case_run, "plot": case_plot, "compare": case_compare, "animate": case_animate,
-    "info": case_info, "export-ssp": case_export_ssp, "sweep": case_sweep,
+    "view": case_view, "info": case_info, "export-ssp": case_export_ssp, "sweep": case_sweep,
     "build": case_build, "validate": case_validate,
 }  # fmt: skip
 
@@ -260,13 +282,7 @@ def test_every_subcommand(command, request, tmp_path, capsys):
 def test_a_run_without_a_mission_is_plotted_compared_and_animated(test_fmus, tmp_path, capsys):
     """The generic path of plot, compare and animate: the time-series figure of every
     recorded variable (decoded: 9 x 2.2 in per component at 80 dpi)."""
-    config = tmp_path / "plain.yaml"
-    config.write_text(
-        "experiment: {stop: 0.05}\n"
-        f"components:\n  src: {{fmu: {test_fmus['QttIntegrator']}, start: {{u: 1.0}}}}\n"
-        f"  gain: {{fmu: {test_fmus['QttGain']}, parameters: {{k: 2.0}}}}\n"
-        "connections: [src.y -> gain.u]\n"
-    )
+    config = write_chain_config(tmp_path / "plain.yaml", test_fmus)
     out = tmp_path / "out"
     assert main(["run", str(config), "--quiet", "--out", str(out)]) == 0
     assert main(["plot", str(out)]) == 0

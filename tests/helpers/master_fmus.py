@@ -107,3 +107,15 @@ def build_test_fmus() -> dict[str, Path]:
             out[name] = _build_c(dest, name, "c3", "c3types", [f"QTT_HANG={where}"],
                                  extra=["stubs3.c"], platform="x86_64-linux")  # fmt: skip
     return out
+
+
+def write_chain_config(path: Path, fmus: dict[str, Path], stop: float = 0.05) -> Path:
+    """A two-component config of the test FMUs at ``path`` (an integrator of u = 1 feeding a
+    gain of 2, no mission): what the tests of the generic commands run."""
+    path.write_text(
+        f"experiment: {{stop: {stop}}}\n"
+        f"components:\n  src: {{fmu: {fmus['QttIntegrator']}, start: {{u: 1.0}}}}\n"
+        f"  gain: {{fmu: {fmus['QttGain']}, parameters: {{k: 2.0}}}}\n"
+        "connections: [src.y -> gain.u]\n"
+    )
+    return path

@@ -1,6 +1,6 @@
-"""``quadtrack run``: a run with its progress bar, and on request real-time pacing
-(``--realtime [FACTOR]``, :class:`orchestrator.engine.pacing.RealTime`) and the live view
-(``--live [PORT]``, :mod:`quadtrack.live`), whose address is the first line of output.
+"""``quadtrack run`` and ``quadtrack view``. A run with its progress bar, and on request
+real-time pacing (``--realtime [FACTOR]``, :class:`orchestrator.engine.pacing.RealTime`) and
+the live view (``--live [PORT]``, :mod:`quadtrack.live`), whose address is the first line of output.
 
 A run without an end (``--stop inf``) goes on until Ctrl-C, which ends it as any run is
 ended (exit status 130, ``result.csv`` and ``run.json`` kept) and then writes the mission's
@@ -14,6 +14,16 @@ import time
 from pathlib import Path
 
 from orchestrator.errors import CosimError
+
+from .options import (
+    DEFAULT_PORT,
+    add_fmi_option,
+    add_host_option,
+    add_overrides,
+    examples,
+    port,
+    positive,
+)
 
 #: Wall seconds between two lines saying that a paced run is behind.
 BEHIND_LINES = 5.0
@@ -83,7 +93,7 @@ def pacing_line(summary: dict) -> str:
 
 
 def cmd_run(args) -> int:
-    from .project import load
+    from ..project import load
 
     system = load(args.config, args.set, args.fmi, stop=args.stop)
     out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
@@ -91,7 +101,7 @@ def cmd_run(args) -> int:
     manipulators, observers = [], []
     live = None
     if args.live is not None:
-        from .live.launch import LiveServer
+        from ..live.launch import LiveServer
 
         live = LiveServer.start(system, args.config, out, host=args.host, port=args.live)
         print(f"live view: {live.url}", flush=True)  # the first line of output
@@ -99,6 +109,9 @@ def cmd_run(args) -> int:
             print(f"warning: the live view listens on {args.host}: anyone who reaches this "
                   "machine can watch and pause the run", file=sys.stderr)  # fmt: skip
     try:
+        if args.verbose and not args.quiet:
+            for line in loaded_lines(system, args.config, out, args.verbose):
+                print(line, file=sys.stderr)
         if not args.quiet:
             for warning in system.warnings:
                 print(f"warning: {warning}", file=sys.stderr)
@@ -117,10 +130,27 @@ def cmd_run(args) -> int:
             live.close()
 
 
+def loaded_lines(system, config, out: Path, verbose: int) -> list[str]:
+    """What ``-v`` says before a run: the experiment, each component's FMU and FMI version,
+    where the result goes; ``-vv`` adds the recorded variables."""
+    exp = system.experiment
+    lines = [f"loaded {config}: {len(system.components)} components, {exp.algorithm}, "
+             f"step {exp.step:g} s, from {exp.start:g} s to {exp.stop:g} s"]  # fmt: skip
+    for comp in system.components:
+        fmi = getattr(comp.description, "fmiVersion", "?")
+        lines.append(f"  {comp.name}: {comp.fmu} (FMI {fmi})")
+    every = system.record_every * exp.step
+    lines.append(f"recording {len(system.record)} variables every {every:g} s to "
+                 f"{out}/result.csv")  # fmt: skip
+    if verbose > 1:
+        lines += [f"  {v.component}.{v.name} [{v.type}]" for v in system.record]
+    return lines
+
+
 def _run(system, out: Path, terminal: Terminal, observers, manipulators, quiet: bool) -> int:
     from orchestrator.engine.pacing import RealTime
 
-    from .project import simulate
+    from ..project import simulate
 
     def hard_exit(status: int, message: str, outputs=None) -> None:  # from a daemon thread
         # the main thread is stuck in an FMU's native code: say what happened and what was
@@ -183,3 +213,42 @@ def written_note(out, outputs: dict | None) -> str:
     if not files:
         return f"nothing was written to {out}"
     return f"partial result written to {out}: {', '.join(files)}"
+
+
+def cmd_view(args) -> int:
+    from ..live.launch import serve_run
+
+    return serve_run(args.dir, host=args.host, port=args.port)
+
+
+def add_commands(sub) -> None:
+    run = sub.add_parser(
+        "run", help="run a co-simulation from a YAML config (or an SSP)",
+        epilog=examples("quadtrack run configs/paper.yaml",
+                        "quadtrack run configs/paper.yaml --stop 30 --set uav.m=0.7 --out runs/m07",
+                        "quadtrack run configs/paper.yaml --realtime --live",
+                        "quadtrack run paper.ssp -v"),
+    )  # fmt: skip
+    run.add_argument("config", help="YAML config (docs/config.md) or an .ssp")
+    run.add_argument("--out", default=None, help="output folder (default: runs/<config name>)")
+    add_overrides(run, "override experiment.stop [s]; inf: until Ctrl-C (the result streamed "
+                  "only)")  # fmt: skip
+    run.add_argument(
+        "--realtime", type=positive, nargs="?", const=1.0, default=None, metavar="FACTOR",
+        help="keep simulated time at FACTOR x the wall clock (default when given: 1)",
+    )  # fmt: skip
+    run.add_argument(
+        "--live", type=port, nargs="?", const=DEFAULT_PORT, default=None, metavar="PORT",
+        help=f"serve a live view of the run (default port {DEFAULT_PORT}; 0: any free port)",
+    )  # fmt: skip
+    add_host_option(run)
+    add_fmi_option(run)
+    run.set_defaults(func=cmd_run)
+
+    view = sub.add_parser("view", help="serve the live view's page over a finished run",
+                          epilog=examples("quadtrack view runs/paper --port 0"))
+    view.add_argument("dir", help="a folder written by quadtrack run")
+    view.add_argument("--port", type=port, default=DEFAULT_PORT,
+                      help=f"default {DEFAULT_PORT}; 0: any free port")  # fmt: skip
+    add_host_option(view)
+    view.set_defaults(func=cmd_view)

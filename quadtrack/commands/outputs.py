@@ -1,0 +1,73 @@
+"""``quadtrack plot``, ``compare`` and ``animate``: what a finished run's folder gives."""
+
+from __future__ import annotations
+
+from .options import count, examples, positive
+
+
+def cmd_plot(args) -> int:
+    from ..mission.outputs import plot_run
+
+    written = plot_run(args.dir)
+    if written.is_dir():
+        from ..live.report import report_run
+
+        report_run(args.dir)
+        print(f"figures, metrics.json and report.html written to {written}")
+    else:
+        print(f"no mission in this run: time series written to {written}")
+    return 0
+
+
+def cmd_compare(args) -> int:
+    from ..mission.outputs import compare_runs
+
+    metrics, figure = compare_runs(args.dirs, args.out)
+    if not metrics:
+        print(f"not every run has a mission: time series overlaid in {figure}")
+        return 0
+    labels = list(metrics)
+    names = [k for k in metrics[labels[0]] if k != "phases"]
+    print(f"{'metric':36s}" + "".join(f"{label:>22s}" for label in labels))
+    for name in names:
+        cells = "".join(f"{metrics[label][name]:22.5g}" for label in labels)
+        print(f"{name:36s}{cells}")
+    print(f"figure: {figure}")
+    return 0
+
+
+def cmd_animate(args) -> int:
+    from ..mission.outputs import animate_run
+
+    out = animate_run(args.dir, args.out, fps=args.fps, speed=args.speed)
+    if out.suffix == ".png":
+        print(f"no mission in this run: time series written to {out}")
+    else:
+        print(f"animation written to {out}")
+    return 0
+
+
+def add_commands(sub) -> None:
+    plot = sub.add_parser("plot", help="redraw the figures and metrics of a run folder",
+                          epilog=examples("quadtrack plot runs/paper"))
+    plot.add_argument("dir", help="a folder written by quadtrack run")
+    plot.set_defaults(func=cmd_plot)
+
+    compare = sub.add_parser(
+        "compare", help="overlay runs and print their metrics side by side",
+        epilog=examples("quadtrack compare runs/paper runs/paper_pid --out runs/cmp"),
+    )  # fmt: skip
+    compare.add_argument("dirs", nargs="+", help="folders written by quadtrack run")
+    compare.add_argument("--out", default=None, help="folder for compare.png (default: "
+                         "compare_A_vs_B beside the first run)")  # fmt: skip
+    compare.set_defaults(func=cmd_compare)
+
+    anim = sub.add_parser("animate", help="GIF: top view beside the camera image",
+                          epilog=examples("quadtrack animate runs/paper --fps 5 --speed 8"))
+    anim.add_argument("dir", help="a folder written by quadtrack run")
+    anim.add_argument("--out", default=None, help="default: DIR/animation.gif")
+    anim.add_argument("--fps", type=count(1), default=10, help="frames per second of the GIF")
+    anim.add_argument(
+        "--speed", type=positive, default=4.0, help="simulated seconds per second of GIF"
+    )
+    anim.set_defaults(func=cmd_animate)
