@@ -104,10 +104,8 @@ from .parts.image_sensor import (
 
 #: Smallest depth of a point counted as in front of the camera [m].
 Z_MIN = 1e-6
-#: Most images per second (one image per base step of 1 ms) [Hz], largest pixel noise [px]
-#: (a hundred times the image's usual size: beyond it the vertices carry no information).
-MAX_FRAME_RATE = 1000.0
-MAX_PIXEL_NOISE = 1e5
+#: Most images per second (one per base step of 1 ms) [Hz]; largest pixel noise [px].
+MAX_FRAME_RATE, MAX_PIXEL_NOISE = 1000.0, 1e5
 
 #: The pinhole intrinsics (eq 33), shared with the VisionEstimator (same names, defaults).
 INTRINSICS = parameter_vars(CameraIntrinsics)
@@ -135,8 +133,7 @@ VARIABLES = (
     Var("cam_roll", PARAMETER, 0.0, "mount angle about x_body (before the flip)", "rad"),
     Var("cam_pitch", PARAMETER, 0.0, "mount angle about y_body (before the flip)", "rad"),
     Var("cam_yaw", PARAMETER, 0.0, "mount angle about z_body (before the flip)", "rad"),
-    Var("pixel_noise", PARAMETER, 0.0, "pixel noise standard deviation, 0 = exact", "px",
-        low=0.0, high=MAX_PIXEL_NOISE),
+    Var("pixel_noise", PARAMETER, 0.0, "pixel noise std, 0 = exact", "px", high=MAX_PIXEL_NOISE),
     Var("round_pixels", PARAMETER, False, "round the pixel coordinates", type=bool),
     Var("frame_rate", PARAMETER, 30.0, "images per second", "Hz", high=MAX_FRAME_RATE),
     Var("latency", PARAMETER, 0.03,

@@ -73,7 +73,7 @@ def test_runs_derive_from_campaign_seed_and_index(tmp_path):
 
 @pytest.mark.parametrize("value", [6e-05, 0.7475, 1e-7, 3, True, 1.5e20, -2.5e-12])
 def test_set_text_reads_back_exactly(value):
-    from orchestrator.config.loader import parse_value
+    from orchestrator.config.yaml_text import parse_value
 
     assert parse_value(format_value(value)) == value
 

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.config.loader import read_yaml
+from orchestrator.config.yaml_text import read_yaml
 from quadtrack import load, simulate
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -33,7 +33,7 @@ from estimators.tracking.target_motion import KinematicFilter, input_gain, proce
 from fmus.controller import SlidingModeControllerModel
 from fmus.kernels import plant, smc
 from fmus.wind import WindModel
-from orchestrator.config import loader
+from orchestrator.config import yaml_text
 from orchestrator.errors import ConfigError, FmuError, OutputError
 from orchestrator.fmi import archive
 from tests.helpers.references import van_loan
@@ -404,13 +404,13 @@ def test_the_entry_limit_is_inclusive(tmp_path, monkeypatch, extra):
 
 
 def test_a_config_of_more_than_8_mib_is_refused_and_of_8_mib_is_read(tmp_path):
-    assert loader.MAX_CONFIG_BYTES == 8 << 20  # the number docs/security.md gives
+    assert yaml_text.MAX_CONFIG_BYTES == 8 << 20  # the number docs/security.md gives
     head = b"experiment: {stop: 0.01}\n"
     path = tmp_path / "big.yaml"
-    path.write_bytes(head + b"#" * (loader.MAX_CONFIG_BYTES - len(head) - 1) + b"\n")
-    assert loader.read_text(path).startswith("experiment")  # exactly 8 MiB: read
+    path.write_bytes(head + b"#" * (yaml_text.MAX_CONFIG_BYTES - len(head) - 1) + b"\n")
+    assert yaml_text.read_text(path).startswith("experiment")  # exactly 8 MiB: read
     with open(path, "ab") as handle:
         handle.write(b"\n")
     with pytest.raises(ConfigError, match=r"8388609 bytes, expected a YAML config of at most "
                                           r"8388608 bytes"):  # fmt: skip
-        loader.read_text(path)
+        yaml_text.read_text(path)

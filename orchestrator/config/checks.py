@@ -34,7 +34,6 @@ from .loader import (
     Origins,
     absolute_fmus,
     apply_overrides,
-    check_tree,
     load_file,
     merge,
     parent_files,
@@ -42,6 +41,7 @@ from .loader import (
 )
 from .parameters import check_parameters, normalize
 from .wiring import check_connections, check_events, check_record, ticks_of
+from .yaml_text import check_tree
 
 EXPERIMENT_KEYS = (
     "start", "stop", "step", "seed", "algorithm", "init_iterations", "init_tolerance",

@@ -32,7 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from orchestrator.config.loader import Origins, load_file, parse_value, read_yaml
+from orchestrator.config.loader import Origins, load_file
+from orchestrator.config.yaml_text import parse_value, read_yaml
 from orchestrator.engine.run_record import portable_path
 from orchestrator.errors import ConfigError, ValidationError
 from orchestrator.fmi.types import TYPES, start_value

@@ -164,7 +164,7 @@ bound_frame_rate:
   message: "frame_rate: expected a value in [-inf, 1000]"
 bound_pixel_noise:
   args: [run, "{paper}", --set, "camera.pixel_noise=1e300", --out, "{out}"]
-  message: "pixel_noise: expected a value in [0, 100000]"
+  message: "pixel_noise: expected a value in [-inf, 100000]"
 bound_image_width:
   args: [run, "{configs}/paper_rendered.yaml", --set, "parameters.camera_width=100000", --out, "{out}"]
   message: "camera.width, vision.width, guidance.width: expected a value in [1, 4096]"
