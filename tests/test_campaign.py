@@ -217,3 +217,22 @@ def test_cli_sweep(tmp_path, capsys):
     assert "2 runs (ok 2" in capsys.readouterr().out
     assert main(["sweep", str(write_spec(tmp_path, seeds="never")), "--workers", "0"]) == 2
     assert "seeds: expected one of random, base" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kind", ["Binary", "Clock"])
+def test_a_binary_or_a_clock_cannot_be_varied(kind):
+    """No value can be drawn for an FMI 3.0 Binary or Clock: refused at load, by name."""
+    from types import SimpleNamespace
+
+    from orchestrator.structure import Variable
+    from quadtrack.campaign.spec import _base_value
+
+    var = Variable("c", "v", kind, "input", "discrete", 1)
+    comp = SimpleNamespace(name="c", variables={"v": var}, values=())
+    system = SimpleNamespace(components=[comp], component=lambda name: comp)
+    value, integer, problem = _base_value(system, "c.v")
+    assert problem == f"expected a variable a value can be drawn for, c.v is a {kind}"
+    var = Variable("c", "v", "Float64", "input", "continuous", 1)
+    comp.variables["v"] = var
+    comp.description = SimpleNamespace(modelVariables=[SimpleNamespace(name="v", start="0.5")])
+    assert _base_value(system, "c.v")[2] is None

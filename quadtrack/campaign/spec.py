@@ -40,7 +40,6 @@ from orchestrator.fmi.types import TYPES, start_value
 from orchestrator.problems import Problems, close
 
 from ..mission.metrics import METRICS
-from ..mission.spec import MissionSpec
 from .draws import DISTRIBUTIONS, Draw, check_draw
 
 CAMPAIGN_KEYS = (
@@ -167,6 +166,8 @@ def _base_value(system, key: str):
         )
     if var.causality not in ("parameter", "input"):
         return None, False, f"expected a parameter or an input, {key} is an {var.causality}"
+    if var.type not in TYPES or not TYPES[var.type].supported:  # a Binary, a Clock
+        return None, False, f"expected a variable a value can be drawn for, {key} is a {var.type}"
     values = dict(comp.values)
     if name in values:
         value = values[name]
@@ -182,7 +183,7 @@ def load_campaign(path) -> Campaign:
     from ..project import load
 
     path = Path(path)
-    raw = read_yaml(path)
+    raw = read_yaml(path, "a campaign (base, runs, vary, grid, success, ...)")
     source = str(path)
     problems = Problems(source)
     problems.keys(raw, CAMPAIGN_KEYS, ())
@@ -237,8 +238,11 @@ def load_campaign(path) -> Campaign:
                 ("success", metric), f"expected {{min: x}} and/or {{max: y}}, got {bound!r}"
             )
             continue
-        for name in bound:
-            problems.number(bound, name, ("success", metric))
+        limits = {name: problems.number(bound, name, ("success", metric)) for name in bound}
+        if None not in limits.values() and limits.get("min", -math.inf) > limits.get("max",
+                                                                                    math.inf):
+            problems.add(("success", metric), f"expected min <= max (no run could succeed), "
+                         f"got min {limits['min']:g} > max {limits['max']:g}")  # fmt: skip
     save_runs = problems.boolean(raw, "save_runs", (), default=False)
     in_process = problems.boolean(raw, "in_process", (), default=False)
     problems.raise_if_any()
@@ -278,8 +282,11 @@ def load_campaign(path) -> Campaign:
         _value, _integer, problem = _base_value(system, str(key))
         if problem:
             problems.add(("grid", key), problem)
+    mission = system.sections.get("mission")
+    if mission is None:  # every run's metrics would fail on the missing columns
+        problems.add("base", f"expected a config with a mission: section (the campaign's "
+                     f"metrics come from it), {portable_path(base)} has none")  # fmt: skip
     problems.raise_if_any()
-    mission = system.sections.get("mission") or MissionSpec()
     from orchestrator.fmi.archive import file_hash
 
     digest = hashlib.sha256(json.dumps(base_data, sort_keys=True, default=str).encode())

@@ -204,3 +204,29 @@ bound_wind_gust_length_tiny:
 step_timeout_huge:
   args: [run, "{paper}", --set, "experiment.step_timeout=1e300", --out, "{out}"]
   message: "experiment.step_timeout: expected a number <= 86400, got 1e+300"
+# Campaigns that no run could succeed in, refused at load.
+campaign_empty:
+  files: {empty.yml: ""}
+  args: [sweep, "{tmp}/empty.yml", --workers, "0", --out, "{out}"]
+  message: "empty.yml: empty: expected a campaign (base, runs, vary, grid, success, ...)"
+campaign_min_above_max:
+  files:
+    c.yml: "base: {paper}\nruns: 2\nsuccess:\n  horizontal_error_rms_settled: {min: 5, max: 1}\n"
+  args: [sweep, "{tmp}/c.yml", --workers, "0", --out, "{out}"]
+  message: "success.horizontal_error_rms_settled: expected min <= max (no run could succeed), got min 5 > max 1"
+campaign_base_without_mission:
+  files:
+    base.yaml: "experiment: {stop: 0.01}\ncomponents:\n  src: {fmu: \"{fmu:QttIntegrator}\"}\n"
+    c.yml: "base: base.yaml\nruns: 2\nvary:\n  src.u: {dist: uniform, low: 0, high: 1}\n"
+  args: [sweep, "{tmp}/c.yml", --workers, "0", --out, "{out}"]
+  message: "base: expected a config with a mission: section (the campaign's metrics come from it)"
+campaign_vary_an_output:
+  files:
+    c.yml: "base: {paper}\nruns: 2\nvary:\n  uav.x: {dist: uniform, low: 0, high: 1}\n"
+  args: [sweep, "{tmp}/c.yml", --workers, "0", --out, "{out}"]
+  message: "vary.uav.x: expected a parameter or an input, uav.x is an output"
+campaign_draw_low_above_high:
+  files:
+    c.yml: "base: {paper}\nruns: 2\nvary:\n  uav.m: {dist: uniform, low: 1, high: 0.5}\n"
+  args: [sweep, "{tmp}/c.yml", --workers, "0", --out, "{out}"]
+  message: "vary.uav.m.low: expected low <= high, got 1 > 0.5"
