@@ -279,3 +279,64 @@ def test_entry_names_are_plain_whatever_the_model_is_called(tmp_path, test_fmus)
     assert "resources/Van_der_Pol_oscillator.fmu" in names
     assert ssv.get("name") == PARAMETER_SET
     assert load(path).component("my-gain").values == (("k", 2.0),)
+
+
+def _valid(ssp: Path) -> None:
+    """Every document of ``ssp`` valid against fmpy's copies of the SSP 1.0 schemas."""
+    with zipfile.ZipFile(ssp) as zf:
+        for name in zf.namelist():
+            schemas = {".ssd": "SystemStructureDescription.xsd",
+                       ".ssv": "SystemStructureParameterValues.xsd"}  # fmt: skip
+            kind = schemas.get(Path(name).suffix)
+            if kind:
+                checker = schema(kind)
+                assert checker.validate(etree.fromstring(zf.read(name))), (name, checker.error_log)
+
+
+def test_an_enumeration_exports_valid_and_runs_back_the_same(tmp_path, test_fmus):
+    """An Enumeration connector names its type (declared in ssd:Enumerations with its items),
+    an Enumeration parameter is written as its item's name: the archive passes the SSP 1.0
+    schemas and runs to the config's own result."""
+    if "CEnum" not in test_fmus:
+        pytest.skip("no C compiler")
+    from orchestrator.simulation import load as core_load
+    from orchestrator.simulation import run as core_run
+
+    config = {
+        "experiment": {"stop": 0.005, "step": 0.001},
+        "components": {"a": {"fmu": str(test_fmus["CEnum"]), "parameters": {"mode": "negate"},
+                             "start": {"u": 1.5}},
+                       "b": {"fmu": str(test_fmus["CEnum"])}},
+        "connections": ["a.y -> b.u", "a.mode_out -> b.mode_in"],
+        "record": {"variables": ["a.y", "b.y", "b.mode_out"]},
+    }  # fmt: skip
+    ssp = export_ssp(config, tmp_path / "enum.ssp")
+    _valid(ssp)
+    with zipfile.ZipFile(ssp) as zf:
+        ssd = etree.fromstring(zf.read("SystemStructure.ssd"))
+        a_ssv = zf.read("resources/a.ssv")
+    items = ssd.findall("ssd:Enumerations/ssc:Enumeration[@name='Mode']/ssc:Item", NS)
+    assert [(i.get("name"), i.get("value")) for i in items] == [("double", "1"), ("negate", "2")]
+    assert b'<ssv:Enumeration value="negate"/>' in a_ssv
+    assert dict(core_load(ssp).component("a").values)["mode"] == 2
+    from_yaml, from_ssp = core_run(config), core_run(ssp)
+    for name in ("a.y", "b.y", "b.mode_out"):
+        assert list(from_yaml[name]) == list(from_ssp[name]), name
+    assert from_ssp["a.y"][-1] == -1.5  # negate: the item's value, not the first item's
+
+
+def test_an_integer_beyond_32_bits_is_not_exported_as_an_xs_int():
+    """SSP 1.0's ssv:Integer is an xs:int: an Int64 value beyond it is refused in one line
+    (written, it would fail the schema or wrap around)."""
+    from types import SimpleNamespace
+
+    from orchestrator.ssp.writer import _parameter_set
+    from orchestrator.structure import Variable
+
+    var = Variable("c", "big", "Int64", "parameter", "fixed", 1)
+    comp = SimpleNamespace(name="c", values=(("big", 2**40),), variables={"big": var})
+    with pytest.raises(ConfigError, match=r"components.c.big: 1099511627776 does not fit an "
+                       r"SSP 1.0 integer \(32 bits"):  # fmt: skip
+        _parameter_set(comp)
+    comp.values = (("big", 2**31 - 1),)
+    assert b'<ssv:Integer value="2147483647"/>' in _parameter_set(comp)

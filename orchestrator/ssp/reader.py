@@ -63,10 +63,10 @@ def _parse_value(reader: _Reader, el, where: str):
         typed = el.find(f"ssv:{kind}", NS)
         if typed is None:
             continue
-        if kind not in _TYPES:
+        if kind == "Binary":
             reader.fail(where, f"{kind} values are not supported ({', '.join(_TYPES)})")
         text = reader.attr(typed, "value", f"{where}/ssv:{kind}")
-        if kind == "String":
+        if kind in ("String", "Enumeration"):  # an Enumeration's item name, checked at load
             return text
         try:
             if kind == "Real":

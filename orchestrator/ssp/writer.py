@@ -42,7 +42,7 @@ import zipfile
 from pathlib import Path
 
 from ..errors import ConfigError
-from ..fmi.types import TYPES
+from ..fmi.types import INT_MAX, INT_MIN, TYPES
 from ..structure import System
 from .names import (
     CONFIG_NS,
@@ -93,6 +93,7 @@ def export_ssp(system: System, path, generation_tool: str = "fmi-orchestrator") 
     if system.connections:
         _connections_element(sys_el, system.connections)
     write_parameters(root, sys_el, elements, system)
+    _enumerations_element(sys_el, system)  # right after the system, before the units
     _default_experiment(root, system.experiment)
     _extras_annotation(root, system)
     ssd = etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
@@ -144,7 +145,9 @@ def _component_element(elements, comp, source: str, step: float, taken) -> dict[
             c = etree.SubElement(
                 connectors, qname("ssd", "Connector"), name=v.name, kind=v.causality
             )
-            etree.SubElement(c, qname("ssc", ssp_type(v.type)))
+            typed = etree.SubElement(c, qname("ssc", ssp_type(v.type)))
+            if ssp_type(v.type) == "Enumeration":  # SSP 1.0 names its enumeration type
+                typed.set("name", _enumeration_name(v))
     files = {}
     if comp.values:
         ssv_name = f"resources/{entry_name(comp.name)}.ssv"
@@ -160,6 +163,33 @@ def _component_element(elements, comp, source: str, step: float, taken) -> dict[
         hint = real_text(step_size_hint(comp.multiple, step))
         etree.SubElement(a, qname("osp", "StepSizeHint"), value=hint)
     return files
+
+
+def _enumeration_name(variable) -> str:
+    """The name of an Enumeration variable's type (its declared type's, else its own)."""
+    declared = getattr(variable.declaredType, "name", None)
+    return declared or f"{variable.name}_type"
+
+
+def _enumerations_element(sys_el, system) -> None:
+    """``ssd:Enumerations``: the item names and values of every Enumeration connector's type
+    (SSP 1.0: an ``ssc:Enumeration`` connector names one of them)."""
+    from lxml import etree
+
+    types: dict[str, tuple] = {}
+    for comp in system.components:
+        for v in comp.description.modelVariables:
+            if v.causality in _KINDS and v.type == "Enumeration":
+                items = getattr(v.declaredType, "items", None) or ()
+                types.setdefault(_enumeration_name(v), tuple((i.name, int(i.value)) for i in items))
+    if not types:
+        return
+    enumerations = etree.Element(qname("ssd", "Enumerations"))
+    sys_el.addnext(enumerations)
+    for name, items in types.items():
+        enumeration = etree.SubElement(enumerations, qname("ssc", "Enumeration"), name=name)
+        for item, value in items:
+            etree.SubElement(enumeration, qname("ssc", "Item"), name=item, value=str(value))
 
 
 def _connections_element(sys_el, connections) -> None:
@@ -233,7 +263,18 @@ def _parameter_set(comp) -> bytes:
     )
     params = etree.SubElement(root, qname("ssv", "Parameters"))
     for name, value in comp.values:
-        kind = comp.variables[name].type
+        var = comp.variables[name]
+        kind, family = var.type, ssp_type(var.type)
+        if family == "Integer" and not INT_MIN <= value <= INT_MAX:  # ssv:Integer is an xs:int
+            raise ConfigError(f"components.{comp.name}.{name}: {value} does not fit an SSP 1.0 "
+                              f"integer (32 bits, [{INT_MIN}, {INT_MAX}]): not exportable")
+        if family == "Enumeration":  # its item's name (SSV 1.0), read back through the items
+            text = next((item for item, number in var.items if number == value), None)
+            if text is None:
+                raise ConfigError(f"components.{comp.name}.{name}: {value} is no item of the "
+                                  "Enumeration: not exportable")  # fmt: skip
+        else:
+            text = value_text(kind, value)
         p = etree.SubElement(params, qname("ssv", "Parameter"), name=name)
-        etree.SubElement(p, qname("ssv", ssp_type(kind)), value=value_text(kind, value))
+        etree.SubElement(p, qname("ssv", family), value=text)
     return etree.tostring(root, xml_declaration=True, encoding="UTF-8", pretty_print=True)
