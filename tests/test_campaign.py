@@ -236,3 +236,21 @@ def test_a_binary_or_a_clock_cannot_be_varied(kind):
     comp.variables["v"] = var
     comp.description = SimpleNamespace(modelVariables=[SimpleNamespace(name="v", start="0.5")])
     assert _base_value(system, "c.v")[2] is None
+
+
+def test_a_second_sweep_into_a_busy_folder_is_refused(tmp_path, capsys):
+    """Two sweeps into one --out would both run and store every run twice: the second is
+    refused in one line (exit 2) and writes nothing."""
+    from orchestrator.simulation import folder_lock
+
+    campaign = tmp_path / "c.yml"
+    paper = Path(__file__).resolve().parents[1] / "configs" / "paper.yaml"
+    campaign.write_text(f"base: {paper}\nruns: 1\n")
+    out = tmp_path / "out"
+    with folder_lock(out):  # the first sweep holds it (flock: per open file, also in-process)
+        status = main(["sweep", str(campaign), "--workers", "0", "--out", str(out)])
+        assert status == 2
+        err = capsys.readouterr().err
+        assert err.strip() == f"error: {out}: another run is writing to this folder (pid " \
+            f"{__import__('os').getpid()})"  # fmt: skip
+        assert sorted(p.name for p in out.iterdir()) == [".lock"]

@@ -340,3 +340,16 @@ def test_an_integer_beyond_32_bits_is_not_exported_as_an_xs_int():
         _parameter_set(comp)
     comp.values = (("big", 2**31 - 1),)
     assert b'<ssv:Integer value="2147483647"/>' in _parameter_set(comp)
+
+
+def test_an_ssp_run_writes_its_own_folder_not_the_yaml_runs(tmp_path, monkeypatch):
+    """``quadtrack run paper.ssp`` (no --out) writes runs/paper_ssp/: a YAML run in
+    runs/paper/ keeps its files."""
+    ssp = export_ssp(SMALL, tmp_path / "paper.ssp", stop=0.05)
+    monkeypatch.chdir(tmp_path)
+    yaml_run = tmp_path / "runs" / "paper"
+    yaml_run.mkdir(parents=True)
+    (yaml_run / "animation.gif").write_bytes(b"GIF89a")
+    assert main(["run", str(ssp), "--quiet"]) == 0
+    assert (tmp_path / "runs" / "paper_ssp" / "result.csv").is_file()
+    assert sorted(p.name for p in yaml_run.iterdir()) == ["animation.gif"]

@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from orchestrator.engine.run_record import portable_path
+from orchestrator.simulation import folder_lock
 
 from .executors import Dask, Sequential
 from .report import write_outputs as write_report
@@ -64,7 +65,14 @@ def sweep(
     if not isinstance(campaign, Campaign):
         campaign = load_campaign(campaign)
     out = Path(out) if out is not None else Path("runs") / campaign.name
-    out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out):  # a second sweep into the folder would store every run twice
+        return _sweep(campaign, out, workers, scheduler, runs, save_runs, progress,
+                      stop_after, figures, in_process)  # fmt: skip
+
+
+def _sweep(campaign, out: Path, workers, scheduler, runs, save_runs, progress, stop_after,
+           figures, in_process) -> dict:  # fmt: skip
+    """:func:`sweep` with ``out``'s lock held."""
     total = campaign.runs if runs is None else min(runs, campaign.runs)
     save = campaign.save_runs if save_runs is None else save_runs
     tasks = make_tasks(campaign, range(total), out if save else None, in_process)

@@ -92,11 +92,20 @@ def pacing_line(summary: dict) -> str:
     )
 
 
+def default_out(config) -> Path:
+    """``runs/<name>`` of a YAML config, ``runs/<name>_ssp`` of an SSP (``paper.ssp`` exported
+    from ``paper.yaml`` must not write over the YAML run's folder)."""
+    path = Path(config)
+    if path.suffix.lower() in (".yaml", ".yml"):
+        return Path("runs") / path.stem
+    return Path("runs") / f"{path.stem}_{path.suffix.lstrip('.').lower() or 'config'}"
+
+
 def cmd_run(args) -> int:
     from ..project import load
 
     system = load(args.config, args.set, args.fmi, stop=args.stop)
-    out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
+    out = Path(args.out) if args.out else default_out(args.config)
     exp = system.experiment
     manipulators, observers = [], []
     live = None
