@@ -3,9 +3,10 @@ model scores (steps 2 to 5 of :func:`estimators.imaging.detector.detect`, docs/r
 "Detector"; numpy only). The segmentation is :mod:`estimators.imaging.segmentation`, the
 corners :mod:`estimators.imaging.corners`, the model :mod:`estimators.imaging.matching`.
 
-A result is ``(confidence, corners (4, 2) ideal pixels, code status)``; the status is "plain"
-(not a coded target), "match" (the code read is the target's), "other" (another code: not
-the target) or "unread".
+A result is ``(confidence, corners (4, 2) ideal pixels, code status, corner shortfall)``; the
+status is "plain" (not a coded target), "match" (the code read is the target's), "other"
+(another code: not the target) or "unread"; the shortfall is the model score's corner-fill
+term (estimators.imaging.matching.model_score: 0 for filled corners, about 2 for a disc's).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from .matching import (
     shoelace,
     virtual,
 )
+from .refit import model_candidate
 from .segmentation import (
     despeckle,
     filled_area,
@@ -44,11 +46,22 @@ MAX_ANISOTROPY = 3.5
 #: scale (its extremes over the search region), beyond the size prior's tolerance: the
 #: component's pixels of a blurred or small target, and the scale's change across the region.
 AREA_RANGE = (0.4, 2.0)
+#: Model fits (estimators.imaging.refit) per search region, at most: the seeds whose
+#: components gave no candidate, the most contrasted first.
+MAX_MODEL_FITS = 3
+#: Allowance of a model fit's side ratio: MODEL_ASPECT + MODEL_ASPECT_PX / image side [px]
+#: (the target's fits: 1.00 to 1.07 at 4 to 17 px; the clutter's rectangles: 1.3 to 1.8).
+MODEL_ASPECT, MODEL_ASPECT_PX = 1.06, 0.5
+#: Largest corner-fill term of a component's candidate (its corner fit's, in sigmas) for
+#: which the model fit is tried (the targets it rescues: at most 1.0; discs: about 2).
+MAX_REFIT_SHORTFALL = 1.5
 #: Smallest contrast of a previous detection's hint seed [grey levels].
 MIN_HINT_CONTRAST = 10.0
 #: Cuts between a seed's dark level (0) and its background (1), tried in turn: the
 #: mid-range, then closer to the dark level (it splits a target merged with dark ground).
 CUTS = (0.5, 0.25)
+
+
 def read_margin(side: float) -> int:
     """Pixels the detector reads beyond a component [px] (the sides' widest bands)."""
     return int(math.ceil(min(0.5 * side, REACH))) + 3
@@ -126,10 +139,11 @@ def levelled_covariance(cov: np.ndarray, centre, R_vc, cam) -> np.ndarray:
 
 
 def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, background,
-            texture=0.0, trace=None, start_quad=None):  # fmt: skip
-    """(confidence, corners (4, 2) ideal pixels, code status) of one component given by its
-    row runs (image coordinates), or None; or, with ``start_quad`` (ideal corners, e.g. the
-    previous detection's) and no runs, of the corner fit started there.
+            texture=0.0, trace=None, start_quad=None, model_aspect=None):  # fmt: skip
+    """(confidence, corners (4, 2) ideal pixels, code status, corner shortfall) of one
+    component given by its row runs (image coordinates), or None; or, with ``start_quad``
+    (ideal corners, e.g. the previous detection's) and no runs, of the corner fit started
+    there.
 
     Status: "plain" (not a coded target), "match" (the code read is the target's), "other"
     (another code: not the target), "unread" or "small". First cheap tests on the runs: the
@@ -185,7 +199,23 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     corners = fit[0]
     if np.max(np.hypot(*(corners - quad).T)) > 0.35 * side + 2.0 + 2.0 * float(fit[1].max()):
         return _note(trace, "fit ran away", centre)
-    raw = corners if ideal is None else np.column_stack(
+    return score_corners(img, sub, (a0, b0), corners, fit[1], filled, aspect, side, R_vc, cam,
+                         lens, code_id, size_tolerance, background, texture, trace, centre,
+                         model_aspect)  # fmt: skip
+
+
+def score_corners(img, sub, origin, corners, spreads, filled, aspect, side, R_vc, cam, lens,
+                  code_id, size_tolerance, background, texture, trace, centre,
+                  model_aspect=None):  # fmt: skip
+    """(confidence, corners (4, 2) ideal pixels, code status, corner shortfall) of fitted
+    corners (ideal pixels of the sub-image ``sub`` at ``origin = (row, col)`` of ``img``) and
+    their sides' spreads (4,) [px]: the interior's level (or the code read), the corner fill,
+    the model score.
+    ``aspect`` is the component's levelled elongation; ``model_aspect``, when the corners
+    come from the model fit (estimators.imaging.refit), the fitted rectangle's side ratio
+    (>= 1), which takes its place with the tighter allowance of a fit to every pixel."""
+    a0, b0 = origin
+    raw = corners if lens.is_zero else np.column_stack(
         distort_pixels(corners[:, 0] + b0, corners[:, 1] + a0, cam, lens)) - (b0, a0)  # fmt: skip
     inside = np.sort(_interior(sub, raw))
     level = float(0.5 * (inside[7] + inside[8]))
@@ -208,17 +238,19 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     # the allowance of a square's elongation: pixel effects as 1 / side, and the motion blur
     # the sides' spreads show (a motion M across two sides spreads them by M / sqrt(12))
     image_side = math.sqrt(max(abs(shoelace(raw[:, 0], raw[:, 1])), 1.0))
-    allowed = 1.12 + (0.8 + 1.7 * float(fit[1].max() - fit[1].min())) / image_side
-    terms = None if trace is None else {}
+    allowed = 1.12 + (0.8 + 1.7 * float(spreads.max() - spreads.min())) / image_side
+    if model_aspect is not None:  # the targets' fits measure 1.00 to 1.07 (4 to 17 px sides)
+        aspect, allowed = model_aspect, MODEL_ASPECT + MODEL_ASPECT_PX / image_side
+    terms: dict = {}
     score = model_score(corners, filled, side, R_vc, cam, fill, size_tolerance, uniformity,
-                        mag, terms, background - level, float(fit[1].mean()), texture,
+                        mag, terms, background - level, float(spreads.mean()), texture,
                         max(0.0, aspect - allowed))  # fmt: skip
     if trace is not None:
         trace.append(dict(stage="scored", centre=centre, score=score, status=status,
-                          spreads=fit[1].round(2).tolist(), contrast=background - level,
+                          spreads=spreads.round(2).tolist(), contrast=background - level,
                           ground_texture=texture, aspect=aspect,
                           spread_inside=uniformity, **terms))  # fmt: skip
-    return score, corners, status
+    return score, corners, status, terms["fill"]
 
 
 def _note(trace, stage, centre):
@@ -285,23 +317,26 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
             yield sr + r0, sc + c0, dark, ground, contrast
 
     radius = int(math.ceil(0.9 * side_max)) + 3  # a rotated square's half diagonal, and more
-    found, truncated, rejected, done = [], False, 0, []
+    found, truncated, rejected, done, fits = [], False, 0, [], 0
     for sr, sc, dark, background, _ in all_spots():
         if any(b[0] <= sr < b[1] and b[2] <= sc < b[3] for b in done):
             continue  # inside a component already examined
+        centre, refit, before = (sc + 0.5, sr + 0.5), True, len(found)
         for cut in CUTS:
             comp = seed_component(work, (sr, sc), radius, dark + cut * (background - dark), box)
             if comp is None:
                 _note(trace, "seed not dark", (sc, sr))
+                refit = False
                 break
             rows, starts, ends, too_large = comp
             bounds = (int(rows[0]), int(rows[-1]) + 1, int(starts.min()), int(ends.max()))
             if too_large:
                 _note(trace, f"larger than the window at cut {cut}", (sc, sr))
+                refit = False  # a larger dark object: a robust fit would find a corner of it
                 continue
             if bounds[0] == 0 or bounds[2] == 0 or bounds[1] == h or bounds[3] == w:
                 _note(trace, "at the image border", (sc, sr))
-                truncated = True
+                truncated, refit = True, False
                 break
             if not full and (bounds[0] == r0 or bounds[2] == c0 or bounds[1] == r1
                              or bounds[3] == c1):  # fmt: skip
@@ -311,7 +346,9 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
                 _note(trace, f"area {area:.0f} px", (sc, sr))
                 if area > area_range[1]:
                     continue
+                refit = False  # smaller than a target can be
                 break
+            centre = (0.5 * (bounds[2] + bounds[3]), 0.5 * (bounds[0] + bounds[1]))
             result = analyse(work, (rows, starts, ends), side, R_vc, cam, lens, code_id,
                               size_tolerance, background, state["texture"], trace)  # fmt: skip
             if result is None:
@@ -319,9 +356,23 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
             done.append(bounds)
             if result[2] == "other":
                 rejected += 1  # another object's code: never the target
+                refit = False
+            elif result[3] > MAX_REFIT_SHORTFALL:
+                refit = False  # its corners are not filled: a round object, not a square
             else:
                 found.append(result)
             break
+        if refit and fits < MAX_MODEL_FITS and not any(r[0] >= accept for r in found[before:]):
+            # no component of this seed would do: the model of the target's image fitted
+            # around it (merged with dark ground, too small or too blurred for line fits)
+            fits += 1
+            result = model_candidate(work, centre, side, R_vc, cam, lens, code_id,
+                                     size_tolerance, state["texture"], box, trace, analyse,
+                                     score_corners)  # fmt: skip
+            if result is not None and result[2] == "other":
+                rejected += 1
+            elif result is not None:
+                found.append(result)
         if any(r[0] >= accept and (code_id < 0 or r[2] == "match") for r in found):
             break  # an answer (a coded target's only where its code reads as the target's)
     else:
