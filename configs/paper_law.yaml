@@ -10,6 +10,8 @@ components:
   guidance:
     parameters:
       track_nav: 0
+  controller:
+    open: [ddx_d, ddy_d, ddz_d]   # the target's acceleration: the printed law has none
 
 connections:
   remove:

@@ -72,6 +72,8 @@ parameters:
 components:
   uav:
     fmu: Quadrotor
+    # the disturbance inputs and the air's velocity (parts/wind.yaml connects it) stay open
+    open: [fdx, fdy, fdz, tdx, tdy, tdz, wind_x, wind_y, wind_z]
     parameters:
       m: 0.7475          # 0.65 kg + 15 %
       Ixx: 0.008625      # +15 %
@@ -101,6 +103,7 @@ components:
       turn_rate: 0.2
   camera:
     fmu: Camera
+    open: [alt_prior, phi_prior, theta_prior]   # the detector's priors: prior_source 1 only
     parameters:
       pixel_noise: 0.5
       latency: 0.0      # [s] the image's outputs at once (configs/parts/realistic.yaml: 50 ms)

@@ -222,6 +222,25 @@ def test_unconnected_inputs_are_a_warning(tmp_path, test_fmus):
     assert any("component src: unconnected inputs u, n_in, flag_in" in w for w in system.warnings)
 
 
+def test_inputs_declared_open_are_no_warning_and_must_be_inputs(test_fmus):
+    data = base(test_fmus)
+    data["components"]["src"]["open"] = ["u", "flag_in"]
+    warned = [w for w in load(data).warnings if "component src" in w]
+    assert warned == ["component src: unconnected inputs n_in (list those left open on purpose "
+                      "under components.src.open)"]  # fmt: skip
+    data["components"]["src"]["open"] = ["u", "n_in", "flag_in"]
+    assert not [w for w in load(data).warnings if "component src" in w]
+    data["components"]["src"]["open"] = ["u", "y", "n_inn"]
+    with pytest.raises(ValidationError) as refused:
+        load(data)
+    assert refused.value.problems == [
+        "<dict>: components.src.open.1: expected an input (left open on purpose), src.y is an "
+        "output",
+        "<dict>: components.src.open.2: component src has no variable 'n_inn' (did you mean "
+        "n_in?)",
+    ]  # fmt: skip
+
+
 def test_extends_include_and_overrides(tmp_path, test_fmus):
     (tmp_path / "fmus").mkdir()
     (tmp_path / "fmus" / "gain.fmu").write_bytes(test_fmus["QttGain"].read_bytes())

@@ -40,14 +40,14 @@ from .loader import (
     resolve_connections,
 )
 from .parameters import check_parameters, normalize
-from .wiring import check_connections, check_events, check_record, ticks_of
+from .wiring import check_connections, check_events, check_record, ticks_of, warn_unconnected
 from .yaml_text import check_tree
 
 EXPERIMENT_KEYS = (
     "start", "stop", "step", "seed", "algorithm", "init_iterations", "init_tolerance",
     "step_timeout",
 )  # fmt: skip
-COMPONENT_KEYS = ("fmu", "multiple", "parameters", "start", "set")
+COMPONENT_KEYS = ("fmu", "multiple", "parameters", "start", "set", "open")
 DEFAULTS = {
     "start": 0.0,
     "step": 1e-3,
@@ -348,13 +348,7 @@ def check_system(
         if data.get(name) is not None:
             checked[name] = section.check(data[name], comps, check)
             _check_columns(name, section, checked[name], record, check)
-    fed = {c.target.full for c in connections}
-    for comp in parts:
-        free = [v for v in comp.variables.values() if v.causality == "input" and v.full not in fed]
-        if free:
-            check.warn(
-                f"component {comp.name}: unconnected inputs {', '.join(v.name for v in free)}"
-            )
+    warn_unconnected(data.get("components"), parts, connections, check)
     check.raise_if_any()
     return System(
         source,

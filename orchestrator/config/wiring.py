@@ -260,3 +260,33 @@ def check_events(raw, comps: dict, connections, experiment, check: Problems) -> 
                 continue
             out.append(Event(when[0], when[1], var, value, var.full in connected))
     return sorted(out, key=lambda e: e.tick)
+
+
+def warn_unconnected(raw_components, parts, connections, check: Problems) -> None:
+    """A warning per component with inputs no connection feeds (their start values hold),
+    but for those its ``open`` list names: inputs left open on purpose (a disturbance input,
+    a feed-forward the law does not use). A name there that is no input is a problem."""
+    fed = {c.target.full for c in connections}
+    for comp in parts:
+        spec = raw_components.get(comp.name) if isinstance(raw_components, dict) else None
+        declared = spec.get("open") if isinstance(spec, dict) else None
+        path = ("components", comp.name, "open")
+        if declared is None:
+            declared = []
+        elif not isinstance(declared, list) or not all(isinstance(n, str) for n in declared):
+            check.add(path, f"expected a list of input names, got {declared!r}")
+            declared = []
+        for i, name in enumerate(declared):
+            var = comp.variables.get(name)
+            if var is None:
+                check.add((*path, str(i)), f"component {comp.name} has no variable "
+                          f"{name!r}{close(name, comp.variables)}")  # fmt: skip
+            elif var.causality != "input":
+                article = "an" if var.causality[0] in "aeiou" else "a"
+                check.add((*path, str(i)), f"expected an input (left open on purpose), "
+                          f"{var.full} is {article} {var.causality}")  # fmt: skip
+        free = [v.name for v in comp.variables.values()
+                if v.causality == "input" and v.full not in fed and v.name not in declared]
+        if free:
+            check.warn(f"component {comp.name}: unconnected inputs {', '.join(free)} (list "
+                       f"those left open on purpose under components.{comp.name}.open)")

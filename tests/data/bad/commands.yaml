@@ -230,3 +230,16 @@ campaign_draw_low_above_high:
     c.yml: "base: {paper}\nruns: 2\nvary:\n  uav.m: {dist: uniform, low: 1, high: 0.5}\n"
   args: [sweep, "{tmp}/c.yml", --workers, "0", --out, "{out}"]
   message: "vary.uav.m.low: expected low <= high, got 1 > 0.5"
+# Inputs declared open on purpose (components.NAME.open) must be inputs of the component.
+open_an_output:
+  files: {c.yaml: "extends: {paper}\ncomponents:\n  uav:\n    open: [fdx, x]\n"}
+  args: [run, "{tmp}/c.yaml", --out, "{out}"]
+  message: "c.yaml: components.uav.open.1: expected an input (left open on purpose), uav.x is an output"
+open_unknown_input:
+  files: {c.yaml: "extends: {paper}\ncomponents:\n  uav:\n    open: [fdxx]\n"}
+  args: [run, "{tmp}/c.yaml", --out, "{out}"]
+  message: "components.uav.open.0: component uav has no variable 'fdxx' (did you mean fdx?)"
+open_not_a_list:
+  files: {c.yaml: "extends: {paper}\ncomponents:\n  camera:\n    open: alt_prior\n"}
+  args: [run, "{tmp}/c.yaml", --out, "{out}"]
+  message: "components.camera.open: expected a list of input names, got 'alt_prior'"
