@@ -137,18 +137,15 @@ def test_the_camera_fmu_bundles_numpy_code_only():
     assert third_party - allowed - set(sys.stdlib_module_names) == set()
 
 
-def test_animate_shows_the_rerendered_image_of_a_rendering_run(tmp_path):
-    """A run folder of a hovering UAV above a static target, camera ``render: 1``: the GIF is
-    written and its image panel is the Camera's image of the recorded pose."""
+def _rendering_run(folder, values: dict, scene: dict | None = None):
+    """A run folder of a hovering UAV above a static target with the camera ``values``
+    (``scene``: the camera's values its run.json says, default ``values``); returns
+    ``(result, camera, columns)``."""
     import json
 
     from orchestrator.engine.results import write_csv
-    from quadtrack.mission.animation import _Rerender
-    from quadtrack.mission.figures import _Columns
-    from quadtrack.mission.outputs import animate_run
 
     t = np.arange(0.0, 1.0, 0.01)
-    values = {"render": 1, "scene_seed": 3, "decoys": 2}
     camera = CameraModel(**values, **moving_pose(0.5))
     camera.initialize()
     columns = {"time": t}
@@ -161,9 +158,21 @@ def test_animate_shows_the_rerendered_image_of_a_rendering_run(tmp_path):
     columns["camera.frame"] = np.floor(t * 30.0 + 1e-6)
     columns["guidance.phase"] = np.full_like(t, 2.0)
     result = np.rec.fromarrays(list(columns.values()), names=list(columns))
-    write_csv(tmp_path / "result.csv", result)
-    info = {"sections": {"mission": {}}, "component_values": {"camera": values}}
-    (tmp_path / "run.json").write_text(json.dumps(info))
+    write_csv(folder / "result.csv", result)
+    info = {"sections": {"mission": {}}, "component_values": {"camera": scene or values}}
+    (folder / "run.json").write_text(json.dumps(info))
+    return result, camera, columns
+
+
+def test_animate_shows_the_rerendered_image_of_a_rendering_run(tmp_path):
+    """A run folder of a hovering UAV above a static target, camera ``render: 1``: the GIF is
+    written and its image panel is the Camera's image of the recorded pose."""
+    from quadtrack.mission.animation import _Rerender
+    from quadtrack.mission.figures import _Columns
+    from quadtrack.mission.outputs import animate_run
+
+    values = {"render": 1, "scene_seed": 3, "decoys": 2}
+    result, camera, columns = _rendering_run(tmp_path, values)
     gif = animate_run(tmp_path, fps=5, speed=1.0)
     assert gif.read_bytes()[:6] in (b"GIF89a", b"GIF87a")
     rerender = _Rerender.of(_Columns(result), values)
@@ -214,3 +223,28 @@ def test_the_region_of_interest_shortcut_gives_the_whole_image_detection(monkeyp
     windowed, count = track(True)
     assert none == 0 and count >= 25
     assert np.array_equal(whole, windowed)
+
+
+@pytest.mark.parametrize(
+    "scene, words",
+    [
+        ({"decoys": 1000000}, "parameter decoys = 1000000: expected 0 to 64"),
+        ({"width": "wide"}, "invalid literal for int() with base 10: 'wide'"),
+        ({"blur": -1.0}, "parameter blur = -1.0: expected 0 to 5 px"),
+        ({"frame_rate": 0.0}, "parameter frame_rate = 0.0: expected a finite number > 0"),
+    ],
+)
+def test_animate_of_a_run_json_with_an_invalid_scene_is_bad_input(tmp_path, capsys, scene,
+                                                                  words):  # fmt: skip
+    """A scene the Camera would refuse (run.json edited or corrupt): exit 2, one line naming
+    run.json and what the Camera refuses; no GIF."""
+    from quadtrack.cli import main
+
+    values = {"render": 1, "scene_seed": 3}
+    _rendering_run(tmp_path, values, {**values, **scene})
+    assert main(["animate", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {tmp_path / 'run.json'}: component_values.camera: "), err
+    assert words in err and err.endswith("(not a scene the Camera renders)"), err
+    assert len(err.splitlines()) == 1
+    assert not (tmp_path / "animation.gif").exists()

@@ -176,4 +176,17 @@ def _camera_values(folder, spec: MissionSpec) -> dict:
         return {}
     values = info.get("component_values") if isinstance(info, dict) else None
     camera = values.get(spec.roles["camera"]) if isinstance(values, dict) else None
-    return dict(camera) if isinstance(camera, dict) else {}
+    camera = dict(camera) if isinstance(camera, dict) else {}
+    if camera.get("render") == 1:  # the scene is rendered again: it must be one the Camera takes
+        from fmus.camera import CameraModel
+        from fmus.model import ModelError
+
+        known = {v.name for v in CameraModel.VARIABLES}
+        try:
+            model = CameraModel(**{k: v for k, v in camera.items() if k in known})
+            model.check_bounds()
+            model.initialize()
+        except (ModelError, ValueError, TypeError, OverflowError, IndexError) as error:
+            raise ConfigError(f"{info_path}: component_values.{spec.roles['camera']}: "
+                              f"{one_line(error)} (not a scene the Camera renders)") from None
+    return camera
