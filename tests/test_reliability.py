@@ -716,3 +716,30 @@ def test_the_header_quoting_stays_readable(test_fmus, tmp_path):
     path = tmp_path / "h.csv"
     path.write_text(header(["time", "a.x[1]", "b.der(y)"]) + "0,1,2\n")
     assert read_csv(path).dtype.names == ("time", "a.x[1]", "b.der(y)")
+
+
+@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_during_the_mission_figures_is_not_lost(tmp_path, monkeypatch, capsys,
+                                                         signum, status):  # fmt: skip
+    """A stop signal while the mission's figures are drawn (after the run) ends the command
+    with its status, says so in one line and in run.json (phase outputs); the rows stay."""
+    import quadtrack.mission.figures as figures
+
+    drawn = []
+
+    def figures_then_a_signal(result, out, spec):
+        drawn.append(len(result))
+        os.kill(os.getpid(), signum)  # delivered here, in the main thread: as from a user
+
+    monkeypatch.setattr(figures, "mission_figures", figures_then_a_signal)
+    out = tmp_path / "out"
+    paper = ROOT / "configs" / "paper.yaml"
+    assert main(["run", str(paper), "--stop", "1", "--quiet", "--out", str(out)]) == status
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert err.startswith(f"interrupted by {signal.Signals(signum).name}; partial result written "
+                          f"to {out}: result.csv"), err  # fmt: skip
+    meta = json.loads((out / "run.json").read_text())
+    assert (meta["status"], meta["phase"]) == ("interrupted", "outputs"), meta
+    assert meta["signal"] == signal.Signals(signum).name
+    assert drawn == [len(read_csv(out / "result.csv"))]
