@@ -3,11 +3,24 @@ component, one line per recorded variable, up to :data:`PER_PANEL` per panel."""
 
 from __future__ import annotations
 
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 PER_PANEL = 8
+
+
+@contextmanager
+def quiet_numerics():
+    """Summaries and figures of recorded data without numpy's and matplotlib's warnings: a
+    NaN row, an empty or constant column are facts of the data (NaN metrics, a flat line, an
+    empty legend), not problems of the code, and no warning reaches the user's terminal."""
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        warnings.filterwarnings("ignore", category=UserWarning, module="matplotlib")
+        yield
 
 
 def _panels(names) -> list[tuple[str, list[str]]]:
@@ -24,6 +37,11 @@ def _panels(names) -> list[tuple[str, list[str]]]:
 
 
 def time_series(results: dict, path: str | Path) -> Path:
+    with quiet_numerics():
+        return _time_series(results, path)
+
+
+def _time_series(results: dict, path: str | Path) -> Path:
     """Every recorded column of the runs in ``results`` (label -> structured array) against
     time, the runs overlaid where they share a column; written to ``path`` (PNG)."""
     import matplotlib

@@ -9,6 +9,7 @@ their class (2 for bad input, 1 for a failed run); never a traceback.
 from __future__ import annotations
 
 import sys
+import warnings
 
 from orchestrator.errors import CosimError, describe_error, silence_stdout
 
@@ -31,7 +32,8 @@ def _main(argv: list[str] | None) -> int:
     parser = make_parser()
     args = parser.parse_args(argv)
     try:
-        with stop_signals():
+        with stop_signals(), warnings.catch_warnings():
+            warnings.showwarning = _one_line_warning
             return args.func(args)
     except CosimError as error:
         for line in str(error).splitlines() or [type(error).__name__]:
@@ -50,6 +52,13 @@ def _main(argv: list[str] | None) -> int:
             traceback.print_exc()
         print(f"error: {describe_error(error)}{_debug_hint(error)}", file=sys.stderr)
         return 1
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A Python warning that still reaches the command (the outputs silence numpy's and
+    matplotlib's): one ``warning:`` line, without the source line Python would show."""
+    text = " ".join(str(message).split())
+    print(f"warning: {text} ({category.__name__})", file=sys.stderr)
 
 
 def _debug_hint(error: BaseException) -> str:

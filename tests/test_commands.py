@@ -295,3 +295,19 @@ def test_a_run_without_a_mission_is_plotted_compared_and_animated(test_fmus, tmp
     assert main(["animate", str(out)]) == 0
     assert "no mission in this run" in capsys.readouterr().out
     assert (out / "time_series.png").read_bytes() == buffer.getvalue()
+
+
+def test_plot_of_a_result_with_nan_rows_prints_no_python_warning(short_mission, tmp_path,
+                                                                 capsys):  # fmt: skip
+    """NaN rows (a run that diverged, then recorded on) make numpy warn in the metrics and
+    matplotlib in the figures: plot and compare print their results and nothing else."""
+    result = load_run(short_mission)[0].copy()
+    for name in result.dtype.names[1:]:
+        if result.dtype[name].kind == "f":
+            result[name][100:400] = np.nan
+    folder = copy_run(short_mission, tmp_path / "nan")
+    write_csv(folder / "result.csv", result)
+    assert main(["plot", str(folder)]) == 0
+    assert main(["compare", str(folder), str(short_mission), "--out", str(tmp_path / "c")]) == 0
+    err = capsys.readouterr().err
+    assert "Warning" not in err and "warning" not in err, err

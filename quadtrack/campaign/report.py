@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from orchestrator.engine.run_record import portable_path
+from orchestrator.plots import quiet_numerics
 
 from .spec import EXECUTION_COLUMNS, STATUSES, Campaign
 
@@ -265,9 +266,10 @@ def write_outputs(
 ) -> dict:
     rows = table_rows(campaign, records)
     write_table(rows, out)
-    summary = summarize(campaign, rows, total, out)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-    (out / "summary.md").write_text(summary_markdown(summary, campaign))
-    if rows and figures:
-        write_figures(campaign, rows, out)
+    with quiet_numerics():
+        summary = summarize(campaign, rows, total, out)
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+        (out / "summary.md").write_text(summary_markdown(summary, campaign))
+        if rows and figures:
+            write_figures(campaign, rows, out)
     return summary

@@ -15,6 +15,7 @@ import numpy as np
 
 from orchestrator.engine.results import write_json
 from orchestrator.errors import ConfigError, one_line
+from orchestrator.plots import quiet_numerics
 from orchestrator.structure import Section
 
 from .metrics import mission_metrics
@@ -24,12 +25,13 @@ from .spec import FIGURE_COLUMNS, REQUIRED, MissionSpec, check_section
 def write_mission(out: str | Path, result: np.ndarray, spec: MissionSpec) -> dict:
     """Write ``metrics.json`` (and the figures, unless ``spec.figures`` is false)."""
     out = Path(out)
-    metrics = mission_metrics(result, spec)
-    write_json(out / "metrics.json", metrics)
-    if spec.figures:
-        from .figures import mission_figures
+    with quiet_numerics():
+        metrics = mission_metrics(result, spec)
+        write_json(out / "metrics.json", metrics)
+        if spec.figures:
+            from .figures import mission_figures
 
-        mission_figures(result, out, spec)
+            mission_figures(result, out, spec)
     return metrics
 
 
@@ -144,7 +146,7 @@ def compare_runs(folders, out=None):
     out.mkdir(parents=True, exist_ok=True)
     if any(spec is None for spec in specs.values()):
         return {}, time_series(runs, out / "compare.png")
-    with _MissingColumns(folders[0]):
+    with _MissingColumns(folders[0]), quiet_numerics():
         metrics = {label: mission_metrics(runs[label], specs[label]) for label in runs}
         return metrics, compare_figure(runs, out / "compare.png", specs[label])
 
