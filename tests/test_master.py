@@ -129,6 +129,12 @@ def test_initialization_that_does_not_converge(test_fmus):
     with pytest.raises(InitializationError, match="did not converge in 20 iterations") as info:
         run(data)
     assert "g1.u" in str(info.value) or "g2.u" in str(info.value)
+    # each value still changing is shown before and after to the last digit: never "from
+    # 1.69e30 to 1.69e30, by 0"
+    import re
+
+    changes = re.findall(r"\(([^ ]+) -> ([^,]+), by ([^)]+)\)", str(info.value))
+    assert changes and all(old != new and float(by) != 0 for old, new, by in changes), changes
     # a contracting loop (k = 0.5) converges
     data["components"]["g1"]["parameters"]["k"] = 0.5
     data["components"]["g2"]["parameters"]["k"] = 0.5

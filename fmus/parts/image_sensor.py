@@ -85,7 +85,8 @@ class RenderParameters:
     )
     shadow_angle: float = parameter(0.0, "direction into the shadow on the ground", "rad")
     target_code: int = parameter(
-        -1, "-1: the plain square of the paper; 0..7: the coded target with that code"
+        -1, "-1: the plain square of the paper; 0..7: the coded target with that code", "",
+        -1, len(FAMILY) - 1,
     )
     decoys: int = parameter(0, "number of decoys near the target's start position (render 1)",
                             "", 0, MAX_OBJECTS)  # fmt: skip
@@ -117,10 +118,12 @@ class RenderParameters:
         0.3, "smallest detection confidence accepted as the target", "1", 0.0, 1.0
     )
     prior_source: int = parameter(
-        0, "detector priors: 0 = the true pose (fallback), 1 = alt_prior, phi_prior, theta_prior"
+        0, "detector priors: 0 = the true pose (fallback), 1 = alt_prior, phi_prior, theta_prior",
+        "", 0, 1,
     )
     size_tolerance: float = parameter(
-        0.3, "relative error of the altimeter's height the detector's size test allows", "1"
+        0.3, "relative error of the altimeter's height the detector's size test allows", "1",
+        0.0, 1.0,
     )
 
 
@@ -136,7 +139,8 @@ class Calibration:
     these (a calibration's slightly wrong values; docs/rendering.md "Lens distortion")."""
 
     calibrated: int = parameter(
-        0, "0: the detector knows the true optics; 1: it uses the calibrated cal_* values"
+        0, "0: the detector knows the true optics; 1: it uses the calibrated cal_* values",
+        "", 0, 1,
     )
     cal_f: float = parameter(0.004, "calibrated focal length", "m")
     cal_kx: float = parameter(125000.0, "calibrated pixels per metre along u", "px/m")

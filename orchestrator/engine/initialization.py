@@ -46,7 +46,9 @@ def initialize(system: System, slaves, nodes: dict, plan, call, info: dict) -> N
             node.pull()
         current = {name: values[i] for name, (values, i) in plan.inputs.items()}
         if previous is not None:
-            moving = [f for f, v in current.items() if not _same(previous[f], v, exp)]
+            # (input, before, after) of the inputs still changing in this round
+            moving = [(f, previous[f], v) for f, v in current.items()
+                      if not _same(previous[f], v, exp)]  # fmt: skip
             if not moving:
                 break
         for node in nodes:
@@ -54,7 +56,7 @@ def initialize(system: System, slaves, nodes: dict, plan, call, info: dict) -> N
                 _checked(call, node, batch, exp.start)
         previous = current
     else:
-        detail = ", ".join(_change(f, previous[f], current[f]) for f in moving[:3])
+        detail = ", ".join(_change(*change) for change in moving[:3])
         raise InitializationError(
             f"initialization did not converge in {exp.init_iterations} iterations "
             f"(experiment.init_iterations): still changing: {detail}",

@@ -243,3 +243,138 @@ open_not_a_list:
   files: {c.yaml: "extends: {paper}\ncomponents:\n  camera:\n    open: alt_prior\n"}
   args: [run, "{tmp}/c.yaml", --out, "{out}"]
   message: "components.camera.open: expected a list of input names, got 'alt_prior'"
+# The other side of each bound, and the bounds added since (same check, same line).
+bound_camera_calibrated_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.calibrated=-1", --out, "{out}"]
+  message: "calibrated: expected a value in [0, 1] (min and max in the model description)"
+bound_camera_calibrated_above:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.calibrated=2", --out, "{out}"]
+  message: "calibrated: expected a value in [0, 1] (min and max in the model description)"
+bound_camera_render_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.render=-1", --out, "{out}"]
+  message: "render: expected a value in [0, 1] (min and max in the model description)"
+bound_camera_texture_std_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.texture_std=-1.0", --out, "{out}"]
+  message: "texture_std: expected a value in [0, 64] (min and max in the model description)"
+bound_camera_image_noise_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.image_noise=-1.0", --out, "{out}"]
+  message: "image_noise: expected a value in [0, 32] (min and max in the model description)"
+bound_camera_salt_pepper_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.salt_pepper=-1.0", --out, "{out}"]
+  message: "salt_pepper: expected a value in [0, 0.2] (min and max in the model description)"
+bound_camera_blur_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.blur=-1.0", --out, "{out}"]
+  message: "blur: expected a value in [0, 5] (min and max in the model description)"
+bound_camera_exposure_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.exposure=-1.0", --out, "{out}"]
+  message: "exposure: expected a value in [0, 0.05] (min and max in the model description)"
+bound_camera_light_gradient_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.light_gradient=-1.0", --out, "{out}"]
+  message: "light_gradient: expected a value in [0, 0.8] (min and max in the model description)"
+bound_camera_shadow_depth_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.shadow_depth=-1.0", --out, "{out}"]
+  message: "shadow_depth: expected a value in [0, 0.9] (min and max in the model description)"
+bound_camera_target_code_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.target_code=-2", --out, "{out}"]
+  message: "target_code: expected a value in [-1, 7] (min and max in the model description)"
+bound_camera_target_code_above:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.target_code=8", --out, "{out}"]
+  message: "target_code: expected a value in [-1, 7] (min and max in the model description)"
+bound_camera_decoy_ring_min_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.decoy_ring_min=-1.0", --out, "{out}"]
+  message: "decoy_ring_min: expected a value in [0, 50] (min and max in the model description)"
+bound_camera_decoy_ring_max_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.decoy_ring_max=-1.0", --out, "{out}"]
+  message: "decoy_ring_max: expected a value in [0, 50] (min and max in the model description)"
+bound_camera_decoy_clearance_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.decoy_clearance=-1.0", --out, "{out}"]
+  message: "decoy_clearance: expected a value in [0, 10] (min and max in the model description)"
+bound_camera_twins_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.twins=-1", --out, "{out}"]
+  message: "twins: expected a value in [0, 64] (min and max in the model description)"
+bound_camera_twin_turn_radius_above:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.twin_turn_radius=2001.0", --out, "{out}"]
+  message: "twin_turn_radius: expected a value in [0, 200] (min and max in the model description)"
+bound_camera_twin_path_length_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.twin_path_length=-1.0", --out, "{out}"]
+  message: "twin_path_length: expected a value in [0, 200] (min and max in the model description)"
+bound_camera_clutter_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.clutter=-1", --out, "{out}"]
+  message: "clutter: expected a value in [0, 64] (min and max in the model description)"
+bound_camera_min_confidence_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.min_confidence=-1.0", --out, "{out}"]
+  message: "min_confidence: expected a value in [0, 1] (min and max in the model description)"
+bound_camera_prior_source_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.prior_source=-1", --out, "{out}"]
+  message: "prior_source: expected a value in [0, 1] (min and max in the model description)"
+bound_camera_prior_source_above:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.prior_source=2", --out, "{out}"]
+  message: "prior_source: expected a value in [0, 1] (min and max in the model description)"
+bound_camera_size_tolerance_below:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.size_tolerance=-1.0", --out, "{out}"]
+  message: "size_tolerance: expected a value in [0, 1] (min and max in the model description)"
+bound_camera_size_tolerance_above:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.size_tolerance=11.0", --out, "{out}"]
+  message: "size_tolerance: expected a value in [0, 1] (min and max in the model description)"
+bound_wind_wind_speed_below:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.wind_speed=-1.0", --out, "{out}"]
+  message: "wind_speed: expected a value in [0, 100] (min and max in the model description)"
+bound_wind_sigma_u_below:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.sigma_u=-1.0", --out, "{out}"]
+  message: "sigma_u: expected a value in [0, 30] (min and max in the model description)"
+bound_wind_sigma_v_above:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.sigma_v=301.0", --out, "{out}"]
+  message: "sigma_v: expected a value in [0, 30] (min and max in the model description)"
+bound_wind_sigma_w_below:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.sigma_w=-1.0", --out, "{out}"]
+  message: "sigma_w: expected a value in [0, 30] (min and max in the model description)"
+bound_wind_L_u_above:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.L_u=100001.0", --out, "{out}"]
+  message: "L_u: expected a value in [1, 10000] (min and max in the model description)"
+bound_wind_L_v_above:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.L_v=100001.0", --out, "{out}"]
+  message: "L_v: expected a value in [1, 10000] (min and max in the model description)"
+bound_wind_L_w_below:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.L_w=0.0", --out, "{out}"]
+  message: "L_w: expected a value in [1, 10000] (min and max in the model description)"
+bound_wind_V_ref_above:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.V_ref=1001.0", --out, "{out}"]
+  message: "V_ref: expected a value in [0.1, 100] (min and max in the model description)"
+bound_wind_gust_amplitude_above:
+  args: [run, "{configs}/paper_wind.yaml", --set, "wind.gust_amplitude=1001.0", --out, "{out}"]
+  message: "gust_amplitude: expected a value in [-100, 100] (min and max in the model description)"
+# The bounds through every way a value is given: a config file, a part, a campaign's set,
+# export-ssp.
+bound_in_a_config_file:
+  files: {c.yaml: "extends: {configs}/paper_wind.yaml\ncomponents:\n  wind:\n    parameters: {L_v: 0.5}\n"}
+  args: [run, "{tmp}/c.yaml", --out, "{out}"]
+  message: "c.yaml: components.wind.parameters.L_v: expected a value in [1, 10000] (min and max in the model description), got 0.5"
+bound_in_a_part:
+  files:
+    part.yaml: "components:\n  camera:\n    parameters: {decoys: 100}\n"
+    c.yaml: "extends: [{configs}/paper_rendered.yaml, part.yaml]\n"
+  args: [run, "{tmp}/c.yaml", --out, "{out}"]
+  message: "part.yaml: components.camera.parameters.decoys: expected a value in [0, 64]"
+bound_in_a_campaign_set:
+  files:
+    c.yml: "base: {configs}/paper_wind.yaml\nruns: 2\nset:\n  wind.sigma_w: 1000.0\n"
+  args: [sweep, "{tmp}/c.yml", --workers, "0", --out, "{out}"]
+  message: "c.yml: set: --set: components.wind.set.sigma_w: expected a value in [0, 30]"
+bound_in_export_ssp:
+  args: [export-ssp, "{configs}/paper_wind.yaml", --set, "wind.V_ref=0", -o, "{out}/wind.ssp"]
+  message: "V_ref: expected a value in [0.1, 100] (min and max in the model description), got 0"
+bound_target_code:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.target_code=8", --out, "{out}"]
+  message: "target_code: expected a value in [-1, 7]"
+bound_prior_source:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.prior_source=2", --out, "{out}"]
+  message: "prior_source: expected a value in [0, 1]"
+bound_size_tolerance:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.size_tolerance=1e300", --out, "{out}"]
+  message: "size_tolerance: expected a value in [0, 1]"
+bound_calibrated:
+  args: [run, "{configs}/paper_rendered.yaml", --set, "camera.calibrated=-1", --out, "{out}"]
+  message: "calibrated: expected a value in [0, 1]"
+step_timeout_above_a_day:
+  args: [run, "{paper}", --set, "experiment.step_timeout=86401", --out, "{out}"]
+  message: "experiment.step_timeout: expected a number <= 86400, got 86401"
