@@ -743,3 +743,23 @@ def test_a_signal_during_the_mission_figures_is_not_lost(tmp_path, monkeypatch, 
     assert (meta["status"], meta["phase"]) == ("interrupted", "outputs"), meta
     assert meta["signal"] == signal.Signals(signum).name
     assert drawn == [len(read_csv(out / "result.csv"))]
+
+
+@pytest.mark.slow
+def test_sigint_to_a_dask_sweep_is_said_and_keeps_the_stored_runs(tmp_path):
+    """Ctrl-C while a Dask cluster runs a campaign: exit 130, the line says the signal, the
+    runs finished before it stay in runs.jsonl (a resumed sweep keeps them)."""
+    campaign = tmp_path / "c.yml"
+    campaign.write_text(f"base: {ROOT / 'configs' / 'paper.yaml'}\nruns: 6\n"
+                        "set:\n  experiment.stop: 0.5\n")  # fmt: skip
+    out = tmp_path / "out"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "quadtrack.cli", "sweep", str(campaign), "--workers", "1",
+         "--out", str(out)], stderr=subprocess.PIPE, text=True, cwd=ROOT,
+    )  # fmt: skip
+    wait_for_rows(process, out / "runs.jsonl", 0, timeout=SAFETY_NET)  # one run stored
+    process.send_signal(signal.SIGINT)
+    _out, err = process.communicate(timeout=SAFETY_NET)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1].endswith("interrupted by SIGINT")
+    assert 1 <= len((out / "runs.jsonl").read_text().splitlines()) < 6
