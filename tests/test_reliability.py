@@ -757,9 +757,10 @@ def test_sigint_to_a_dask_sweep_is_said_and_keeps_the_stored_runs(tmp_path):
         [sys.executable, "-m", "quadtrack.cli", "sweep", str(campaign), "--workers", "1",
          "--out", str(out)], stderr=subprocess.PIPE, text=True, cwd=ROOT,
     )  # fmt: skip
-    wait_for_rows(process, out / "runs.jsonl", 0, timeout=SAFETY_NET)  # one run stored
+    # one run stored (the safety net: the cluster's start and a run, on a loaded machine)
+    wait_for_rows(process, out / "runs.jsonl", 0, timeout=10 * SAFETY_NET)
     process.send_signal(signal.SIGINT)
-    _out, err = process.communicate(timeout=SAFETY_NET)
+    _out, err = process.communicate(timeout=10 * SAFETY_NET)
     assert process.returncode == 130, err
     assert "Traceback" not in err and err.strip().splitlines()[-1].endswith("interrupted by SIGINT")
     assert 1 <= len((out / "runs.jsonl").read_text().splitlines()) < 6
