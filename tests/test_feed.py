@@ -13,6 +13,7 @@ import pytest
 
 from orchestrator.config import load
 from orchestrator.config.checks import MAX_TICKS
+from orchestrator.engine import native
 from orchestrator.engine.feed import (
     COMMAND,
     HELLO,
@@ -28,6 +29,10 @@ from orchestrator.engine.recorder import ResultRows, holds_result
 from orchestrator.errors import ConfigError, Interrupted
 from orchestrator.simulation import simulate
 from tests.test_master import chain
+
+#: Both tick loops: the compiled one steps the ticks between the feed's rows in C.
+LOOPS = ["python", pytest.param("compiled", marks=pytest.mark.skipif(
+    native._tickloop is None, reason=native.MISSING or "built"))]  # fmt: skip
 
 
 class Listener(threading.Thread):
@@ -57,7 +62,7 @@ class Listener(threading.Thread):
         return [(k, v) for k, v in self.frames if k == ROWS]
 
 
-def feed_run(test_fmus, on_frame=None, stop=0.5, close_listener=False, **options):
+def feed_run(test_fmus, on_frame=None, stop=0.5, close_listener=False, loop=None, **options):
     ours, theirs = socket.socketpair()
     listener = Listener(theirs, on_frame)
     listener.start()
@@ -66,15 +71,18 @@ def feed_run(test_fmus, on_frame=None, stop=0.5, close_listener=False, **options
     feed = Feed(ours, **options)
     system = load(chain(test_fmus, stop=stop, record={"interval": 0.01,
                                                        "variables": ["src.y", "gain.y"]}))
-    result, info = simulate(system, observers=[feed])
+    result, info = simulate(system, observers=[feed], loop=loop)
+    assert loop is None or info["loop"].startswith(loop)
     ours.close()
     listener.join(timeout=10)
     assert not listener.is_alive()
     return result, info, listener, feed
 
 
-def test_the_listener_gets_the_recorded_rows(test_fmus):
-    result, _info, listener, _feed = feed_run(test_fmus, sample=0.02, hello={"who": "test"})
+@pytest.mark.parametrize("loop", LOOPS)
+def test_the_listener_gets_the_recorded_rows(test_fmus, loop):
+    result, _info, listener, _feed = feed_run(test_fmus, sample=0.02, hello={"who": "test"},
+                                              loop=loop)  # fmt: skip
     kind, hello = listener.frames[0]
     assert kind == HELLO and hello["who"] == "test"
     assert hello["names"] == ["time", "src.y", "gain.y"] and hello["sample"] == 0.02
@@ -89,7 +97,8 @@ def test_the_listener_gets_the_recorded_rows(test_fmus):
     assert records and records[-1]["status"] == "completed"
 
 
-def test_a_pause_holds_the_run_until_resumed(test_fmus):
+@pytest.mark.parametrize("loop", LOOPS)
+def test_a_pause_holds_the_run_until_resumed(test_fmus, loop):
     seen = {"rows": 0}
 
     def on_frame(kind, value, send):
@@ -103,7 +112,7 @@ def test_a_pause_holds_the_run_until_resumed(test_fmus):
 
     held = []
     _result, info, listener, feed = feed_run(test_fmus, on_frame, stop=2.0, period=0.0,
-                                             on_hold=held.append)  # fmt: skip
+                                             on_hold=held.append, loop=loop)  # fmt: skip
     states = [v["state"] for k, v in listener.frames if k == STATUS and "state" in v]
     assert states == ["paused", "running", "ended"]
     assert len(held) == 1 and held[0] >= 0 and feed.paused_seconds == held[0]

@@ -5,6 +5,9 @@ errors."""
 from __future__ import annotations
 
 import json
+import os
+import select
+import signal
 import socket
 import subprocess
 import sys
@@ -87,6 +90,44 @@ def test_view_ends_on_ctrl_c(run_folder):
     assert status == 130 and "Traceback" not in err
     with pytest.raises(OSError):
         socket.create_connection(("127.0.0.1", served.port), timeout=5).close()
+
+
+def test_the_live_server_ends_with_its_run_even_a_killed_one(test_fmus, tmp_path):
+    from websockets.exceptions import ConnectionClosed
+    from websockets.sync.client import connect
+
+    config = tmp_path / "endless.yaml"
+    config.write_text(
+        "experiment: {stop: .inf, step: 0.001}\n"
+        f"components: {{src: {{fmu: '{test_fmus['QttIntegrator']}', start: {{u: 1.0}}}}}}\n"
+        "record: {interval: 0.01, variables: [src.y]}\n"
+    )
+    served = Served("run", str(config), "--out", str(tmp_path / "out"), "--live", "0",
+                    "--realtime", "1", "--quiet")  # fmt: skip
+    ended = None  # the server process, readable once it has ended
+    try:
+        uri = f"ws://127.0.0.1:{served.port}/ws"
+        with connect(uri, origin=f"http://127.0.0.1:{served.port}") as page:
+            hello = json.loads(page.recv(timeout=60))
+            assert hello["type"] == "hello" and hello["mode"] == "live"
+            run = served.process.pid
+            with open(f"/proc/{run}/task/{run}/children") as children:
+                (server,) = map(int, children.read().split())
+            ended = os.pidfd_open(server)
+            os.kill(run, signal.SIGKILL)  # the run can tell nobody: its socket closes
+            assert served.wait()[0] == -signal.SIGKILL
+            with pytest.raises(ConnectionClosed):  # the page is told, the server ends
+                while True:
+                    page.recv(timeout=60)
+        assert select.select([ended], [], [], 60)[0] == [ended]
+        with pytest.raises(OSError):
+            socket.create_connection(("127.0.0.1", served.port), timeout=5).close()
+    finally:
+        served.kill()
+        if ended is not None:
+            if not select.select([ended], [], [], 0)[0]:  # the test failed: end the server
+                signal.pidfd_send_signal(ended, signal.SIGKILL)
+            os.close(ended)
 
 
 def test_safe_path_refuses_every_way_out(tmp_path):

@@ -8,6 +8,7 @@ import json
 import pytest
 
 from orchestrator.config import load
+from orchestrator.engine import native
 from orchestrator.engine.observers import Observer
 from orchestrator.engine.pacing import RealTime
 from orchestrator.simulation import simulate
@@ -43,14 +44,32 @@ class Work(Observer):
         self.clock.t += self.cost(tick)
 
 
-def paced(test_fmus, factor, cost, stop=0.4, tmp_path=None, extra=()):
+class Compared(RealTime):
+    """The pacing, and the ticks at which it compared the clock."""
+
+    def __init__(self, *arguments, **options):
+        super().__init__(*arguments, **options)
+        self.ticks: list[int] = []
+
+    def step_commencing(self, tick: int) -> None:
+        self.ticks.append(tick)
+        super().step_commencing(tick)
+
+
+def paced(test_fmus, factor, cost, stop=0.4, tmp_path=None, extra=(), work_every=1, loop=None):
+    """The chain paced on the test's clock; each ``work_every`` ticks cost ``cost(tick)`` per
+    tick at once (more than 1, with rows recorded every 10 ticks: the compiled loop steps the
+    ticks between in C)."""
     clock = Clock()
     told = []
-    pacer = RealTime(factor, on_behind=told.append, now=clock.now, sleep=clock.sleep)
-    system = load(chain(test_fmus, stop=stop))
+    pacer = Compared(factor, on_behind=told.append, now=clock.now, sleep=clock.sleep)
+    record = {"interval": 0.01, "variables": ["src.y", "gain.y"]} if work_every > 1 else None
+    system = load(chain(test_fmus, stop=stop, **({"record": record} if record else {})))
+    work = Work(clock, lambda k: work_every * cost(k))
+    work.interval = work_every
     started = clock.t
-    _result, info = simulate(system, out=tmp_path, observers=[Work(clock, cost), *extra],
-                             manipulators=[pacer])  # fmt: skip
+    _result, info = simulate(system, out=tmp_path, observers=[work, *extra],
+                             manipulators=[pacer], loop=loop)  # fmt: skip
     return pacer, clock.t - started, told, info
 
 
@@ -66,6 +85,23 @@ def test_a_fast_run_is_held_to_the_pace(test_fmus, factor):
     summary = pacer.summary()
     assert summary["kept_up"] and summary["episodes_behind"] == 0 and not told
     assert summary["max_lag"] == 0.0
+
+
+@pytest.mark.skipif(native._tickloop is None, reason=native.MISSING or "built")
+@pytest.mark.parametrize("factor", [1.0, 4.0])
+def test_the_compiled_loop_paces_at_the_same_ticks_as_the_python_loop(test_fmus, factor):
+    # the work falls every 5 ticks, the pacing every 2 (factor 1) or 8 (factor 4): the
+    # compiled loop returns to Python at each, and steps the 1 to 4 ticks between in C
+    runs = {loop: paced(test_fmus, factor, lambda k: 1e-4, work_every=5, loop=loop)
+            for loop in ("python", "compiled")}  # fmt: skip
+    (python, python_wall, _, python_info), (compiled, wall, told, info) = runs.values()
+    assert python_info["loop"].startswith("python") and info["loop"].startswith("compiled")
+    assert compiled.ticks == python.ticks == list(range(0, 400, compiled.every))
+    assert wall == python_wall and compiled.summary() == python.summary()
+    assert compiled.summary()["kept_up"] and not told
+    # held to the pace: the last comparison's tick over the factor, then the work after it
+    last = compiled.ticks[-1]
+    assert wall == pytest.approx(last * 1e-3 / factor + (400 - last) * 1e-4, abs=6e-4)
 
 
 def test_a_slow_run_is_reported_behind_and_not_slowed(test_fmus):
