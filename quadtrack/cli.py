@@ -83,10 +83,32 @@ def cmd_compare(args) -> int:
     return 0
 
 
+class FrameBar:
+    """The frames of a GIF made so far, as a progress bar on stderr (made at the first)."""
+
+    def __init__(self):
+        self.bar = None
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="frame", desc="animation", file=sys.stderr)
+        self.bar.update(done - self.bar.n)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
 def cmd_animate(args) -> int:
     from .mission.outputs import animate_run
 
-    out = animate_run(args.dir, args.out, fps=args.fps, speed=args.speed)
+    bar = FrameBar()
+    try:
+        out = animate_run(args.dir, args.out, fps=args.fps, speed=args.speed, progress=bar)
+    finally:
+        bar.close()
     if out.suffix == ".png":
         print(f"no mission in this run: time series written to {out}")
     else:

@@ -5,8 +5,8 @@
 * summary: success rate by the campaign's criterion (``success:``, default: status ok,
   settled horizontal RMS error <= 0.15 m, settled in-view share >= 0.99) and quantiles of every
   metric, as ``summary.json`` and ``summary.md``;
-* figures: the distribution of the tracking error, and every metric against each varied
-  parameter (``figures/``).
+* figures: the distribution of the tracking error, and the headline metrics against each
+  varied parameter (``figures/``, :mod:`quadtrack.campaign.figures`).
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import numpy as np
 
 from orchestrator.engine.run_record import portable_path
 
+from .figures import write_figures
 from .spec import EXECUTION_COLUMNS, STATUSES, Campaign
 
 
@@ -89,7 +90,8 @@ def write_table(rows: list[dict], out: Path) -> None:
     pq.write_table(pa.table(arrays), out / "runs.parquet")
 
 
-def _numeric_metrics(rows: list[dict], campaign: Campaign) -> list[str]:
+def numeric_metrics(rows: list[dict], campaign: Campaign) -> list[str]:
+    """The metrics of the table whose values are numbers (or None), in its order."""
     skip = {"index", "seed", "status", "success", "error", "command", "worker", "phases"}
     skip |= set(campaign.varied) | set(EXECUTION_COLUMNS)
     names = []
@@ -107,7 +109,7 @@ def summarize(campaign: Campaign, rows: list[dict], total: int, out: Path) -> di
     statuses = {s: sum(r["status"] == s for r in rows) for s in STATUSES}
     successes = sum(r["success"] for r in rows)
     metrics = {}
-    for name in _numeric_metrics(rows, campaign):
+    for name in numeric_metrics(rows, campaign):
         values = np.array(
             [r[name] for r in rows if r["status"] == "ok" and r[name] is not None], dtype=float
         )
@@ -191,75 +193,6 @@ def summary_markdown(summary: dict, campaign: Campaign) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_figures(campaign: Campaign, rows: list[dict], out: Path) -> list[Path]:
-    """``error_distribution.png`` (histogram and box plot of the tracking errors) and one
-    ``vs_<param>.png`` per varied parameter (every metric against it)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    folder = out / "figures"
-    folder.mkdir(exist_ok=True)
-    ok = [r for r in rows if r["status"] == "ok"]
-    written = []
-    errors = [
-        n
-        for n in ("horizontal_error_rms_settled", "horizontal_error_rms_after_lock")
-        if any(r.get(n) is not None for r in ok)
-    ]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for name in errors:
-        values = [r[name] for r in ok if r.get(name) is not None]
-        axes[0].hist(values, bins=min(30, max(5, len(values) // 3)), alpha=0.6, label=name)
-    bound = campaign.success.get("horizontal_error_rms_settled", {}).get("max")
-    if bound is not None:
-        axes[0].axvline(bound, color="k", linestyle="--", label=f"success bound {bound:g} m")
-    axes[0].set_xlabel("horizontal tracking error RMS [m]")
-    axes[0].set_ylabel("runs")
-    axes[0].legend(fontsize=7)
-    data = [[r[n] for r in ok if r.get(n) is not None] for n in errors]
-    if data:
-        axes[1].boxplot(data)
-        axes[1].set_xticks(
-            range(1, len(errors) + 1), [n.replace("horizontal_", "") for n in errors]
-        )
-    axes[1].set_ylabel("[m]")
-    fig.suptitle(f"{campaign.name}: {len(ok)} completed runs of {len(rows)}")
-    fig.tight_layout()
-    path = folder / "error_distribution.png"
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    written.append(path)
-
-    metrics = _numeric_metrics(rows, campaign)
-    good = [r for r in ok if r["success"]]
-    bad = [r for r in ok if not r["success"]]
-    cols = 5
-    nrows = max(1, math.ceil(len(metrics) / cols))
-    for key in campaign.varied:
-        if not all(isinstance(r[key], int | float) and not isinstance(r[key], bool) for r in ok):
-            continue
-        fig, axes = plt.subplots(nrows, cols, figsize=(2.8 * cols, 2.0 * nrows), squeeze=False)
-        for ax, name in zip(axes.flat, metrics):
-            for group, style in ((good, "b."), (bad, "r.")):
-                xs = [r[key] for r in group]
-                ys = [np.nan if r[name] is None else r[name] for r in group]
-                ax.plot(xs, ys, style, markersize=3)
-            ax.set_title(name, fontsize=6, pad=2)
-            ax.tick_params(labelsize=5, pad=1)
-            ax.locator_params(nbins=3)
-        for ax in list(axes.flat)[len(metrics) :]:
-            ax.axis("off")
-        fig.suptitle(f"metrics against {key} (red: not a success)", fontsize=8)
-        fig.subplots_adjust(left=0.05, right=0.98, bottom=0.04, top=0.93, wspace=0.35, hspace=0.5)
-        path = folder / f"vs_{key.replace('.', '_')}.png"
-        fig.savefig(path, dpi=60)
-        plt.close(fig)
-        written.append(path)
-    return written
-
-
 def write_outputs(
     campaign: Campaign, records: list[dict], out: Path, total: int, figures: bool = True
 ) -> dict:
@@ -269,5 +202,5 @@ def write_outputs(
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
     (out / "summary.md").write_text(summary_markdown(summary, campaign))
     if rows and figures:
-        write_figures(campaign, rows, out)
+        write_figures(campaign, rows, out, numeric_metrics(rows, campaign))
     return summary

@@ -3,6 +3,11 @@
 For a run of a rendering camera (``render: 1``) the image panel shows the camera's image,
 re-rendered from the recorded poses with the Camera's own pure functions, with the detected
 vertices and their virtual image (eq 37) overlaid.
+
+The figure's static parts (axes, ticks, the target's whole path, legends) are drawn once;
+each frame restores them and draws only what moves (matplotlib's blitting), and the frames
+go to Pillow's GIF writer as they are made: a redraw of the whole figure twice per frame (as
+``FuncAnimation.save`` does) took most of the time.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ def animate(
     speed: float = 4.0,
     camera_size=(640, 480),
     camera_values: dict | None = None,
+    progress=None,
 ) -> Path:
     """GIF: top view (UAV, target, footprint) beside the camera image with the four features.
 
@@ -32,10 +38,8 @@ def animate(
     parameters in the run (run.json ``component_values``); for a rendering camera
     (``render: 1``) the image panel shows the camera's image, re-rendered from the recorded
     poses with the Camera's own functions (:class:`_Rerender`), the detected vertices and
-    their virtual image (eq 37).
+    their virtual image (eq 37). ``progress(done, total)``: called after each frame.
     """
-    from matplotlib.animation import FuncAnimation, PillowWriter
-
     c = _Columns(result, spec)
     rerender = _Rerender.of(c, camera_values)
     if rerender is not None:
@@ -103,11 +107,47 @@ def animate(
             features.set_data([], [])
         return uav_path, uav_dot, target_dot, footprint, features, title
 
-    animation = FuncAnimation(fig, draw, frames=frames, blit=False)
+    moving = [uav_path, uav_dot, target_dot, footprint, features, title]
+    if rerender is not None:
+        moving[:0] = [picture, virtual]  # the image below the vertices drawn over it
     out_path = Path(out_path)
-    animation.save(out_path, writer=PillowWriter(fps=fps))
+    _write_gif(fig, moving, draw, frames, out_path, fps, progress)
     plt.close(fig)
     return out_path
+
+
+def _write_gif(fig, moving: list, draw, frames: list[int], out_path: Path, fps: int,
+               progress=None) -> None:  # fmt: skip
+    """The GIF of ``frames``: the figure without the ``moving`` artists drawn once, then for
+    each frame ``draw(k)``, the background restored and the moving artists drawn over it."""
+    from PIL import Image
+
+    for artist in moving:
+        artist.set_animated(True)  # left out of the full draw: the background
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+
+    def picture(k: int) -> np.ndarray:
+        draw(k)
+        canvas.restore_region(background)
+        for artist in moving:
+            fig.draw_artist(artist)
+        return np.asarray(canvas.buffer_rgba())[..., :3]
+
+    # one palette for every frame, the median cut of the first, middle and last frames (the
+    # colours of every phase and the camera's greys; white comes out as (252, 253, 252)):
+    # mapping a frame to it costs a thirtieth of its own median cut
+    samples = [picture(frames[i]).copy() for i in sorted({0, len(frames) // 2, len(frames) - 1})]
+    palette = Image.fromarray(np.vstack(samples)).quantize(256)
+    images = []
+    for done, k in enumerate(frames, start=1):
+        frame = Image.fromarray(picture(k))
+        images.append(frame.quantize(palette=palette, dither=Image.Dither.NONE))
+        if progress is not None:
+            progress(done, len(frames))
+    images[0].save(out_path, format="GIF", save_all=True, append_images=images[1:],
+                   duration=int(round(1000 / fps)), loop=0)  # fmt: skip
 
 
 class _Rerender:

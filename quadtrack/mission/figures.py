@@ -20,6 +20,8 @@ from .spec import MissionSpec  # noqa: E402
 from .truths import vision_truths  # noqa: E402
 
 PHASE_COLORS = {CROSS: "tab:blue", SEARCH: "tab:orange", TRACK: "tab:green", LOST: "tab:red"}
+#: The altitude reference z_d (eq 43) as every figure draws it: one look for one quantity.
+Z_D_STYLE = {"color": "tab:purple", "ls": "-.", "lw": 1.0, "label": "desired z_d (eq 43)"}
 
 
 class _Columns:
@@ -70,8 +72,10 @@ def _phase_legend(fig):
     )
 
 
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+def _save(fig, path: Path, bottom: float = 0.0) -> Path:
+    """Lay out (the top 5 % for the title and legend, the ``bottom`` share for a caption),
+    write ``path`` and close the figure."""
+    fig.tight_layout(rect=(0, bottom, 1, 0.95))
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
@@ -124,14 +128,7 @@ def fig_vertical_distance(c: _Columns, path: Path) -> Path:
         lw=0.8,
         label="vision z_rel (eq 49)",
     )
-    ax.plot(
-        c.t,
-        np.where(track, c("vision", "z_d"), np.nan),
-        "tab:blue",
-        ls="--",
-        lw=1,
-        label="desired z_d (eq 43)",
-    )
+    ax.plot(c.t, np.where(track, c("vision", "z_d"), np.nan), **Z_D_STYLE)
     _shade_phases(ax, c)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("height [m]")
@@ -168,27 +165,45 @@ def fig_flight_3d(c: _Columns, path: Path) -> Path:
     return _save(fig, path)
 
 
+def search_circle(c: _Columns) -> tuple[tuple, float] | None:
+    """The centre and radius of the first search circle the guidance flew: the search
+    centre and the largest distance of its reference from it in that search (its reference
+    flies out to the circle and along it: the level coverage radius R_cca it latched when
+    the climb ended, not the camera's tilted one). None without a search, or when the
+    search ended before the reference reached its circle."""
+    phase = c("guidance", "phase").astype(int)
+    search = np.flatnonzero(phase == SEARCH)
+    if not len(search):
+        return None
+    gaps = np.flatnonzero(np.diff(search) > 1)  # a search after a loss: its own centre
+    first = search[: gaps[0] + 1] if len(gaps) else search
+    cx, cy = c.spec.search_centre
+    distance = np.hypot(c("guidance", "x_ref")[first] - cx, c("guidance", "y_ref")[first] - cy)
+    radius = float(np.max(distance))
+    held = np.count_nonzero(np.abs(distance - radius) <= 1e-9 * max(radius, 1.0))
+    if radius <= 0.0 or held < 2:  # the search ended before its reference reached the circle
+        return None
+    return (cx, cy), radius
+
+
 def fig_top_view(c: _Columns, path: Path) -> Path:
-    """Fig. 12: top view with the search circle and camera coverage footprints."""
+    """Fig. 12: top view with the search circle flown and the camera coverage areas."""
     fig, ax = plt.subplots(figsize=(7, 7))
     phase = _path_by_phase(ax, c, ("x", "y"), "UAV, {}")
     ax.plot(c("target", "xt"), c("target", "yt"), "k--", lw=1, label="target")
-    search = phase == 1
-    if search.any():
-        radius = float(np.median(c("camera", "r_cca")[search]))
-        ax.add_patch(
-            plt.Circle(
-                c.spec.search_centre,
-                radius,
-                fill=False,
-                ls=":",
-                color="tab:orange",
-                label=f"search circle (R_cca = {radius:.1f} m)",
-            )
-        )
+    circle = search_circle(c)
+    if circle is not None:
+        centre, radius = circle
+        label = f"search circle flown (level R_cca = {radius:.2f} m)"
+        ax.add_patch(plt.Circle(centre, radius, fill=False, ls=":", color="tab:orange",
+                                label=label))  # fmt: skip
     step = max(1, int(len(c.t) / 12))
+    labelled = set()
     for k in range(0, len(c.t), step):
-        if phase[k] in (1, 2):
+        if phase[k] in (SEARCH, TRACK):
+            name = PHASE_NAMES[phase[k]]
+            label = None if name in labelled else f"camera coverage area, {name}"
+            labelled.add(name)
             ax.add_patch(
                 plt.Circle(
                     (c("camera", "x_cca")[k], c("camera", "y_cca")[k]),
@@ -197,6 +212,7 @@ def fig_top_view(c: _Columns, path: Path) -> Path:
                     lw=0.5,
                     color=PHASE_COLORS[phase[k]],
                     alpha=0.5,
+                    label=label,
                 )
             )
     ax.set_aspect("equal")
@@ -204,7 +220,9 @@ def fig_top_view(c: _Columns, path: Path) -> Path:
     ax.set_ylabel("y [m]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="best")
-    fig.suptitle("Top view: phases, search circle, camera coverage areas", x=0.02, ha="left")
+    every = c.t[min(step, len(c.t) - 1)] - c.t[0]
+    fig.suptitle("Top view: phases, search circle, camera coverage areas (inscribed circles, "
+                 f"every {every:.0f} s)", x=0.02, ha="left", fontsize=10)  # fmt: skip
     return _save(fig, path)
 
 
@@ -236,18 +254,23 @@ def fig_translation(c: _Columns, path: Path) -> Path:
         if axis != "z":
             ax.plot(c.t, c("target", f"{axis}t"), "tab:red", lw=0.8, label=f"target {axis}")
         else:
-            ax.plot(
-                c.t,
-                np.where(_tracking(c), c("vision", "z_d"), np.nan),
-                "tab:red",
-                lw=0.8,
-                label="z_d (vision)",
-            )
+            ax.plot(c.t, np.where(_tracking(c), c("vision", "z_d"), np.nan), **Z_D_STYLE)
         _time_panel(ax, c, f"{axis} [m]")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Translation control", x=0.02, ha="left")
+    fig.text(0.02, 0.01, TRANSLATION_CAPTION, fontsize=8, va="bottom", wrap=True)
     _phase_legend(fig)
-    return _save(fig, path)
+    return _save(fig, path, bottom=0.06)
+
+
+#: Why x_ref, y_ref leave the UAV's path in track (Fig. 14; docs/guidance.md).
+TRANSLATION_CAPTION = (
+    "In track x_ref, y_ref are the target's estimated position: the UAV's navigation position "
+    "plus the visual error. Tracking without GPS (track_nav 1, paper.yaml) dead-reckons that "
+    "position from the IMU since the last GPS fix, and it drifts: x_ref moves away from the "
+    "UAV and the target by the drift, the UAV does not (the controller is given the error, "
+    "not x_ref)."
+)
 
 
 #: The paper's figures: file name (the paper's number in ``{}``: the sign-function run's

@@ -149,9 +149,11 @@ def compare_runs(folders, out=None):
         return metrics, compare_figure(runs, out / "compare.png", specs[label])
 
 
-def animate_run(folder: str | Path, out=None, fps: int = 10, speed: float = 4.0) -> Path:
+def animate_run(folder: str | Path, out=None, fps: int = 10, speed: float = 4.0,
+                progress=None) -> Path:  # fmt: skip
     """A GIF of a mission run (top view beside the camera image); for a run without a
-    mission, the plain time-series plot instead (``time_series.png``)."""
+    mission, the plain time-series plot instead (``time_series.png``). ``progress(done,
+    total)``: after each frame of the GIF."""
     from orchestrator.plots import time_series
 
     from .animation import animate
@@ -162,7 +164,8 @@ def animate_run(folder: str | Path, out=None, fps: int = 10, speed: float = 4.0)
     out = Path(out) if out else Path(folder) / "animation.gif"
     with _MissingColumns(folder):
         animate(
-            result, out, spec, fps=fps, speed=speed, camera_values=_camera_values(folder, spec)
+            result, out, spec, fps=fps, speed=speed, camera_values=_camera_values(folder, spec),
+            progress=progress,
         )
     return out
 
