@@ -9,17 +9,9 @@ import os
 import signal
 import subprocess
 import sys
-import time
 
+from tests.helpers.events import wait_until
 from tests.live_helpers import ROOT
-
-
-def wait_for(condition, timeout: float, what: str) -> None:
-    """Wait until ``condition()`` holds, checking it every 50 ms, at most ``timeout`` s."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, f"{what}: not within {timeout} s"
-        time.sleep(0.05)
 
 
 def test_ctrl_c_ends_an_endless_run_and_keeps_what_was_recorded(tmp_path):
@@ -32,7 +24,9 @@ def test_ctrl_c_ends_an_endless_run_and_keeps_what_was_recorded(tmp_path):
                                stderr=subprocess.PIPE, text=True)  # fmt: skip
     try:
         # two blocks of a simulated second streamed: the run goes on, its rows on disk
-        wait_for(lambda: csv.is_file() and csv.read_text().count("\n") > 201, 300, "rows")
+        wait_until(
+            lambda: csv.is_file() and csv.read_text().count("\n") > 201, out, "rows", process
+        )
         process.send_signal(signal.SIGINT)
         _out, err = process.communicate(timeout=120)
     finally:

@@ -15,7 +15,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 import zipfile
 from pathlib import Path
 
@@ -29,6 +28,7 @@ from orchestrator.errors import FmuError
 from orchestrator.fmi.archive import safe_extract, unpacked
 from quadtrack import load, run, simulate
 from quadtrack.cli import main
+from tests.helpers.events import wait_until
 
 ROOT = Path(__file__).resolve().parent.parent
 BAD = Path(__file__).resolve().parent / "data" / "bad"
@@ -261,15 +261,13 @@ def long_run(test_fmus, tmp_path, stop=1000.0):
     return process, out / "result.csv"
 
 
-def wait_for_rows(process, csv: Path, rows: int, timeout=60.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        assert process.poll() is None, process.communicate()
-        if csv.exists() and csv.read_bytes().count(b"\n") > rows:
-            return
-        time.sleep(0.05)
-    process.kill()
-    raise AssertionError("the result did not grow")
+def wait_for_rows(process, csv: Path, rows: int) -> None:
+    """Until ``csv`` holds more than ``rows`` lines (woken by its writes, not a clock)."""
+
+    def more() -> bool:
+        return csv.exists() and csv.read_bytes().count(b"\n") > rows
+
+    wait_until(more, csv.parent, f"{rows} rows in {csv}", process, timeout=SAFETY_NET)
 
 
 @pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
@@ -555,12 +553,9 @@ def test_a_signal_ends_a_hang_in_any_phase(test_fmus, tmp_path, case, signum, st
     assert meta["phase"] == HANGS[case][2], meta
 
 
-def wait_for(path: Path, process, timeout: float = 60.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not path.exists():
-        assert process.poll() is None, process.communicate()
-        assert time.monotonic() < deadline, f"no {path}"
-        time.sleep(0.02)
+def wait_for(path: Path, process) -> None:
+    """Until the file ``path`` exists (woken by its creation, not a clock)."""
+    wait_until(path.exists, path.parent, f"the file {path}", process, timeout=SAFETY_NET)
 
 
 def test_cleanup_is_bounded_without_step_timeout(test_fmus, tmp_path):
