@@ -28,6 +28,7 @@ from hypothesis import settings  # noqa: E402
 
 from fmus.fmi.build import fmu_path  # noqa: E402
 from tests.helpers.master_fmus import build_test_fmus  # noqa: E402
+from tests.helpers.workers import once_for_all_workers  # noqa: E402
 
 ALLOWED_SKIPS = Path(__file__).resolve().parent / "allowed_skips.yaml"
 
@@ -120,12 +121,15 @@ def short_mission(tmp_path_factory):
     and tests/test_commands.py."""
     from quadtrack.cli import main
 
-    out = tmp_path_factory.mktemp("short_mission") / "short"
-    sets = [a for key, value in SHORT_MISSION.items() for a in ("--set", f"{key}={value}")]
-    root = Path(__file__).resolve().parents[1]
-    args = ["run", str(root / "configs" / "paper.yaml"), "--stop", "24", "--quiet"]
-    assert main([*args, "--out", str(out), *sets]) == 0
-    return out
+    def make() -> str:
+        out = tmp_path_factory.mktemp("short_mission") / "short"
+        sets = [a for key, value in SHORT_MISSION.items() for a in ("--set", f"{key}={value}")]
+        root = Path(__file__).resolve().parents[1]
+        args = ["run", str(root / "configs" / "paper.yaml"), "--stop", "24", "--quiet"]
+        assert main([*args, "--out", str(out), *sets]) == 0
+        return str(out)
+
+    return Path(once_for_all_workers(tmp_path_factory, "short_mission", make))
 
 
 @pytest.fixture(scope="session")
@@ -135,7 +139,12 @@ def fmu():
 
 
 @pytest.fixture(scope="session")
-def test_fmus():
+def test_fmus(tmp_path_factory):
     """The master's test FMUs by name: QttIntegrator, QttGain, QttFaulty, QttFaults, CGain,
     CEnum (tests/helpers/master_fmus.py)."""
-    return build_test_fmus()
+
+    def make() -> dict[str, str]:
+        return {name: str(path) for name, path in build_test_fmus().items()}
+
+    built = once_for_all_workers(tmp_path_factory, "test_fmus", make)
+    return {name: Path(path) for name, path in built.items()}

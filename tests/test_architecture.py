@@ -15,6 +15,7 @@ sub-packages (and its top-level modules) form no cycle either; no module grows p
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
 from graphlib import CycleError, TopologicalSorter
@@ -256,3 +257,12 @@ def test_the_public_api_of_the_readme():
     assert [c.name for c in system.components][:2] == ["uav", "target"]
     result = run("configs/paper.yaml", stop=0.02, set={"uav.m": 0.7})
     assert result["time"][-1] == pytest.approx(0.02) and "uav.z" in result.dtype.names
+
+
+def test_ci_runs_the_readmes_test_command():
+    """.ci/run's pytest line is the README's (after its ``pip install``), word for word."""
+    readme = (ROOT / "README.md").read_text()
+    shown = re.search(r'pip install -e "\.\[test\]" && (python -m pytest[^\n]*)', readme)
+    ci = [line for line in (ROOT / ".ci" / "run").read_text().splitlines()
+          if line.startswith("python -m pytest")]  # fmt: skip
+    assert shown is not None and ci == [shown.group(1)], (shown, ci)

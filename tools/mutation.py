@@ -163,6 +163,11 @@ def run_module(module: str, work: Path, build: Path, children: int) -> dict:
     from mutmut.stats import status_by_exit_code
 
     codes = json.loads(meta.read_text())["exit_code_by_key"]
+    untested = sum(code is None for code in codes.values())
+    if untested:  # mutmut stopped before them, e.g. a test failing without any mutant
+        tail = (done.stdout + done.stderr)[-3000:]
+        return {"module": module, "error": f"{untested} of {len(codes)} mutants untested "
+                f"(mutmut exit {done.returncode}): {tail}"}
     statuses = {name: status_by_exit_code[code] for name, code in codes.items()}
     listed = equivalents()
     survivors, equivalent = [], []
