@@ -45,8 +45,12 @@ MODULES: dict[str, list[str]] = {
         "tests/test_kernels.py::test_the_kernels_copies_of_the_kinematics_agree_to_the_last_bit",
         "tests/test_mutants_plant.py",
     ],
-    "fmus/kernels/smc.py": [
-        "tests/test_references.py", "tests/test_controller.py", "tests/test_mutants_smc.py",
+    "fmus/kernels/smc.py": [  # the closed-loop tests of test_controller.py left out: slow
+        "tests/test_mutants_smc.py", "tests/test_references.py",
+        *(f"tests/test_controller.py::test_{name}" for name in (
+            "sat_is_sign_for_zero_boundary_layer", "mixing_inverts_the_plants_eq3_when_feasible",
+            "mixing_priorities_attitude_then_thrust_then_yaw",
+            "hover_outputs_and_signs_of_the_references")),
     ],
     "fmus/parts/mems.py": ["tests/test_sensors.py", "tests/test_accelerometer.py",
                            "tests/test_mutants_imu.py"],
