@@ -7,9 +7,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from estimators.geometry import wrap_angle
+from fmus.controller import SlidingModeControllerModel
 from fmus.kernels import smc
 
 # -- the integral sliding surface ------------------------------------------------------------
@@ -138,3 +141,55 @@ def test_the_mixing_scales_by_b_l_and_d():
     out = smc.mix(U1, U2, U3, U4, 2.0, 0.5, 0.25, 1.0, 4.0)
     assert out[:4] == pytest.approx((2.0, 3.0, 2.5, 1.5), rel=1e-14)
     assert out[4:] == pytest.approx((U1, U2, U3, U4), rel=1e-14)
+
+
+def test_a_demand_on_the_tilt_limit_is_not_limited():
+    h_max = math.sin(0.5)
+    _phi, theta, limited = smc.attitude_references(h_max, 0.0, 1.0, 0.0, 0.5)
+    assert not limited and theta == pytest.approx(0.5, rel=1e-14)
+
+
+# -- the small pieces ------------------------------------------------------------------------
+
+
+def test_sat_clips_both_ways_and_is_linear_inside():
+    assert [smc.sat(s, 1.0) for s in (-1.5, -0.5, 0.5, 1.5)] == [-1.0, -0.5, 0.5, 1.0]
+
+
+def test_the_kernels_wrap_angle_is_the_geometrys_to_the_last_bit():
+    """The FMU's law and the in-process estimators wrap the same angle to the same bits."""
+    angles = np.random.default_rng(5).uniform(-20.0, 20.0, 2000)
+    assert [smc.wrap_angle(a) for a in angles] == [wrap_angle(a) for a in angles]
+
+
+def test_the_torques_by_hand_with_unequal_inertias():
+    # Ixx = 1, Iyy = 2, Izz = 4, Jr = 0.5; Wr = -1 + 2 - 3 + 4 = 2; p, q, r = 1, -2, 3
+    U2, U3, U4 = smc.torques(0.1, 0.2, 0.3, (1.0, -2.0, 3.0), (1.0, 2.0, 4.0, 0.5),
+                             (0.01, 0.02, 0.03), (1.0, 2.0, 3.0, 4.0))  # fmt: skip
+    assert U2 == pytest.approx(0.1 - (2 - 4) * -2 * 3 + 0.5 * 2 * -2 + 0.01 * 1, rel=1e-14)
+    assert U3 == pytest.approx(0.4 - (4 - 1) * 1 * 3 - 0.5 * 2 * 1 - 0.02 * 4, rel=1e-14)
+    assert U4 == pytest.approx(1.2 - (1 - 2) * 1 * -2 + 0.03 * 9, rel=1e-14)
+
+
+def test_the_law_passes_each_outer_loop_its_integral_and_step():
+    """With integral gains, law()'s surfaces and integrals are each axis's integral law on
+    that axis's own error, integral and step (a wiring check: the maths is checked above)."""
+    model = SlidingModeControllerModel()
+    c = {name: getattr(model, name) for name in smc.PARAMS}
+    c.update(lambda_i_x=0.4, lambda_i_y=0.6, lambda_i_z=0.8)
+    state = dict(ex=0.03, ey=-0.02, ez=0.01, dex=-0.01, dey=0.005, dez=-0.002, psi_d=0.0,
+                 phi=0.0, theta=0.0, psi=0.0, p=0.0, q=0.0, r=0.0, vx=0.1, vy=-0.1, vz=0.05,
+                 ddx_d=0.0, ddy_d=0.0, ddz_d=0.0)  # fmt: skip
+    integrals, dt = (0.01, -0.02, 0.03), 0.004
+    out = smc.law(tuple(state[n] for n in smc.INPUTS), tuple(c[n] for n in smc.PARAMS),
+                  (230.0,) * 4, integrals, dt)  # fmt: skip
+    named = dict(zip(smc.OUTPUTS, out[:16]))
+    for k, axis in enumerate("xyz"):
+        gains = tuple(c[f"{g}_{axis}"] for g in ("lambda", "K", "D", "Phi", "q"))
+        ff = (c["g"] if axis == "z" else 0.0) + c[f"kft{axis}"] / c["m"] * state[f"v{axis}"]
+        S, _v, after = smc.integral_reaching_law(state[f"e{axis}"], state[f"de{axis}"],
+                                                 integrals[k], c[f"lambda_i_{axis}"], gains,
+                                                 ff, dt)  # fmt: skip
+        assert named[f"S_{axis}"] == pytest.approx(S, rel=1e-12), axis
+        assert after == pytest.approx(integrals[k] + state[f"e{axis}"] * dt, rel=1e-12), axis
+        assert out[16 + k] == pytest.approx(after, rel=1e-12), axis

@@ -30,3 +30,19 @@ estimators/imaging/lens.py:
   - from: "xd, yd = np.asarray(xd, dtype=float), np.asarray(yd, dtype=float)"
     to: "xd, yd = np.asarray(xd, dtype=float), np.asarray(yd, )"
     why: *asarray
+fmus/kernels/smc.py:
+  - from: "return 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)"
+    to: "return 1.0 if v >= 1.0 else (-1.0 if v < -1.0 else v)"
+    why: &clip_boundary >-
+      at v = 1 (or -1) both branches return the same value: clipping at the bound is the bound
+  - from: "return 1.0 if v > 1.0 else (-1.0 if v < -1.0 else v)"
+    to: "return 1.0 if v > 1.0 else (-1.0 if v <= -1.0 else v)"
+    why: *clip_boundary
+  - from: "ddx_d, ddy_d, ddz_d = inputs[16:19]"
+    to: "ddx_d, ddy_d, ddz_d = inputs[16:20]"
+    why: &slice_end >-
+      inputs has exactly len(INPUTS) = 19 entries and params len(PARAMS) = 51 (the FMU and
+      the tests build them from those tuples): a slice ending past the end is the same slice
+  - from: "kix, kiy, kiz = params[48:51]"
+    to: "kix, kiy, kiz = params[48:52]"
+    why: *slice_end
