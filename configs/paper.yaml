@@ -1,24 +1,7 @@
-# The paper's evaluation (configs/paper_scenario.yaml: the mission, GPS-free tracking with
-# the target's acceleration fed forward) with the SMC tuned for the feedforward. The reference
-# results (results/paper) come from this file.
-extends: paper_scenario.yaml
-
-components:
-  guidance:
-    parameters:
-      # soft start of the horizontal clip at 2 m/s (1 by default): with the lag gone the lock
-      # from 20 m is what is left to shorten (4.75 s to lock at 1 m/s, 4.3 s at 2 m/s, before
-      # the retuning below)
-      e_h_ramp: 2.0
-  controller:
-    parameters:
-      # steeper horizontal surfaces (1 by default): with the target's acceleration fed forward
-      # the reaching law no longer carries it, and the approach is faster (chattering stays
-      # below the printed law's 4.28)
-      lambda_x: 1.5
-      lambda_y: 1.5
-      # an integral sliding surface S = e' + lambda e + lambda_i int(e) (0 by default: eq 13 as
-      # printed) for what the feedforward does not know: the filter's residual, the wind
-      # (paper_wind.yaml: 0.24 m RMS, 0.69 m max without it, 0.08 / 0.37 with it)
-      lambda_i_x: 1.0
-      lambda_i_y: 1.0
+# The paper's evaluation (configs/paper_ideal.yaml: the mission of paper_scenario.yaml,
+# GPS-free tracking with the target's acceleration fed forward, the SMC tuned for it) with
+# realistic sensing and airframe (configs/parts/realistic.yaml: the attitude estimator on MEMS
+# sensors, the altimeter, a real GPS, the camera's latency and lens, motor lag and rotor drag,
+# datasheet tunings): issue 25's main job. The reference results (results/paper) come from
+# this file; results/paper_ideal from the idealized one.
+extends: [paper_ideal.yaml, parts/realistic.yaml]
