@@ -21,9 +21,12 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import platform
+import re
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -95,6 +98,18 @@ def frame(rng, case: str, k: int):
 # -- the independent renderer (OpenCV) -----------------------------------------------------------
 
 
+def _outline(d: Decoy) -> np.ndarray:
+    """Ground polygon of a decoy: a rectangle's corners, a disc's or an ellipse's outline at
+    96 points (their image is then filled as a polygon)."""
+    if d.kind not in ("disc", "ellipse"):
+        return d.vertices()
+    hx, hy = (d.half_x, d.half_x) if d.kind == "disc" else (d.half_x, d.half_y)
+    a = np.linspace(0.0, 2.0 * math.pi, 96, endpoint=False)
+    c, s = math.cos(d.psi), math.sin(d.psi)
+    x, y = hx * np.cos(a), hy * np.sin(a)
+    return np.column_stack([d.x + c * x - s * y, d.y + s * x + c * y])
+
+
 def cv_render(cv2, scene: Scene, R_c, O_c, target, motion, seed: int) -> np.ndarray:
     """The scene drawn by OpenCV: ground of smoothed noise (image space), objects filled at
     8x supersampling and area-averaged, then blur, motion blur, shadow, noise, impulses."""
@@ -116,7 +131,7 @@ def cv_render(cv2, scene: Scene, R_c, O_c, target, motion, seed: int) -> np.ndar
 
     img = tex.astype(np.float32)
     for d in scene.decoys:
-        img = fill(d.vertices(), 0.0, scene.ground_mean + d.contrast, img)
+        img = fill(_outline(d), 0.0, scene.ground_mean + d.contrast, img)
     vt = target_vertices(target, scene.half_size)
     img = fill(vt[:, :2], vt[0, 2], scene.ground_mean + scene.contrast, img)
     if scene.code_id >= 0:
@@ -163,7 +178,7 @@ def cv_render(cv2, scene: Scene, R_c, O_c, target, motion, seed: int) -> np.ndar
 def measure(case: str, frames: int, renderer: str, seed: int, cv2=None):
     rng = np.random.default_rng([seed, sum(map(ord, case))])
     hits = wrong = fp = 0
-    errors, t_render, t_detect = [], [], []
+    errors, t_render, t_detect, reasons = [], [], [], Counter()
     for k in range(frames):
         scene, R_c, O_c, target, uu, nn, side, motion, code, present = frame(rng, case, k)
         c0 = time.process_time()
@@ -180,19 +195,26 @@ def measure(case: str, frames: int, renderer: str, seed: int, cv2=None):
             fp += det.detected
             continue
         if not det.detected:
+            reasons[_reason_kind(det.reason)] += 1
             continue
         du, dn = np.array(det.u), np.array(det.n)
         err = min(math.sqrt(np.mean((np.roll(du, -j) - uu) ** 2 + (np.roll(dn, -j) - nn) ** 2))
                   for j in range(4))  # fmt: skip
         if err > 3.0:
             wrong += 1
+            reasons["wrong object"] += 1
         else:
             hits += 1
             errors.append(err)
     rms = math.sqrt(np.mean(np.square(errors))) if errors else math.nan
     return dict(frames=frames, hits=hits, wrong=wrong, fp=fp, rms=rms,
                 render=1e3 * np.median(t_render), detect=1e3 * np.median(t_detect),
-                present=present)  # fmt: skip
+                present=present, reasons=reasons)  # fmt: skip
+
+
+def _reason_kind(reason: str) -> str:
+    """A detector's reason without its numbers (so that misses can be counted by kind)."""
+    return re.sub(r"\(best confidence [0-9.]+\)|[0-9]+\.[0-9]+ px", "", reason).strip()
 
 
 def costs(frames: int, seed: int):
@@ -240,6 +262,8 @@ def main(argv=None) -> int:
     ap.add_argument("--renderer", choices=["project", "opencv", "both"], default="both")
     ap.add_argument("--seed", type=int, default=26)
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "RESULTS_detection.md"))
+    ap.add_argument("--cases", default="", help="only the cases whose name contains this")
+    ap.add_argument("--no-costs", action="store_true", help="skip the cost table")
     args = ap.parse_args(argv)
     renderers = ["project", "opencv"] if args.renderer == "both" else [args.renderer]
     cv2 = None
@@ -252,7 +276,8 @@ def main(argv=None) -> int:
         f"--renderer {args.renderer} --seed {args.seed}`",
         f"Machine: {platform.machine()}, 2 cores shared with other agents, Python "
         f"{platform.python_version()}, numpy {np.__version__}"
-        + (f", OpenCV {cv2.__version__}" if cv2 else "") + ".",
+        + (f", OpenCV {cv2.__version__}" if cv2 else "") + f"; load average at the start "
+        f"{os.getloadavg()[0]:.1f}.",
         "",
         "Detected: right object (vertex RMS <= 3 px from the exact projection); wrong: a "
         "detection farther; false positives: detections with no target in the image. Times: "
@@ -262,7 +287,8 @@ def main(argv=None) -> int:
         "| render [ms] | detect [ms] |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    for case in CASES:
+    misses = []
+    for case in [c for c in CASES if args.cases in c]:
         for r in renderers:
             m = measure(case, args.frames, r, args.seed, cv2)
             n = m["frames"]
@@ -274,6 +300,18 @@ def main(argv=None) -> int:
                    f"{m['render']:.2f} | {m['detect']:.2f} |")  # fmt: skip
             print(row, flush=True)
             lines.append(row)
+            if m["reasons"]:
+                top = ", ".join(f"{k} {v}" for k, v in m["reasons"].most_common(4))
+                print(f"    misses: {top}", flush=True)
+                misses.append(f"| {case} | {r} | {top} |")
+    if misses:
+        lines += ["", "Misses by the detector's reason (the four most frequent):", "",
+                  "| case | renderer | reasons (frames) |", "|---|---|---|", *misses]
+    if args.no_costs:
+        print("\n".join(lines[-len(misses) - 2:]))
+        if args.out != "-":
+            Path(args.out).write_text("\n".join(lines) + "\n")
+        return 0
     fr, fd, rr, rd, count = costs(args.frames, args.seed)
     lines += [
         "",

@@ -29,11 +29,15 @@ import time
 from orchestrator import config as core_config
 from orchestrator import simulation as core
 from orchestrator.fmi.model_slave import ModelSlave
+from orchestrator.structure import Section
 
+from .live.report import mission_after_run
 from .mission.outputs import SECTION as MISSION
 from .provenance import provenance
 
-SECTIONS = {"mission": MISSION}
+#: The ``mission:`` section: checked at load; after a run its metrics, figures and
+#: report.html (quadtrack.live.report).
+SECTIONS = {"mission": Section(MISSION.check, mission_after_run)}
 
 
 def environment() -> dict[str, str]:
@@ -79,17 +83,19 @@ def load(config, overrides=None, fmi: int = 2, **updates):
 
 def simulate(
     system, out=None, progress=None, logging: bool = True, in_process: bool = False,
-    hard_exit=None, observers=(), manipulators=(),
+    hard_exit=None, observers=(), manipulators=(), loop=None, block: float = 1.0,
 ):  # fmt: skip
     """Run a loaded system (``orchestrator.simulation.simulate`` with the mission section,
     the project's environment and provenance); ``in_process``: the project's models without
     FMI (see the module docstring); ``observers``, ``manipulators``: a user's, after the
-    recorder and the event scheduler (docs/extending.md)."""
+    recorder and the event scheduler (docs/extending.md); ``loop``: ``"python"`` forces the
+    master's Python loop (``orchestrator.engine.native``); ``block``: simulated seconds of
+    rows streamed at once."""
     slaves = in_process_slave if in_process else None
     return core.simulate(
         system, out, progress, logging, slaves=slaves, sections=SECTIONS, hard_exit=hard_exit,
         observers=observers, manipulators=manipulators, environment=environment(),
-        provenance=provenance,
+        provenance=provenance, loop=loop, block=block,
     )  # fmt: skip
 
 
