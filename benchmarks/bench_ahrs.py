@@ -2,11 +2,13 @@
 each manoeuvre, the mission's metrics, and the per-step cost of the estimator and the MEMS
 sensors (docs/sensors.md, "Measured").
 
-    python benchmarks/bench_ahrs.py                     # paper.yaml and paper_gps_denied.yaml
-    python benchmarks/bench_ahrs.py --config configs/paper.yaml --stop 60 --seed 3
+    python benchmarks/bench_ahrs.py                     # paper_ideal.yaml
+    python benchmarks/bench_ahrs.py --config configs/paper_ideal.yaml --stop 60 --seed 3
 
-Each config runs in process with configs/parts/ahrs.yaml on top (the estimator's attitude,
-rates and yaw rate at the controller, the guidance and the vision estimator). The windows:
+Each config (of the idealized sensors: configs/paper.yaml has the estimator already,
+through configs/parts/realistic.yaml) runs in process with configs/parts/ahrs.yaml on top
+(the estimator's attitude, rates and yaw rate at the controller, the guidance and the vision
+estimator). The windows:
 the climb to 5 m and the fly-to (guidance phase CROSS, split where z first reaches 4.9 m),
 the climb to 20 m and the search circle (SEARCH, split where z first reaches 19.5 m), the
 first 20 s of TRACK (the lock) and the rest (settled). Angles in degrees.
@@ -111,13 +113,12 @@ def cost():
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", action="append",
-                        help="configs to run (default: paper.yaml and paper_gps_denied.yaml)")
+                        help="configs to run (default: paper_ideal.yaml)")
     parser.add_argument("--stop", type=float, default=120.0)
     parser.add_argument("--seed", type=int, default=None)
     parser.add_argument("--no-cost", action="store_true")
     args = parser.parse_args()  # fmt: skip
-    configs = args.config or [str(ROOT / "configs" / "paper.yaml"),
-                              str(ROOT / "configs" / "paper_gps_denied.yaml")]  # fmt: skip
+    configs = args.config or [str(ROOT / "configs" / "paper_ideal.yaml")]
     if not args.no_cost:
         cost()
     for config in configs:

@@ -58,3 +58,4 @@ record:
     - controller.phi_ref
     - controller.theta_ref
     - controller.S_*
+    - controller.U?_total_variation   # the chattering at the controller's step (docs/metrics.md)

@@ -251,6 +251,7 @@ record:
     - controller.phi_ref
     - controller.theta_ref
     - controller.S_*
+    - controller.U?_total_variation   # the chattering at the controller's step (docs/metrics.md)
 
 mission:          # after the run: metrics.json and the paper's figures in the output folder
   figures: true

@@ -46,17 +46,12 @@ VARIABLES = (
     *outputs("bias-corrected body rates", "p q r", "rad/s"),
     Var("psi_dot", OUTPUT, 0.0, "estimated yaw Euler rate (eq 5)", "rad/s"),
     *outputs("gyro-bias estimate, body axes", "bias_x bias_y bias_z", "rad/s"),
-    *outputs("accelerometer-bias estimate, body axes (horizontal: learned while yawing)",
-             "acc_bias_x acc_bias_y", "m/s2"),
-    *outputs("specific force less the accelerometer-bias estimate, body frame",
-             "f_x f_y f_z", "m/s2"),
     Var("gps_used", OUTPUT, False, "the GPS velocity aided the last step", type=bool),
     Var("aligned", OUTPUT, False, "the attitude is set from a first accelerometer reading",
         type=bool),
 )  # fmt: skip
 
-_GAINS = ("k_acc", "align_time", "align_gain", "vel_bandwidth", "k_mag", "bias_limit",
-          "k_acc_bias", "acc_bias_yaw_rate", "acc_bias_limit")
+_GAINS = ("k_acc", "align_time", "align_gain", "vel_bandwidth", "k_mag", "bias_limit")
 
 
 class AttitudeEstimatorModel(Model):
@@ -97,6 +92,4 @@ class AttitudeEstimatorModel(Model):
         self.phi, self.theta, self.psi = f.phi, f.theta, f.psi
         self.p, self.q, self.r, self.psi_dot = f.p, f.q_rate, f.r, f.psi_dot
         self.bias_x, self.bias_y, self.bias_z = f.bias
-        self.acc_bias_x, self.acc_bias_y = f.acc_bias[:2]
-        self.f_x, self.f_y, self.f_z = f.force if f.aligned else self._acc()
         self.gps_used, self.aligned = f.gps_used, f.aligned

@@ -91,6 +91,7 @@ _GAINS = {
 __all__ = [  # the kernel's plain-float functions, used here and by the PID controller
     "attitude_references", "mix", "reaching_law", "sat",
     "thrust_command", "attitude_torques", "write_commands", "check_nominal_model",
+    "add_variation",
 ]  # fmt: skip
 
 #: getters of the nominal model's tuples the kernel takes (fmus.kernels.smc.law); of a
@@ -170,6 +171,11 @@ VARIABLES = (
     Var("theta_ref", OUTPUT, 0.0, "pitch reference (eq 11)", "rad"),
     *outputs("sliding surface, translation (eq 13)", "S_x S_y S_z", "m/s"),
     *outputs("sliding surface, attitude (eq 12)", "S_phi S_theta S_psi", "rad/s"),
+    *outputs(
+        "total variation since the start of the torque produced at the controller's every step "
+        "(sum of |U(k) - U(k-1)|: the chattering, docs/metrics.md), roll, pitch, yaw",
+        "U2_total_variation U3_total_variation U4_total_variation", "N.m",
+    ),
 )
 
 
@@ -227,6 +233,21 @@ def write_commands(model: Model, U1, U2, U3, U4, phi_ref, theta_ref, surfaces) -
     return U1, U2, U3, U4
 
 
+def add_variation(model: Model) -> None:
+    """Add ``|U_i(k) - U_i(k-1)|`` (i = 2, 3, 4) of this step's produced torques to the
+    ``U?_total_variation`` outputs (the first call, at initialization, only remembers them).
+
+    Summed at the controller's own step (1 kHz), the chattering metric of docs/metrics.md
+    sees every switch of the law; a 100 Hz recording of U would alias it."""
+    torques = (model.U2, model.U3, model.U4)
+    last = model._last_torques
+    if last is not None:
+        model.U2_total_variation += abs(torques[0] - last[0])
+        model.U3_total_variation += abs(torques[1] - last[1])
+        model.U4_total_variation += abs(torques[2] - last[2])
+    model._last_torques = torques
+
+
 class SlidingModeControllerModel(Model):
     """ERL sliding mode controller of Fig. 3: outer position loop, inner attitude loop, mixer."""
 
@@ -243,6 +264,8 @@ class SlidingModeControllerModel(Model):
         require_non_negative(self, "lambda_i_x", "lambda_i_y", "lambda_i_z")
         self._w = (0.0, 0.0, 0.0, 0.0)
         self._integrals = (0.0, 0.0, 0.0)
+        self._last_torques = None
+        self.U2_total_variation = self.U3_total_variation = self.U4_total_variation = 0.0
         self._compute(0.0)
 
     def step(self, t: float, dt: float) -> None:
@@ -254,3 +277,4 @@ class SlidingModeControllerModel(Model):
         values.update(zip(_smc.OUTPUTS, outputs))
         self._w = outputs[:4]
         self._integrals = outputs[16:19]
+        add_variation(self)

@@ -63,6 +63,7 @@ from estimators.geometry import wrap_angle
 from .controller import (
     LOOP_UNITS,
     LOOPS,
+    add_variation,
     attitude_references,
     attitude_torques,
     check_nominal_model,
@@ -166,6 +167,8 @@ class PidControllerModel(Model):
         self._I = dict.fromkeys(LOOPS, 0.0)
         self._D = None  # filtered error rates, set from the first inputs
         self._sat = dict.fromkeys(LOOPS, 0.0)  # sign of the saturation at the last step
+        self._last_torques = None
+        self.U2_total_variation = self.U3_total_variation = self.U4_total_variation = 0.0
         self._compute(0.0)
 
     def step(self, t: float, dt: float) -> None:
@@ -256,3 +259,4 @@ class PidControllerModel(Model):
         for loop, want, got in (("phi", U2_req, U2), ("theta", U3_req, U3), ("psi", U4_req, U4)):
             cut = abs(got) < abs(want) * (1.0 - 1e-9) - 1e-12
             self._sat[loop] = math.copysign(1.0, want) if cut else 0.0
+        add_variation(self)

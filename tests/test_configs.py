@@ -1,7 +1,7 @@
 """Every file in configs/ loads and runs (a new config is covered by being there): each config
-through the FMUs for 0.1 s, each part of configs/parts/ on the paper config as its comment says
-(``extends: [paper.yaml, parts/X.yaml]``), each campaign file loaded as a campaign with its
-first run made through the campaign's own runner (shortened to 0.1 s)."""
+through the FMUs for 0.1 s, each part of configs/parts/ on the idealized paper config as its
+comment says (``extends: [paper_ideal.yaml, parts/X.yaml]``), each campaign file loaded as a
+campaign with its first run made through the campaign's own runner (shortened to 0.1 s)."""
 
 from __future__ import annotations
 
@@ -53,9 +53,9 @@ def test_every_config_loads_and_runs(name):
 
 
 @pytest.mark.parametrize("part", PARTS)
-def test_every_part_runs_on_the_paper_config(part, tmp_path):
-    config = tmp_path / f"paper_with_{part}"
-    config.write_text(f"extends: [{CONFIGS / 'paper.yaml'}, {CONFIGS / 'parts' / part}]\n")
+def test_every_part_runs_on_the_idealized_paper_config(part, tmp_path):
+    config = tmp_path / f"paper_ideal_with_{part}"
+    config.write_text(f"extends: [{CONFIGS / 'paper_ideal.yaml'}, {CONFIGS / 'parts' / part}]\n")
     system = load(config, stop=STOP)
     added = set(read_yaml(CONFIGS / "parts" / part).get("components", {}))
     assert added <= {c.name for c in system.components}

@@ -187,6 +187,28 @@ def test_fmu_extreme_inputs_give_finite_rotor_speeds_in_limits(fmu):
     assert np.all(np.abs(res["phi_ref"]) <= 0.35 + 1e-9)
 
 
+@pytest.mark.parametrize("model", ["SlidingModeController", "PidController"])
+def test_fmu_total_variation_is_the_sum_of_every_steps_torque_change(fmu, model):
+    """The chattering's running sums (U?_total_variation, docs/metrics.md) against the total
+    variation of the torques recorded after every 1 ms step, through FMI; a 10 ms recording
+    of the same torques misses most of it (the reason the sums are computed inside)."""
+    rng = random.Random(3)
+
+    def inputs(t):  # noisy attitude and rates about hover: the sat law's boundary layer
+        return {"ez": 0.01 * rng.gauss(0, 1), "phi": 0.002 * rng.gauss(0, 1),
+                "theta": 0.002 * rng.gauss(0, 1), "p": 0.01 * rng.gauss(0, 1),
+                "q": 0.01 * rng.gauss(0, 1), "r": 0.01 * rng.gauss(0, 1)}  # fmt: skip
+
+    torques = ["U2", "U3", "U4"]
+    sums = [f"{u}_total_variation" for u in torques]
+    res = simulate_single(fmu(model), 0.5, inputs=inputs, outputs=torques + sums)
+    for u, running in zip(torques, sums):
+        steps = np.abs(np.diff(res[u]))
+        assert res[running][0] == 0.0 and steps.sum() > 0.0
+        np.testing.assert_allclose(res[running][1:], np.cumsum(steps), rtol=1e-12, atol=1e-15)
+        assert np.abs(np.diff(res[u][::10])).sum() < 0.6 * steps.sum()
+
+
 def test_fmu_nan_input_fails_the_step_with_a_clear_message(fmu):
     def inputs(t):
         return {"ez": float("nan") if t >= 0.005 else 0.0}

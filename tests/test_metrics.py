@@ -78,3 +78,29 @@ def test_a_loss_that_lasts_to_the_end_and_a_run_that_never_locks():
     assert math.isnan(metrics["t_lock"]) and metrics["losses"] == 0
     assert math.isnan(metrics["lost_time"]) and math.isnan(metrics["longest_loss"])
     assert math.isnan(metrics["in_view_share"])
+
+
+def test_chattering_per_axis_from_the_controllers_running_sums_over_the_tracking_window():
+    """From t_track (10 s) to the end (100 s): the running sums' increase per second, per
+    axis (what happened before tracking does not count); without the sums, the recorded
+    torques' total variation, which a 1 kHz switching hides between samples."""
+    result = scripted()
+    t = result["time"]
+    # a torque that switches +/-0.01 N m at 1 kHz: recorded at 100 Hz it looks constant
+    result["controller.U2"] = 0.01
+    rates = {"U2": 20.0, "U3": 5.0, "U4": 1.0}  # [N m/s] of variation from 10 s on
+    names = [*result.dtype.names, *(f"controller.{u}_total_variation" for u in rates)]
+    with_sums = np.zeros(t.size, dtype=[(n, float) for n in names])
+    for name in result.dtype.names:
+        with_sums[name] = result[name]
+    for u, rate in rates.items():  # 7 N m of variation before tracking, not counted
+        with_sums[f"controller.{u}_total_variation"] = 7.0 + rate * np.clip(t - 10.0, 0, None)
+    metrics = mission_metrics(with_sums, MissionSpec())
+    assert metrics["chattering_roll"] == pytest.approx(20.0, rel=1e-12)
+    assert metrics["chattering_pitch"] == pytest.approx(5.0, rel=1e-12)
+    assert metrics["chattering_yaw"] == pytest.approx(1.0, rel=1e-12)
+    assert metrics["chattering_index"] == pytest.approx(26.0, rel=1e-12)
+    recorded = mission_metrics(result, MissionSpec())
+    assert recorded["chattering_roll"] == 0.0 and recorded["chattering_index"] == 0.0
+    result["controller.U3"] = np.where(t >= 50.0, 0.9, 0.0)  # one step of 0.9 N m in 90 s
+    assert mission_metrics(result, MissionSpec())["chattering_pitch"] == pytest.approx(0.01)

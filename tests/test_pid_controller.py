@@ -147,9 +147,11 @@ def test_fmu_closed_loop_through_fmi_matches_in_process(fmu):
 def test_paper_pid_is_a_one_line_swap_and_loads():
     text = (ROOT / "configs" / "paper_pid.yaml").read_text()
     body = [line for line in text.splitlines() if line.strip() and not line.startswith("#")]
-    # on the scenario (paper.yaml adds the SMC's tuning, which the PID has no names for)
+    # on the scenario with paper.yaml's realistic sensing (paper.yaml adds the SMC's tuning,
+    # which the PID has no names for)
     assert body == [
-        "extends: paper_scenario.yaml", "components:", "  controller: {fmu: PidController}"
+        "extends: [paper_scenario.yaml, parts/realistic.yaml]", "components:",
+        "  controller: {fmu: PidController}",
     ]  # fmt: skip
     system = load(ROOT / "configs" / "paper_pid.yaml")
     assert system.component("controller").description.modelName == "PidController"

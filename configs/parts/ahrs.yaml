@@ -1,5 +1,5 @@
 # The attitude estimator in the loop, as a part to put on a full config of the paper
-# scenario: ``extends: [paper.yaml, parts/ahrs.yaml]`` (this file alone is not a system).
+# scenario: ``extends: [paper_ideal.yaml, parts/ahrs.yaml]`` (this file alone is not a system).
 # The AttitudeEstimator (fmus/attitude_estimator.py, docs/sensors.md) reads the Quadrotor's
 # MEMS gyroscope, accelerometer and magnetometer and its GPS velocity; its attitude, rates
 # and yaw rate replace the ideal AHRS (uav.imu_phi theta psi p q r psi_dot: truth plus white
@@ -71,6 +71,7 @@ record:
     - controller.phi_ref
     - controller.theta_ref
     - controller.S_*
+    - controller.U?_total_variation   # the chattering at the controller's step (docs/metrics.md)
     - uav.p                     # the estimator's, and the truth to measure it against
     - uav.q
     - uav.r

@@ -164,6 +164,7 @@ record:
     - controller.phi_ref
     - controller.theta_ref
     - controller.S_*
+    - controller.U?_total_variation   # the chattering at the controller's step (docs/metrics.md)
     - uav.p
     - uav.q
     - uav.r

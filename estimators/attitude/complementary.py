@@ -45,22 +45,6 @@ The correction c (body frame) has two parts:
 
       c_yaw = k_mag wrap(D - atan2(m_Iy, m_Ix)) R^T e3
 
-* **accelerometer bias** (horizontal body axes, while the GPS aids and the vehicle yaws):
-  at a constant heading a horizontal accelerometer bias b_a and a tilt error of b_a / g
-  make the same velocity innovation (the tilt loop settles tilted by b_a / g: a
-  gravity- or velocity-referenced attitude cannot tell them apart); when the heading turns,
-  the body-fixed bias turns with it in the inertial frame while a tilt error does not, and
-  the innovation seen in the body frame, ``R^T nu``, integrates to the bias::
-
-      b_a' = -k_ab (R^T nu)_xy      while |psi'| > acc_bias_yaw_rate (else held)
-
-  (``k_ab`` = ``k_acc_bias``; 0: off). f - b_a is then the specific force everywhere
-  (output with the estimate: the guidance's accelerometer). The mission turns the UAV once
-  during its climb to the search altitude (the guidance's ``climb_yaw_turns``; a yaw at
-  0.6 rad/s for 10 s over the search centre): the bias is learned there and held after, at
-  constant heading, where it is not observable (learning on would let the bias and the tilt
-  wander together along their unobservable combination).
-
 The outputs are the Euler angles of q, the bias-corrected rates ``omega_m - b`` and the yaw
 Euler rate ``psi' = (sin(phi) q + cos(phi) r) / cos(theta)`` (eq 5); psi is unwrapped
 (continuous), as the plant's. The first step with a usable accelerometer aligns the estimate:
@@ -103,14 +87,6 @@ class AttitudeParameters:
     )
     k_mag: float = parameter(0.3, "gain of the magnetometer's heading (bias gain k_mag/4)", "1/s")
     bias_limit: float = parameter(0.05, "largest gyro-bias estimate per axis", "rad/s")
-    k_acc_bias: float = parameter(
-        0.0, "gain of the horizontal accelerometer-bias integral (GPS aiding, yawing); 0: off",
-        "1/s",
-    )
-    acc_bias_yaw_rate: float = parameter(
-        0.2, "the accelerometer bias is learned only while |yaw rate| exceeds this", "rad/s"
-    )
-    acc_bias_limit: float = parameter(0.3, "largest accelerometer-bias estimate per axis", "m/s2")
     mag_declination: float = parameter(
         0.0, "angle of the field's horizontal part from the inertial x axis, about +z", "rad"
     )
@@ -125,8 +101,7 @@ class AttitudeParameters:
         """Raise ValueError naming the first bad parameter."""
         for name in ("k_acc", "align_time", "align_gain", "acc_band",
                      "vel_bandwidth", "k_mag", "bias_limit", "gps_gate",
-                     "gps_max_accel", "gps_timeout", "g", "k_acc_bias", "acc_bias_yaw_rate",
-                     "acc_bias_limit"):  # fmt: skip
+                     "gps_max_accel", "gps_timeout", "g"):  # fmt: skip
             value = getattr(self, name)
             if not (value >= 0.0 and math.isfinite(value)):
                 raise ValueError(f"{name} = {value}: expected a finite number >= 0")
@@ -146,10 +121,6 @@ class ComplementaryFilter:
         Attitude quaternion (body -> inertial).
     bias : list of 3 floats
         Gyro-bias estimate, rad/s (body axes).
-    acc_bias : list of 3 floats
-        Accelerometer-bias estimate, m/s2 (body axes; z stays 0).
-    force : tuple of 3 floats
-        The specific force less the accelerometer-bias estimate, m/s2 (body axes).
     phi, theta, psi, p, q_rate, r, psi_dot : float
         The outputs (rad, rad/s).
     gps_used : bool
@@ -166,8 +137,6 @@ class ComplementaryFilter:
         self.gps = GpsMonitor(params.gps_gate, params.gps_max_accel, params.gps_timeout)
         self.q = (1.0, 0.0, 0.0, 0.0)
         self.bias = [0.0, 0.0, 0.0]
-        self.acc_bias = [0.0, 0.0, 0.0]
-        self.force = (0.0, 0.0, 0.0)
         self.v = [0.0, 0.0, 0.0]
         self.aligned = False
         self._start = 0.0  # when the filter aligned (the alignment counts from it)
@@ -192,7 +161,6 @@ class ComplementaryFilter:
         psi = self.params.mag_declination - math.atan2(ly, lx) if lx or ly else 0.0
         self.q = quat.from_euler(phi, theta, wrap_angle(psi))
         self.aligned = True
-        self.force = (fx, fy, fz)
         self._outputs(0.0, 0.0, 0.0, first=True)
         return True
 
@@ -211,9 +179,7 @@ class ComplementaryFilter:
         # predict to ``now`` with the gyro, then correct: the measurements are of ``now``
         q = quat.integrate(self.q, gx - b[0], gy - b[1], gz - b[2], h)
         R = quat.rotation(q)
-        ba = self.acc_bias
-        fx, fy, fz = f[0] - ba[0], f[1] - ba[1], f[2]
-        self.force = (fx, fy, fz)
+        fx, fy, fz = f
         # the accelerometer in the inertial frame, R f
         fix = R[0][0] * fx + R[0][1] * fy + R[0][2] * fz
         fiy = R[1][0] * fx + R[1][1] * fy + R[1][2] * fz
@@ -238,8 +204,6 @@ class ComplementaryFilter:
             v[0] += h * (fix + k_v * nx)
             v[1] += h * (fiy + k_v * ny)
             v[2] += h * (fiz - pr.g + k_v * nz)
-            if accept and pr.k_acc_bias > 0.0 and abs(self.psi_dot) > pr.acc_bias_yaw_rate:
-                self._learn_acc_bias(R, nx, ny, nz, h)
         else:  # gravity-referenced tilt, weighted by |f| against g
             norm = math.sqrt(fx * fx + fy * fy + fz * fz)
             weight = 1.0 - abs(norm - pr.g) / (pr.acc_band * pr.g)
@@ -270,15 +234,6 @@ class ComplementaryFilter:
             b[i] = limit if value > limit else (-limit if value < -limit else value)
         self.q = quat.integrate(q, cx + yx, cy + yy, cz + yz, h)  # the correction over h
         self._outputs(gx - b[0], gy - b[1], gz - b[2])
-
-    def _learn_acc_bias(self, R, nx: float, ny: float, nz: float, h: float) -> None:
-        """``b_a <- b_a - h k_ab (R^T nu)_xy`` (module docstring), within its limit."""
-        pr, ba = self.params, self.acc_bias
-        limit = pr.acc_bias_limit
-        for i in (0, 1):
-            body = R[0][i] * nx + R[1][i] * ny + R[2][i] * nz  # (R^T nu)_i
-            value = ba[i] - h * pr.k_acc_bias * body
-            ba[i] = limit if value > limit else (-limit if value < -limit else value)
 
     def _outputs(self, px: float, py: float, pz: float, first: bool = False) -> None:
         phi, theta, psi = quat.to_euler(self.q)

@@ -27,7 +27,9 @@ The components of the roles and the settings come from the run's
   ``losses``: the number of such episodes; ``longest_loss``: the longest [s].
   (docs/metrics.md)
 - ``control_effort``: integral of ``sum w_i^2`` over the run [rad^2/s].
-- ``chattering_index``: total variation of U2..U4 per second of tracking [N m/s].
+- ``chattering_roll``, ``_pitch``, ``_yaw``: total variation of U2, U3, U4 from ``t_track``
+  to the end, per second [N m/s], at the controller's own step (its ``U?_total_variation``
+  outputs); ``chattering_index``: their sum.
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ from fmus.guidance import TRACK as TRACK_PHASE  # noqa: E402
 from .spec import MissionSpec  # noqa: E402
 from .truths import vision_truths  # noqa: E402
 
+#: The axes of the chattering metrics, in the order of the torques U2, U3, U4.
+CHATTERING_AXES = ("roll", "pitch", "yaw")
 #: The visual estimates compared with the truth (``vision_<name>_error_rms``).
 VISION_ESTIMATES = ("ex", "ey", "ez", "dex", "dey", "dez", "z_rel")
 #: Every metric :func:`mission_metrics` returns, by name (a campaign's ``success:`` names
@@ -51,7 +55,8 @@ METRICS = (
     "horizontal_error_rms_settled", "horizontal_error_max_settled",
     *(f"vision_{name}_error_rms" for name in VISION_ESTIMATES),
     "altitude_error_rms", "altitude_error_relative", "in_view_share", "in_view_share_settled",
-    "losses", "lost_time", "longest_loss", "control_effort", "chattering_index", "phases",
+    "losses", "lost_time", "longest_loss", "control_effort",
+    *(f"chattering_{axis}" for axis in CHATTERING_AXES), "chattering_index", "phases",
 )  # fmt: skip
 
 
@@ -127,16 +132,34 @@ def mission_metrics(result: np.ndarray, spec: MissionSpec | None = None) -> dict
 
     squares = sum(col("uav", f"w{i}_actual") ** 2 for i in range(1, 5))
     metrics["control_effort"] = float(np.trapezoid(squares, t)) if t.size > 1 else 0.0
-    duration = float(t[after_track][-1] - t[after_track][0]) if after_track.sum() > 1 else 0.0
-    if duration > 0:
-        variation = sum(
-            np.abs(np.diff(col("controller", f"U{i}")[after_track])).sum() for i in (2, 3, 4)
-        )
-        metrics["chattering_index"] = float(variation / duration)
-    else:
-        metrics["chattering_index"] = math.nan
+    metrics.update(_chattering(result, spec, t, t_track))
     metrics["phases"] = _phase_order(phase)
     return metrics
+
+
+def _chattering(result, spec: MissionSpec, t, t_track: float) -> dict:
+    """``chattering_<axis>`` (roll U2, pitch U3, yaw U4) and their sum ``chattering_index``
+    [N m/s]: the total variation of the torque from ``t_track`` to the end, per second.
+
+    From the controller's own ``U?_total_variation`` (summed at its step) when recorded: the
+    difference of the running sum over the window. Else from the recorded torques, which
+    under-counts a law that switches faster than the recording (docs/metrics.md)."""
+    window = t >= t_track if not math.isnan(t_track) else np.zeros(t.shape, dtype=bool)
+    duration = float(t[window][-1] - t[window][0]) if window.sum() > 1 else 0.0
+    out = {}
+    for axis, i in zip(CHATTERING_AXES, (2, 3, 4)):
+        if duration <= 0.0:
+            out[f"chattering_{axis}"] = math.nan
+            continue
+        running = spec.column("controller", f"U{i}_total_variation")
+        if running in result.dtype.names:
+            values = np.asarray(result[running], dtype=float)[window]
+            variation = values[-1] - values[0]
+        else:
+            variation = np.abs(np.diff(_col(result, spec, "controller", f"U{i}")[window])).sum()
+        out[f"chattering_{axis}"] = float(variation / duration)
+    out["chattering_index"] = sum(out[f"chattering_{axis}"] for axis in CHATTERING_AXES)
+    return out
 
 
 def _losses(t, lost, locked: bool) -> dict:

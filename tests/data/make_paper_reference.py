@@ -1,5 +1,9 @@
-"""Regenerate tests/data/paper_reference.csv: the first seconds of configs/paper.yaml's run,
-decimated, for tests/test_paper_reference.py.
+"""Regenerate tests/data/paper_reference.csv: the first seconds of configs/paper_ideal.yaml's
+run, decimated, for tests/test_paper_reference.py.
+
+The reference is of the idealized config (the paper's world, which was configs/paper.yaml
+before the realistic sensing became the main job): the committed rows, made from that file
+before it was renamed, show that the idealized world is still today's to the last bits.
 
     python tests/data/make_paper_reference.py            # the default: 6 s, every 0.1 s
 
@@ -33,14 +37,16 @@ COLUMNS = (
     "controller.U1", "controller.U2", "controller.U3", "controller.U4",
     "controller.phi_ref", "controller.theta_ref",
 )  # fmt: skip
-#: one row in every EVERY recorded rows (paper.yaml records every 0.01 s)
+#: the config of the reference
+CONFIG = ROOT / "configs" / "paper_ideal.yaml"
+#: one row in every EVERY recorded rows (paper_ideal.yaml records every 0.01 s)
 EVERY = 10
 
 
 def reference_run(stop: float, overrides=None) -> np.ndarray:
     from quadtrack import run
 
-    result = run(ROOT / "configs" / "paper.yaml", stop=stop, set=overrides or {})
+    result = run(CONFIG, stop=stop, set=overrides or {})
     return result[::EVERY]
 
 
