@@ -1,8 +1,9 @@
 """The paper mission with the rendering camera: acceptance, detection quality and speed.
 
-Runs (unless ``--no-run``) ``configs/paper.yaml`` (geometric camera), ``paper_rendered.yaml``
-and ``decoys.yaml`` into ``--out/<name>`` and reports for each: the process CPU time and wall
-time of ``python -m quadtrack.cli run`` and their real-time factors (simulated 120 s over
+Runs (unless ``--no-run``) ``configs/paper_ideal.yaml`` (geometric camera, the sensors
+paper_rendered.yaml has), ``paper_rendered.yaml`` and ``decoys.yaml`` into ``--out/<name>``
+and reports for each: the process CPU time and wall time of ``python -m quadtrack.cli run``
+and their real-time factors (simulated 120 s over
 each), the tracking acceptance from metrics.json (phases, ``in_view_share_settled``,
 ``horizontal_error_rms_settled`` against the geometric run's), and, for the rendering runs,
 the detection against the exact projection: every recorded frame's detected vertices
@@ -36,7 +37,7 @@ sys.path.insert(0, str(ROOT))
 from benchmarks.bench_detection_altitude import vertex_errors  # noqa: E402
 from fmus.camera import CameraModel  # noqa: E402
 
-RUNS = ("paper", "paper_rendered", "decoys")
+RUNS = ("paper_ideal", "paper_rendered", "decoys")
 POSE = {n: f"uav.{n}" for n in ("x", "y", "z", "phi", "theta", "psi")}
 POSE.update({n: f"target.{n}" for n in ("xt", "yt", "zt", "psit")})
 
@@ -164,10 +165,10 @@ def main(argv=None) -> int:
         entry["run_json_real_time_factor"] = info["real_time_factor"]
         entry["metrics"] = {k: metrics[k] for k in ("phases", "in_view_share_settled",
                             "horizontal_error_rms_settled", "losses", "t_lock")}  # fmt: skip
-        if name != "paper":
+        if name != "paper_ideal":
             entry["detection"] = detection_quality(folder)
         report[name] = entry
-    geometric = report["paper"]["metrics"]["horizontal_error_rms_settled"]
+    geometric = report["paper_ideal"]["metrics"]["horizontal_error_rms_settled"]
     for entry in report.values():
         entry["settled_error_vs_geometric"] = (
             entry["metrics"]["horizontal_error_rms_settled"] / geometric

@@ -20,9 +20,10 @@ but the row's (``none``: all off; ``all``: paper.yaml itself), run in process. T
 
 The camera's pixel noise (0.5 px) is on in every row, as in the idealized configs. Rows
 ``ideal`` (configs/paper_ideal.yaml), ``pid`` (configs/paper_pid.yaml, the cascaded PID on
-the same realistic suite), ``sign`` (configs/paper_sign.yaml) run those configs. Columns: the
-settled error (RMS / max), the time to lock, the chattering index from 1 ms samples
-(docs/metrics.md).
+the same realistic suite), ``sign`` (configs/paper_sign.yaml: the sign law on it) run those
+configs; ``pid_ideal`` and ``sign_ideal`` the same swaps on the idealized sensors. Columns:
+the settled error (RMS / max), the time to lock, the chattering per axis at the controller's
+1 ms step (docs/metrics.md).
 """
 
 from __future__ import annotations
@@ -50,8 +51,16 @@ OFF = {
                  "uav.kftz": 6.354e-4, "controller.kftx": 5.567e-4,
                  "controller.kfty": 5.567e-4, "controller.kftz": 6.354e-4},
 }  # fmt: skip
-CONFIGS = {"ideal": "paper_ideal.yaml", "pid": "paper_pid.yaml", "sign": "paper_sign.yaml"}
-ROWS = ("ideal", "none", *OFF, "all", "pid", "sign")
+SIGN = {f"controller.Phi_{loop}": 0.0 for loop in ("x", "y", "z", "phi", "theta", "psi")}
+#: the rows that run a config of their own: (config, overrides)
+CONFIGS = {
+    "ideal": ("paper_ideal.yaml", {}),
+    "pid": ("paper_pid.yaml", {}),
+    "sign": ("paper_sign.yaml", {}),
+    "pid_ideal": ("paper_scenario.yaml", {"components.controller.fmu": "PidController"}),
+    "sign_ideal": ("paper_ideal.yaml", SIGN),
+}
+ROWS = ("ideal", "none", *OFF, "all", "pid", "pid_ideal", "sign", "sign_ideal")
 COLUMNS = ("horizontal_error_rms_settled", "horizontal_error_max_settled", "time_to_lock",
            "chattering_roll", "chattering_pitch", "chattering_yaw")  # fmt: skip
 
@@ -59,7 +68,7 @@ COLUMNS = ("horizontal_error_rms_settled", "horizontal_error_max_settled", "time
 def overrides(row: str) -> tuple[str, dict]:
     """(config, overrides) of a row."""
     if row in CONFIGS:
-        return CONFIGS[row], {}
+        return CONFIGS[row]
     values = {}
     for source, off in OFF.items():
         if row not in (source, "all"):

@@ -1,4 +1,4 @@
-# paper.yaml with vision from pixels: each frame the Camera renders its 640 x 480 grey image
+# paper_ideal.yaml with vision from pixels: each frame the Camera renders its 640 x 480 grey image
 # (textured ground, the dark 0.4 m target, image noise of 2 grey levels) and detects the
 # target's four vertices in it (docs/rendering.md) instead of projecting them exactly. Its
 # outputs keep their names and meaning, so the VisionEstimator and everything downstream are
@@ -8,7 +8,11 @@
 # The detector knows only what the UAV knows (docs/rendering.md "Detector"): its size prior
 # from the altimeter (uav.alt) and its levelling from the attitude the IMU reports
 # (uav.imu_phi, uav.imu_theta), prior_source 1; neither the target's contrast nor the blur.
-extends: paper.yaml
+#
+# On the idealized sensors (paper_ideal.yaml, which was paper.yaml when this was written): the
+# realistic suite (paper.yaml, configs/parts/realistic.yaml) wires the same priors from its
+# altimeter and attitude estimator already, so on it the connections below are not needed.
+extends: paper_ideal.yaml
 
 components:
   camera:

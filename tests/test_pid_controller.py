@@ -170,4 +170,6 @@ def test_incompatible_swapped_controller_names_every_mismatch(tmp_path):
         assert f"component controller has no variable '{name}'" in text
     for name in ("kftx", "kfty", "kftz"):  # the nominal drag the scenario sets
         assert f"controller.parameters.{name}" in text or f"'{name}'" in text
-    assert len(problems) == 9, text
+    # the scenario records the controller's chattering sums (docs/metrics.md)
+    assert "pattern 'controller.U?_total_variation' matches no variable" in text
+    assert len(problems) == 10, text
