@@ -3,10 +3,11 @@ model scores (steps 2 to 5 of :func:`estimators.imaging.detector.detect`, docs/r
 "Detector"; numpy only). The segmentation is :mod:`estimators.imaging.segmentation`, the
 corners :mod:`estimators.imaging.corners`, the model :mod:`estimators.imaging.matching`.
 
-A result is ``(confidence, corners (4, 2) ideal pixels, code status, corner shortfall)``; the
-status is "plain" (not a coded target), "match" (the code read is the target's), "other"
-(another code: not the target) or "unread"; the shortfall is the model score's corner-fill
-term (estimators.imaging.matching.model_score: 0 for filled corners, about 2 for a disc's).
+A result is ``(confidence, corners (4, 2) ideal pixels, code status, corner shortfall,
+sharpest side)``; the status is "plain" (not a coded target), "match" (the code read is the
+target's), "other" (another code: not the target) or "unread"; the shortfall is the model
+score's corner-fill term (estimators.imaging.matching.model_score: 0 for filled corners,
+about 2 for a disc's); the sharpest side the smallest edge spread of the four [px].
 """
 
 from __future__ import annotations
@@ -52,14 +53,19 @@ MAX_MODEL_FITS = 3
 #: Allowance of a model fit's side ratio: MODEL_ASPECT + MODEL_ASPECT_PX / image side [px]
 #: (the target's fits: 1.00 to 1.07 at 4 to 17 px; the clutter's rectangles: 1.3 to 1.8).
 MODEL_ASPECT, MODEL_ASPECT_PX = 1.06, 0.5
+#: Edge spread [px] of a sharp side (the target's: 0.5 to 0.8 px, unblurred; a dip of the
+#: ground's texture: 1.5 px or more on every side).
+SHARP_SIDE = 1.0
 #: Largest corner-fill term of a component's candidate (its corner fit's, in sigmas) for
 #: which the model fit is tried (the targets it rescues: at most 1.0; discs: about 2).
 MAX_REFIT_SHORTFALL = 1.5
 #: Smallest contrast of a previous detection's hint seed [grey levels].
 MIN_HINT_CONTRAST = 10.0
-#: Cuts between a seed's dark level (0) and its background (1), tried in turn: the
-#: mid-range, then closer to the dark level (it splits a target merged with dark ground).
-CUTS = (0.5, 0.25)
+#: Cuts between a seed's dark level (0) and its background (1), tried in turn while the
+#: component is too large or its candidate not the target's shape: the mid-range, then
+#: closer to the dark level (they split a target merged with dark ground); the last only
+#: after a candidate with a sharp side (SHARP_SIDE).
+CUTS = (0.5, 0.25, 0.12)
 
 
 def read_margin(side: float) -> int:
@@ -140,7 +146,7 @@ def levelled_covariance(cov: np.ndarray, centre, R_vc, cam) -> np.ndarray:
 
 def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, background,
             texture=0.0, trace=None, start_quad=None, model_aspect=None):  # fmt: skip
-    """(confidence, corners (4, 2) ideal pixels, code status, corner shortfall) of one
+    """(confidence, corners (4, 2) ideal pixels, code status, ...) of one
     component given by its row runs (image coordinates), or None; or, with ``start_quad``
     (ideal corners, e.g. the previous detection's) and no runs, of the corner fit started
     there.
@@ -207,7 +213,7 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
 def score_corners(img, sub, origin, corners, spreads, filled, aspect, side, R_vc, cam, lens,
                   code_id, size_tolerance, background, texture, trace, centre,
                   model_aspect=None):  # fmt: skip
-    """(confidence, corners (4, 2) ideal pixels, code status, corner shortfall) of fitted
+    """(confidence, corners (4, 2) ideal pixels, code status, ...) of fitted
     corners (ideal pixels of the sub-image ``sub`` at ``origin = (row, col)`` of ``img``) and
     their sides' spreads (4,) [px]: the interior's level (or the code read), the corner fill,
     the model score.
@@ -250,7 +256,8 @@ def score_corners(img, sub, origin, corners, spreads, filled, aspect, side, R_vc
                           spreads=spreads.round(2).tolist(), contrast=background - level,
                           ground_texture=texture, aspect=aspect,
                           spread_inside=uniformity, **terms))  # fmt: skip
-    return score, corners, status, terms["fill"]
+    shortfall = terms.get("fill", 0.0)  # none: a degenerate quadrilateral
+    return score, corners, status, shortfall, float(spreads.min())
 
 
 def _note(trace, stage, centre):
@@ -322,7 +329,10 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
         if any(b[0] <= sr < b[1] and b[2] <= sc < b[3] for b in done):
             continue  # inside a component already examined
         centre, refit, before = (sc + 0.5, sr + 0.5), True, len(found)
+        sharp = False  # a candidate of this seed with a side as sharp as the target's
         for cut in CUTS:
+            if cut == CUTS[-1] and not sharp:
+                break  # the deepest cut only splits a sharp object from dark ground
             comp = seed_component(work, (sr, sc), radius, dark + cut * (background - dark), box)
             if comp is None:
                 _note(trace, "seed not dark", (sc, sr))
@@ -357,11 +367,17 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
             if result[2] == "other":
                 rejected += 1  # another object's code: never the target
                 refit = False
-            elif result[3] > MAX_REFIT_SHORTFALL:
+                break
+            found.append(result)
+            if result[3] > MAX_REFIT_SHORTFALL:
                 refit = False  # its corners are not filled: a round object, not a square
-            else:
-                found.append(result)
-            break
+                break
+            if result[0] >= accept or result[4] > SHARP_SIDE:
+                break
+            # not the target's shape, with a side as sharp as the target's: a sharp object
+            # merged with dark ground, which a deeper cut may split off (a dip of the
+            # texture has no sharp side: its deeper cuts would be dips of their own)
+            sharp = True
         if refit and fits < MAX_MODEL_FITS and not any(r[0] >= accept for r in found[before:]):
             # no component of this seed would do: the model of the target's image fitted
             # around it (merged with dark ground, too small or too blurred for line fits)
