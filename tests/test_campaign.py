@@ -254,3 +254,38 @@ def test_a_second_sweep_into_a_busy_folder_is_refused(tmp_path, capsys):
         assert err.strip() == f"error: {out}: another run is writing to this folder (pid " \
             f"{__import__('os').getpid()})"  # fmt: skip
         assert sorted(p.name for p in out.iterdir()) == [".lock"]
+
+
+def test_a_ctrl_c_while_the_dask_cluster_starts_is_not_lost(monkeypatch):
+    """SIGINT is ignored while the workers spawn (they must not see it) but blocked too: a
+    Ctrl-C then stays pending and stops the sweep once the handler is back, closing the
+    cluster (it was lost)."""
+    import os
+    import signal
+
+    import distributed
+
+    from quadtrack.campaign.executors import Dask
+
+    closed = []
+
+    class Cluster:  # starts "for seconds": the signal arrives meanwhile
+        def __init__(self, **options):
+            os.kill(os.getpid(), signal.SIGINT)
+
+        def close(self, timeout=None):
+            closed.append(True)
+
+    class Client:
+        def __init__(self, cluster):
+            pass
+
+        def close(self, timeout=None):
+            pass
+
+    monkeypatch.setattr(distributed, "LocalCluster", Cluster)
+    monkeypatch.setattr(distributed, "Client", Client)
+    with pytest.raises(KeyboardInterrupt):
+        Dask(1, None)
+    assert closed == [True]
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())  # unblocked

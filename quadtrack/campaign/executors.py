@@ -52,12 +52,16 @@ class Dask:
 
         # The workers must not see Ctrl-C (a terminal sends it to the whole process group,
         # and each would print a KeyboardInterrupt traceback): SIGINT is ignored while they
-        # start, and an ignored signal stays ignored in a child (through fork and exec; a
-        # blocked one would not: Python's process spawning unblocks every signal). A Ctrl-C
-        # during those seconds is lost; one during the runs stops the sweep here, which
-        # closes the cluster.
+        # start, and an ignored signal stays ignored in a child (through fork and exec). It
+        # is also blocked here meanwhile: Linux keeps a blocked signal pending even when it
+        # is ignored, so that a Ctrl-C during those seconds is delivered, and stops the
+        # sweep, once the handler is back; one during the runs stops it in run().
         main = threading.current_thread() is threading.main_thread()
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+        previous = mask = None
+        if main:
+            mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        started = False
         try:
             self.cluster = LocalCluster(
                 n_workers=workers,
@@ -67,12 +71,19 @@ class Dask:
                 silence_logs=logging.ERROR,  # its warnings on a Ctrl-C are not ours to show
             )
             self.client = Client(self.cluster)
+            started = True
         except BaseException:
             self.close()
             raise
         finally:
             if main:
                 signal.signal(signal.SIGINT, previous)
+                try:
+                    signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a pending Ctrl-C: here
+                except BaseException:
+                    if started:
+                        self.close()
+                    raise
 
 
     def run(self, tasks):
