@@ -752,8 +752,10 @@ def test_sigint_to_a_dask_sweep_is_said_and_keeps_the_stored_runs(tmp_path):
         [sys.executable, "-m", "quadtrack.cli", "sweep", str(campaign), "--workers", "1",
          "--out", str(out)], stderr=subprocess.PIPE, text=True, cwd=ROOT,
     )  # fmt: skip
+    store = out / "runs.jsonl"
     # one run stored (the safety net: the cluster's start and a run, on a loaded machine)
-    wait_for_rows(process, out / "runs.jsonl", 0, timeout=10 * SAFETY_NET)
+    wait_until(lambda: store.exists() and store.read_bytes().count(b"\n") > 0, out,
+               "a stored run", process, timeout=10 * SAFETY_NET)  # fmt: skip
     process.send_signal(signal.SIGINT)
     _out, err = process.communicate(timeout=10 * SAFETY_NET)
     assert process.returncode == 130, err
