@@ -71,14 +71,29 @@ typedef struct {
     Py_ssize_t nsets, ngets;
     const double *real;
     Py_ssize_t nreal;
-    int stepped;
+    Batch *cold;           /* the gets read on recorded ticks only (Loop.refresh) */
+    Py_ssize_t ncold;
+    const double *cold_real;
+    Py_ssize_t ncold_real;
+    PyObject *cold_batch, *cold_names; /* named by check_finite on a NaN */
+    int stepped, fresh;
     long long ns_set, ns_step, ns_get, steps; /* with profiling: wall ns in each part */
 } Node;
+
+/* one recorded slice: count values from src into the row's columns first.. */
+typedef struct {
+    const char *src;
+    int code;
+    Py_ssize_t count, first;
+} Slice;
 
 typedef struct {
     PyObject_HEAD
     Node *nodes;
     Py_ssize_t n;
+    Py_ssize_t *order; /* the nodes in declaration order (refresh) */
+    Slice *slices;
+    Py_ssize_t nslices;
     int jacobi;
     double start, step;
     long long ticks, tail, tick;
@@ -352,7 +367,7 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
         Py_BEGIN_ALLOW_THREADS
         status = ((fmi2_step_t)node->step_fn)(node->component, t, node->h, 1);
         Py_END_ALLOW_THREADS
-        node->stepped = 1;
+        node->stepped = node->fresh = 1;
         if (PyErr_CheckSignals() < 0)
             return -1;
     } else if (node->via == VIA_FMI3) {
@@ -362,14 +377,14 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
         status = ((fmi3_step_t)node->step_fn)(node->component, t, node->h, true, &event,
                                               &terminate, &early, &last);
         Py_END_ALLOW_THREADS
-        node->stepped = 1;
+        node->stepped = node->fresh = 1;
         if (terminate && PyObject_SetAttr(node->slave, s_terminate, Py_True) < 0)
             return -1;
         if (PyErr_CheckSignals() < 0)
             return -1;
     } else if (node->via == VIA_MODEL) {
         status = model_step(node, t);
-        node->stepped = 1;
+        node->stepped = node->fresh = 1;
         if (status < 0)
             return -1;
     } else {
@@ -378,7 +393,7 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
             return -1;
         status = status_of(PyObject_Vectorcall(node->do_step, args, 2, NULL));
         Py_DECREF(args[0]);
-        node->stepped = 1;
+        node->stepped = node->fresh = 1;
         if (status < 0)
             return -1;
     }
@@ -510,6 +525,113 @@ static PyObject *Loop_run(Loop *self, PyObject *args)
     return PyLong_FromLongLong(self->tick);
 }
 
+/* Loop.refresh(time): the cold gets of every node stepped since they were last read, in
+ * declaration order, as orchestrator/engine/node.py's read_cold does (node.fresh follows). */
+static PyObject *Loop_refresh(Loop *self, PyObject *arg)
+{
+    double time = PyFloat_AsDouble(arg);
+    Py_ssize_t k, i;
+    if (time == -1.0 && PyErr_Occurred())
+        return NULL;
+    for (k = 0; k < self->n; k++) {
+        Node *node = &self->nodes[self->order[k]];
+        if (!node->fresh)
+            continue;
+        node->fresh = 0;
+        if (PyObject_SetAttr(node->node, s_fresh, Py_False) < 0)
+            return NULL;
+        for (i = 0; i < node->ncold; i++) {
+            int status = batch_call(&node->cold[i]);
+            if (status < 0)
+                return NULL;
+            if (status > 1) {
+                fail(node, node->cold[i].function, status, time);
+                return NULL;
+            }
+        }
+        if (node->cold_real != NULL) {
+            double total = 0.0;
+            for (i = 0; i < node->ncold_real; i++)
+                total += node->cold_real[i];
+            if (total - total != 0.0) {
+                PyObject *w = PyFloat_FromDouble(time), *r = NULL;
+                if (w != NULL)
+                    r = PyObject_CallMethodObjArgs(node->node, s_check_finite, w,
+                                                   node->cold_batch, node->cold_names, NULL);
+                Py_XDECREF(w);
+                if (r == NULL)
+                    return NULL;
+                Py_DECREF(r);
+            }
+        }
+    }
+    Py_RETURN_NONE;
+}
+
+/* Loop.record(row address, time): row[0] = time and every recorded slice into its columns,
+ * as doubles (numpy's casts: the same values). */
+static PyObject *Loop_record(Loop *self, PyObject *args)
+{
+    PyObject *where;
+    double time, *row;
+    Py_ssize_t s, i;
+    if (!PyArg_ParseTuple(args, "Od", &where, &time))
+        return NULL;
+    if ((row = PyLong_AsVoidPtr(where)) == NULL)
+        return NULL;
+    row[0] = time;
+    for (s = 0; s < self->nslices; s++) {
+        const Slice *slice = &self->slices[s];
+        double *out = row + slice->first;
+        if (slice->code == T_F64) {
+            memcpy(out, slice->src, (size_t)slice->count * sizeof(double));
+            continue;
+        }
+        for (i = 0; i < slice->count; i++) {
+            if (slice->code == T_F32)
+                out[i] = (double)((const float *)slice->src)[i];
+            else if (slice->code == T_U64)
+                out[i] = (double)((const uint64_t *)slice->src)[i];
+            else {
+                size_t size = slice->code == T_BOOL || slice->code == T_I8 || slice->code == T_U8
+                                  ? 1 : slice->code == T_I16 || slice->code == T_U16 ? 2
+                                  : slice->code == T_I32 || slice->code == T_U32 ? 4 : 8;
+                out[i] = (double)read_int(slice->src + (size_t)i * size, slice->code);
+            }
+        }
+    }
+    Py_RETURN_NONE;
+}
+
+/* Loop.set_record([(address, code, count, first column), ...]): what record copies. */
+static PyObject *Loop_set_record(Loop *self, PyObject *arg)
+{
+    Py_ssize_t s, n;
+    Slice *slices;
+    if (!PyList_Check(arg)) {
+        PyErr_SetString(PyExc_TypeError, "expected a list of slices");
+        return NULL;
+    }
+    n = PyList_GET_SIZE(arg);
+    if ((slices = PyMem_Calloc(n ? n : 1, sizeof(Slice))) == NULL)
+        return PyErr_NoMemory();
+    for (s = 0; s < n; s++) {
+        PyObject *src;
+        if (!PyArg_ParseTuple(PyList_GET_ITEM(arg, s), "Oinn", &src, &slices[s].code,
+                              &slices[s].count, &slices[s].first)) {
+            PyMem_Free(slices);
+            return NULL;
+        }
+        slices[s].src = PyLong_AsVoidPtr(src);
+    }
+    PyMem_Free(self->slices);
+    self->slices = slices;
+    self->nslices = n;
+    if (PyList_Append(self->keep, arg) < 0)
+        return NULL;
+    Py_RETURN_NONE;
+}
+
 /* -- building ----------------------------------------------------------------------------- */
 
 static void *address(PyObject *o)
@@ -525,6 +647,7 @@ static void free_node(Node *node)
         PyMem_Free(node->sets[i].last);
     PyMem_Free(node->sets);
     PyMem_Free(node->gets);
+    PyMem_Free(node->cold);
     Py_XDECREF(node->h_obj);
 }
 
@@ -603,14 +726,20 @@ static int parse_batches(PyObject *list, Batch **out, Py_ssize_t *count)
 }
 
 /* node: (node, slave, step_function, do_step, via, step fn, component, multiple, h, pulls,
- * sets, gets, real address or None, real count, check_inputs or None, model_step or None) */
+ * sets, gets, real address or None, real count, check_inputs or None, model_step or None,
+ * cold gets, cold real address or None, cold real count, cold real batch, its names) */
 static int parse_node(Node *node, PyObject *spec)
 {
-    PyObject *step_fn, *component, *pulls, *sets, *gets, *real;
-    if (!PyArg_ParseTuple(spec, "OOOOiOOLdOOOOnOO", &node->node, &node->slave,
+    PyObject *step_fn, *component, *pulls, *sets, *gets, *real, *cold, *cold_real;
+    if (!PyArg_ParseTuple(spec, "OOOOiOOLdOOOOnOOOOnOO", &node->node, &node->slave,
                           &node->step_function, &node->do_step, &node->via, &step_fn,
                           &component, &node->multiple, &node->h, &pulls, &sets, &gets, &real,
-                          &node->nreal, &node->check_inputs, &node->model_step))
+                          &node->nreal, &node->check_inputs, &node->model_step, &cold,
+                          &cold_real, &node->ncold_real, &node->cold_batch, &node->cold_names))
+        return -1;
+    node->fresh = 1;
+    node->cold_real = address(cold_real);
+    if (parse_batches(cold, &node->cold, &node->ncold) < 0)
         return -1;
     if (node->multiple < 1) {
         PyErr_SetString(PyExc_ValueError, "a step multiple must be at least 1");
@@ -634,30 +763,47 @@ static void Loop_dealloc(Loop *self)
     for (i = 0; i < self->n; i++)
         free_node(&self->nodes[i]);
     PyMem_Free(self->nodes);
+    PyMem_Free(self->order);
+    PyMem_Free(self->slices);
     Py_XDECREF(self->watch_start);
     Py_XDECREF(self->watch_stop);
     Py_XDECREF(self->keep);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
-/* Loop(nodes, jacobi, start, step, ticks, tail, watch_start, watch_stop): ``nodes`` (a list
- * of node specs, see parse_node) is kept alive with everything it references. */
+/* Loop(nodes, jacobi, start, step, ticks, tail, watch_start, watch_stop, order): ``nodes``
+ * (a list of node specs, see parse_node) is kept alive with everything it references;
+ * ``order``: the node indices in declaration order. */
 static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs)
 {
-    PyObject *nodes, *start_cb, *stop_cb;
+    PyObject *nodes, *start_cb, *stop_cb, *order;
     Py_ssize_t i, n;
     if (self->nodes != NULL) {
         PyErr_SetString(PyExc_RuntimeError, "a Loop is made once");
         return -1;
     }
-    if (!PyArg_ParseTuple(args, "O!pddLLOO", &PyList_Type, &nodes, &self->jacobi, &self->start,
-                          &self->step, &self->ticks, &self->tail, &start_cb, &stop_cb))
+    if (!PyArg_ParseTuple(args, "O!pddLLOOO!", &PyList_Type, &nodes, &self->jacobi,
+                          &self->start, &self->step, &self->ticks, &self->tail, &start_cb,
+                          &stop_cb, &PyList_Type, &order))
         return -1;
     n = PyList_GET_SIZE(nodes);
+    if (PyList_GET_SIZE(order) != n) {
+        PyErr_SetString(PyExc_ValueError, "the order must name every node once");
+        return -1;
+    }
     self->nodes = PyMem_Calloc(n ? n : 1, sizeof(Node));
-    if (self->nodes == NULL) {
+    self->order = PyMem_Calloc(n ? n : 1, sizeof(Py_ssize_t));
+    if (self->nodes == NULL || self->order == NULL) {
         PyErr_NoMemory();
         return -1;
+    }
+    for (i = 0; i < n; i++) {
+        self->order[i] = PyLong_AsSsize_t(PyList_GET_ITEM(order, i));
+        if (self->order[i] < 0 || self->order[i] >= n) {
+            if (!PyErr_Occurred())
+                PyErr_SetString(PyExc_ValueError, "no such node in the order");
+            return -1;
+        }
     }
     self->current = -1;
     Py_INCREF(nodes);
@@ -740,6 +886,12 @@ static PyMethodDef Loop_methods[] = {
      "run(tick, end) -> end: step ticks tick .. end - 1 (on an error .tick is the tick reached)"},
     {"set_pulls", (PyCFunction)Loop_set_pulls, METH_VARARGS,
      "set_pulls(index, pulls): the pulls of node index (after a detach or attach)"},
+    {"refresh", (PyCFunction)Loop_refresh, METH_O,
+     "refresh(time): the cold gets of the nodes stepped since they were last read"},
+    {"record", (PyCFunction)Loop_record, METH_VARARGS,
+     "record(row address, time): the time and the recorded slices into a row of doubles"},
+    {"set_record", (PyCFunction)Loop_set_record, METH_O,
+     "set_record(slices): [(address, type code, count, first column), ...]"},
     {"profile", (PyCFunction)Loop_profile, METH_O,
      "profile(on): time the sets, steps and gets of every node (wall clock)"},
     {"timings", (PyCFunction)Loop_timings, METH_NOARGS,

@@ -198,7 +198,9 @@ class Execution:
         self.info["delayed"] = sorted(f"{s} -> {d}" for s, d in gauss_seidel_order(names, edges)[1])
         algorithm = kind([nodes[n] for n in self.info["order"]], exp.start, exp.step, exp.ticks)
         lifecycle.algorithm = algorithm
-        algorithm.runner, self.info["loop"] = native.choose(algorithm, watchdog, self.loop)
+        algorithm.runner, self.info["loop"] = native.choose(algorithm, watchdog, self.loop,
+                                                            list(nodes.values()))  # fmt: skip
+        run.runner = algorithm.runner
         for observer in self.observers:
             observer.simulation_initialized(0)
         return algorithm

@@ -121,25 +121,40 @@ def _node(node) -> tuple:
             raise Unsupported("a checked get that is not of doubles")
     sets = [_batch(b, True, last is not None) for b, last in node.set_plan]
     gets = [_batch(b, False, False) for b in node.gets]
+    cold = [_batch(b, False, False) for b in node.cold]
+    cold_real, cold_count = None, 0
+    if node.cold_real is not None:
+        cold_real, cold_count = ctypes.addressof(node.cold_real.values), node.cold_real.n
+        if code(node.cold_real.values) != 0:
+            raise Unsupported("a checked get that is not of doubles")
     return (node, node.slave, node.step_function, node.do_step, _VIA[via], fn, component,
-            node.multiple, node.h, _pulls(node), sets, gets, real, count, check, model)  # fmt: skip
+            node.multiple, node.h, _pulls(node), sets, gets, real, count, check, model, cold,
+            cold_real, cold_count, node.cold_real, node.cold_real_names)  # fmt: skip
+
+
+#: numpy's type names -> the C loop's type codes (a recorded slice is a numpy view)
+_DTYPES = {"float64": 0, "float32": 1, "int8": 2, "uint8": 3, "int16": 4, "uint16": 5,
+           "int32": 6, "uint32": 7, "int64": 8, "uint64": 9, "bool": 10}  # fmt: skip
 
 
 class CompiledLoop:
     """The ticks of ``algorithm`` (a :class:`GaussSeidel` or :class:`Jacobi`) in C; ``run``
     and ``tick`` as :func:`orchestrator.engine.execution.step_ticks` calls them."""
 
-    def __init__(self, algorithm, watchdog=None):
+    def __init__(self, algorithm, watchdog=None, declared=None):
+        """``declared``: the nodes in declaration order (the order of :meth:`refresh`;
+        default the algorithm's)."""
         from .algorithm import GaussSeidel, Jacobi
 
         if type(algorithm) not in (GaussSeidel, Jacobi):
             raise Unsupported(f"the algorithm {type(algorithm).__name__}")
         self.nodes = list(algorithm.nodes)
         specs = [_node(n) for n in self.nodes]
+        order = [self.nodes.index(n) for n in (declared or self.nodes)]
         start, stop = (None, None) if watchdog is None else (watchdog.start, watchdog.stop)
         self.loop = _tickloop.Loop(specs, type(algorithm) is Jacobi, algorithm.start,
                                    algorithm.step_size, algorithm.ticks, algorithm.tail,
-                                   start, stop)  # fmt: skip
+                                   start, stop, order)  # fmt: skip
         self.revisions = [n.revision for n in self.nodes]
         self.profiling = os.environ.get(PROFILE, "") == "1"
         self.loop.profile(self.profiling)
@@ -156,6 +171,22 @@ class CompiledLoop:
     @property
     def tick(self) -> int:
         return self.loop.tick
+
+    def refresh(self, time: float) -> None:
+        """:func:`orchestrator.engine.node.read_cold` of every node, in C."""
+        self.loop.refresh(time)
+
+    def recorder(self, slices):
+        """``record(row address, time)``: the row of a result block (doubles) filled from
+        the recorded ``slices`` (``(numpy view, first, last)``, :attr:`Plan.slices`), as
+        ``row[first:last] = view`` fills it; None if a view is of no known type."""
+        try:
+            spec = [(view.ctypes.data, _DTYPES[view.dtype.name], last - first, first)
+                    for view, first, last in slices]  # fmt: skip
+        except KeyError:
+            return None
+        self.loop.set_record(spec)
+        return self.loop.record
 
     def profile(self) -> dict:
         """With :data:`PROFILE`: wall seconds in the loop (``run``) and per node in its sets
@@ -180,11 +211,12 @@ def checked(loop: str | None) -> str | None:
     return loop
 
 
-def choose(algorithm, watchdog=None, loop: str | None = None):
+def choose(algorithm, watchdog=None, loop: str | None = None, declared=None):
     """``(runner, description)``: a :class:`CompiledLoop` of ``algorithm`` or None (the
     Python loop), and what ``info["loop"]`` says. ``loop``: ``"python"``, ``"compiled"`` (an
     error where it cannot run) or None (the compiled one where it can, unless the
-    environment variable :data:`ENVIRONMENT` says ``python``)."""
+    environment variable :data:`ENVIRONMENT` says ``python``); ``declared``: the nodes in
+    declaration order."""
     wanted = checked(loop) or (PYTHON if os.environ.get(ENVIRONMENT, "").lower() == PYTHON
                                else None)  # fmt: skip
     if wanted == PYTHON:
@@ -193,7 +225,7 @@ def choose(algorithm, watchdog=None, loop: str | None = None):
     try:
         if _tickloop is None:
             raise Unsupported(MISSING)
-        runner = CompiledLoop(algorithm, watchdog)
+        runner = CompiledLoop(algorithm, watchdog, declared)
     except Unsupported as reason:
         if wanted == COMPILED:
             raise ValueError(f"the compiled loop cannot run this system: {reason}") from None

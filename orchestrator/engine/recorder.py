@@ -86,6 +86,7 @@ class ResultRows:
         self.step = step
         self.rows = 0  # rows in ``data`` (the block not yet written, when streaming)
         self.written = 0  # rows already in the file
+        self.copy = None  # record(row address, time): a compiled copy of the slices (use)
         self.path = None if stream is None else Path(stream)
         self._fd = None
         if self.path is None:
@@ -108,11 +109,20 @@ class ResultRows:
             raise WriteError(self.path, error) from None
         self._write(header(["time", *(v.full for v in self.order)]).encode())
 
+    def use(self, copy) -> None:
+        """Fill rows with ``copy(row address, time)`` (the compiled loop's copy of the
+        slices: the same values) instead of numpy's slice assignments."""
+        self.copy = copy
+        self._base, self._stride = self.data.ctypes.data, self.data.strides[0]
+
     def record(self, tick: int) -> None:
-        row = self.data[self.rows]
-        row[0] = self.start + tick * self.step
-        for view, first, last in self.slices:
-            row[first:last] = view
+        if self.copy is not None:
+            self.copy(self._base + self.rows * self._stride, self.start + tick * self.step)
+        else:
+            row = self.data[self.rows]
+            row[0] = self.start + tick * self.step
+            for view, first, last in self.slices:
+                row[first:last] = view
         self.rows += 1
         if self.rows == self.capacity:
             self.flush()
@@ -198,6 +208,7 @@ class Recorder(Observer):
         self.interval = system.record_every
         self.order = system.record
         self._refresh = run.refresh
+        self._run = run
         self.rows = ResultRows(
             run.plan.columns,
             run.plan.slices,
@@ -210,6 +221,9 @@ class Recorder(Observer):
         )
 
     def simulation_initialized(self, tick: int) -> None:
+        copy = self._run.row_recorder(self.rows.slices)  # the loop is chosen by now
+        if copy is not None:
+            self.rows.use(copy)
         self.step_complete(tick)
 
     def step_complete(self, tick: int) -> None:

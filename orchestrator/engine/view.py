@@ -18,12 +18,15 @@ class RunView:
     """The run of ``system`` as its observers and manipulators see it.
 
     ``system``: the resolved system; ``nodes``: component name -> :class:`Node`; ``plan``:
-    the :class:`Plan` of its batches (the recorder views its recorded slices)."""
+    the :class:`Plan` of its batches (the recorder views its recorded slices); ``runner``:
+    the compiled loop once the run has chosen it (:mod:`orchestrator.engine.native`), else
+    None."""
 
     def __init__(self, system: System, nodes: dict[str, Node], plan: Plan):
         self.system = system
         self.nodes = nodes
         self.plan = plan
+        self.runner = None
         self._detached: dict[str, tuple] = {}
 
     def time(self, tick: int) -> float:
@@ -90,4 +93,12 @@ class RunView:
 
     def refresh(self, tick: int) -> None:
         """Bring the outputs read only on recorded ticks (the cold gets) up to date."""
-        read_cold(self.nodes.values(), self.time(tick))
+        if self.runner is not None:
+            self.runner.refresh(self.time(tick))
+        else:
+            read_cold(self.nodes.values(), self.time(tick))
+
+    def row_recorder(self, slices):
+        """``record(row address, time)`` of the compiled loop for ``slices`` (the recorder's
+        fast path: :meth:`orchestrator.engine.native.CompiledLoop.recorder`), or None."""
+        return None if self.runner is None else self.runner.recorder(slices)
