@@ -43,7 +43,31 @@ parameters:
   camera_mount_z:
     description: the camera's z in the body frame (z up; below the centre of mass < 0)
     # the estimator's cam_offset is the camera's distance below the centre of mass: -cam_z
-    bind: [camera.cam_z, {to: vision.cam_offset, factor: -1.0}]
+    bind: [camera.cam_z, {to: vision.cam_offset, factor: -1.0}, guidance.cam_z]
+  # The camera's pinhole intrinsics (eq 33) as the estimating side knows them: the vision
+  # estimator's and the guidance's (its footprint, fmus/parts/coverage.py); here the Camera's
+  # own, configs/parts/realistic.yaml binds its calibrated cal_* instead.
+  camera_f:
+    description: focal length
+    bind: [camera.f, vision.f, guidance.f]
+  camera_kx:
+    description: pixels per metre along u (x_cam)
+    bind: [camera.kx, vision.kx, guidance.kx]
+  camera_ky:
+    description: pixels per metre along n (y_cam)
+    bind: [camera.ky, vision.ky, guidance.ky]
+  camera_u0:
+    description: principal point u
+    bind: [camera.u0, vision.u0, guidance.u0]
+  camera_n0:
+    description: principal point n
+    bind: [camera.n0, vision.n0, guidance.n0]
+  camera_width:
+    description: image width [px]
+    bind: [camera.width, vision.width, guidance.width]
+  camera_height:
+    description: image height [px]
+    bind: [camera.height, vision.height, guidance.height]
 
 components:
   uav:
@@ -54,6 +78,12 @@ components:
       Iyy: 0.008625      # +15 %
       Izz: 0.01495       # +15 %
       z0: 0.1
+      # the idealized airframe of the paper's model: ideal motors and the OS4's drag
+      # (configs/parts/realistic.yaml: the Quadrotor's defaults, 30 ms and 0.2 N.s/m)
+      motor_tau: 0.0
+      kftx: 5.567e-4
+      kfty: 5.567e-4
+      kftz: 6.354e-4
       gps_pos_noise: 0.02
       gps_vel_noise: 0.02
       imu_att_noise: 0.001
@@ -73,6 +103,7 @@ components:
     fmu: Camera
     parameters:
       pixel_noise: 0.5
+      latency: 0.0      # [s] the image's outputs at once (configs/parts/realistic.yaml: 50 ms)
   vision:
     fmu: VisionEstimator
     parameters:
@@ -95,8 +126,16 @@ components:
       # and altimeter (dez = -vz from the altitude filter instead of the GPS of
       # track_dez_source 1), the feedforward ddx_d ddy_d from the target's estimate.
       track_nav: 1
+      # the no-descent rule's footprint and the search circle from the Camera's r_cca and
+      # r_cca_level (its true pose; configs/parts/realistic.yaml: from the estimated attitude
+      # and the altimeter, footprint_source 1)
+      footprint_source: 0
   controller:
     fmu: SlidingModeController
+    parameters:        # the nominal drag: the plant's above
+      kftx: 5.567e-4
+      kfty: 5.567e-4
+      kftz: 6.354e-4
 
 connections:
   # the camera sees the true poses
@@ -121,6 +160,7 @@ connections:
   - camera.n4 -> vision.n4
   - camera.visible -> vision.visible
   - camera.frame -> vision.frame
+  - camera.exposure_time -> vision.exposure_time   # the attitude of the image's exposure
   - uav.imu_phi -> vision.phi
   - uav.imu_theta -> vision.theta
   - uav.imu_psi -> vision.psi
@@ -147,6 +187,7 @@ connections:
   # ... and for the GPS-free tracking: the estimate's frame, IMU attitude, accelerometer,
   # altimeter
   - vision.estimate_frame -> guidance.vis_frame
+  - vision.estimate_time -> guidance.vis_time      # a delayed measurement (the latency)
   - uav.imu_phi -> guidance.phi
   - uav.imu_theta -> guidance.theta
   - uav.imu_psi -> guidance.psi

@@ -24,6 +24,17 @@ class Experiment:
         """Simulated time of ``tick`` (never accumulated: no drift)."""
         return self.start + tick * self.step
 
+    @property
+    def endless(self) -> bool:
+        """``stop: .inf``: the run goes on until it is stopped (``ticks`` is then the bound
+        of the loop, :data:`orchestrator.config.checks.MAX_TICKS`)."""
+        return self.stop == float("inf")
+
+    @property
+    def stop_time(self) -> float | None:
+        """The stop time the FMUs are told: None (not defined) for an endless run."""
+        return None if self.endless else self.stop
+
 
 @dataclass(frozen=True)
 class Variable:
@@ -122,8 +133,14 @@ class Section:
     resolved components (name -> :class:`Component`, or None where its FMU failed to load),
     records problems with ``problems.add(path, message)`` and returns the section's value;
     ``after_run(value, system, result, out)``, if given, runs after a completed run that
-    writes to the folder ``out`` (e.g. metrics and figures).
+    writes to the folder ``out`` (e.g. metrics and figures); ``columns(value)``, if given,
+    returns the ``comp.var`` columns of the result that ``after_run`` reads (checked at load
+    against ``record``, so that a run never fails after its end for a column it did not
+    record); ``outputs``: the file names (globs) ``after_run`` writes, removed from the output
+    folder when a new run starts there (no stale file of an earlier run beside a new result).
     """
 
     check: Any
     after_run: Any = None
+    columns: Any = None
+    outputs: tuple = ()

@@ -30,9 +30,9 @@ def initialize(system: System, slaves, nodes: dict, plan, call, info: dict) -> N
     exp = system.experiment
     for comp, slave in zip(system.components, slaves):
         if slave.fmi.setup is not None:
-            call(slave, slave.fmi.setup, slave.setup, exp.start, exp.stop)
+            call(slave, slave.fmi.setup, slave.setup, exp.start, exp.stop_time)
         else:  # FMI 3.0: the times go with the entry into initialization mode
-            slave.setup(exp.start, exp.stop)
+            slave.setup(exp.start, exp.stop_time)
         call(slave, slave.fmi.set_any, slave.set_values, dict(comp.values))
     for slave in slaves:
         call(slave, slave.fmi.enter_initialization, slave.enter_initialization)
@@ -61,6 +61,10 @@ def initialize(system: System, slaves, nodes: dict, plan, call, info: dict) -> N
             exp.start,
         )
     info["init_iterations"] = _round
+    for node in nodes:  # the outputs only recorded, read once in initialization mode too
+        for batch in node.cold:
+            _checked(call, node, batch, exp.start)
+    plan.initial_read = True
     for slave in slaves:
         call(slave, slave.fmi.exit_initialization, slave.exit_initialization)
     info["initialization_log"] = {
@@ -71,6 +75,7 @@ def initialize(system: System, slaves, nodes: dict, plan, call, info: dict) -> N
             _checked(call, node, batch, exp.start)
         if node.real_get is not None:  # a NaN from initialization is named as such
             node.check_finite(exp.start, when="after initialization")
+        node.check_floats(exp.start, when="after initialization")
 
 
 def _change(name: str, old, new) -> str:
