@@ -1,6 +1,7 @@
 """The paper mission's speed: co-simulation, in-process floor, libcosim and fmpy's SSP loop.
 
     python benchmarks/bench_mission.py [--repeat 3] [--stop 120] [--out benchmarks/RESULTS.md]
+    python benchmarks/bench_mission.py --costs-only [--costs-stop 20]
 
 Measures (each a median of ``--repeat`` runs, each run in a fresh process so that every
 figure includes the same start-up and no run warms another's caches):
@@ -15,6 +16,9 @@ figure includes the same start-up and no run warms another's caches):
    default thread pool) and, for reference, ``fmpy.ssp.simulate_ssp`` on a shorter run
    (it sets one value per call and is slow): ratios against ours.
 4. A profile of the hot path (cProfile, 20 s of the multi-rate mission), as text.
+5. The per-step cost table (printed first; ``--costs-only`` prints it alone): the master's
+   loop, the FMI crossings and each model in us per tick, through the FMUs and in process
+   (:func:`step_costs`).
 
 Writes the results as Markdown to ``--out``.
 """
@@ -48,7 +52,8 @@ _CHILD = textwrap.dedent(
         result, info = simulate(system, in_process=mode == "inprocess")
         wall = time.perf_counter() - started
         out = {"wall": wall, "loop": info["wall_time"] - info["setup_wall_time"],
-               "cpu": time.process_time() - cpu}
+               "cpu": time.process_time() - cpu, "ticks": info["ticks_done"],
+               "which": info["loop"], "profile": info.get("loop_profile")}
     elif mode == "libcosim":
         from libcosimpy.CosimExecution import CosimExecution
         started = time.perf_counter()
@@ -74,9 +79,14 @@ _CHILD = textwrap.dedent(
 )
 
 
-def child(mode: str, config: str, stop: float, save: str | None = None) -> dict:
+def child(mode: str, config: str, stop: float, save: str | None = None,
+          profile: bool = False) -> dict:  # fmt: skip
+    """One run in a fresh process; ``profile``: with the compiled loop's timings
+    (``COSIM_LOOP_PROFILE=1``, ``out["profile"]``)."""
     args = [sys.executable, "-c", _CHILD, mode, config, str(stop)] + ([save] if save else [])
-    done = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=3600)
+    env = dict(os.environ, COSIM_LOOP_PROFILE="1") if profile else None
+    done = subprocess.run(args, cwd=ROOT, capture_output=True, text=True, timeout=3600,
+                          env=env)  # fmt: skip
     for line in done.stdout.splitlines():
         if line.startswith("RESULT "):
             return json.loads(line[7:])
@@ -117,6 +127,58 @@ def export(config: str, folder: Path, inline: bool) -> str:
                 dst.writestr(item, data)
         os.replace(patched, path)
     return str(path)
+
+
+def step_costs(config: str, stop: float) -> list[str]:
+    """The per-step cost table of ``config``: one run through the FMUs and one in process,
+    each timed by the compiled loop (``COSIM_LOOP_PROFILE=1``), in microseconds per tick.
+
+    Per component: its sets and gets (through the FMUs: the FMI crossings into pythonfmu's
+    wrapper and the adapter's conversions; in process: the copies to and from the model's
+    attributes) and its steps (through the FMUs: the crossing of ``doStep`` and the model;
+    in process: the model alone, its input check included). The model's own cost is the
+    in-process step; the crossing of ``doStep`` is the difference. The master's loop is
+    the loop's wall time outside every call of a component (pulls, schedule, NaN checks,
+    returns to Python for the recorder), the recording being part of it."""
+    runs = {mode: child(mode, config, stop, profile=True) for mode in ("cosim", "inprocess")}
+    for mode, run in runs.items():
+        if not run.get("profile"):
+            raise RuntimeError(f"{mode}: no loop profile ({run.get('which')}): the compiled "
+                               "loop did not run")  # fmt: skip
+
+    def per_tick(run, seconds):
+        return seconds / run["ticks"] * 1e6
+
+    def inside(run):
+        nodes = run["profile"]["nodes"].values()
+        return sum(v["set_s"] + v["step_s"] + v["get_s"] for v in nodes)
+
+    fmu, own = runs["cosim"], runs["inprocess"]
+    rows = (("master: the whole loop", lambda r: r["loop"]),
+            ("master: the compiled loop outside the components' calls (pulls, schedule, NaN "
+             "checks)", lambda r: r["profile"]["run_s"] - inside(r)),
+            ("master: between the compiled stretches (recorder, observers, manipulators)",
+             lambda r: r["loop"] - r["profile"]["run_s"]))  # fmt: skip
+    lines = [
+        f"Per-step cost of `{config}` ({stop:g} s; us per 1 ms tick, wall clock; load "
+        f"{os.getloadavg()[0]:.1f}):",
+        "",
+        "| part | through the FMUs | in process | FMI crossing (difference) |",
+        "|---|---|---|---|",
+        *(f"| {label} | {per_tick(fmu, of(fmu)):.1f} | {per_tick(own, of(own)):.1f} | |"
+          for label, of in rows),  # fmt: skip
+    ]
+    total_crossing = 0.0
+    for name, a in fmu["profile"]["nodes"].items():
+        b = own["profile"]["nodes"][name]
+        io_a, io_b = per_tick(fmu, a["set_s"] + a["get_s"]), per_tick(own, b["set_s"] + b["get_s"])
+        step_a, step_b = per_tick(fmu, a["step_s"]), per_tick(own, b["step_s"])
+        total_crossing += io_a - io_b + step_a - step_b
+        lines.append(f"| {name}: sets and gets | {io_a:.1f} | {io_b:.1f} | {io_a - io_b:.1f} |")
+        lines.append(f"| {name}: steps ({a['steps']} of them) | {step_a:.1f} | {step_b:.1f} | "
+                     f"{step_a - step_b:.1f} |")  # fmt: skip
+    lines += [f"| every FMI crossing | | | {total_crossing:.1f} |", ""]
+    return lines
 
 
 def compare_trajectories(folder: Path, stop: float) -> dict:
@@ -188,12 +250,20 @@ def main(argv=None) -> int:
         help="simulated seconds for fmpy.ssp.simulate_ssp (slow)",
     )
     parser.add_argument("--no-libcosim", action="store_true")
+    parser.add_argument("--costs-stop", type=float, default=20.0,
+                        help="simulated seconds of the per-step cost table's runs")
+    parser.add_argument("--costs-only", action="store_true",
+                        help="print the per-step cost table only (nothing written)")
     parser.add_argument("--out", default=str(ROOT / "benchmarks" / "RESULTS.md"))
     parser.add_argument(
         "--rows", default=None, help="JSON lines of rows measured before: skip those measurements"
     )
     args = parser.parse_args(argv)
     stop, repeat = args.stop, args.repeat
+    costs = [line for config in CONFIGS.values() for line in step_costs(config, args.costs_stop)]
+    print("\n".join(costs), flush=True)
+    if args.costs_only:
+        return 0
     rows = []
     if args.rows:
         rows = [json.loads(line) for line in Path(args.rows).read_text().splitlines() if line]
@@ -277,6 +347,9 @@ def main(argv=None) -> int:
         )
     lines += [
         "",
+        "## Per-step cost: master, FMI crossings, each model",
+        "",
+        *costs,
         "## Multi-rate against all at 1 ms",
         "",
         f"Largest UAV position difference over {stop:g} s: x {trajectories['x']:.3f} m, "

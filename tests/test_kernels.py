@@ -118,18 +118,18 @@ _RUN = """
 import hashlib, sys
 from quadtrack import project
 from fmus.kernels import plant, smc
-system = project.load(sys.argv[1], stop=5.0)
+system = project.load(sys.argv[1], stop=float(sys.argv[4]))
 result, info = project.simulate(system, out=sys.argv[2], in_process=sys.argv[3] == "1")
 print(plant.COMPILED, smc.COMPILED)
 """
 
 
-def _run(config, out, in_process, pure):
+def _run(config, out, in_process, pure, stop=5.0):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     if pure:
         env["QUADTRACK_KERNELS"] = "pure"
     done = subprocess.run(
-        [sys.executable, "-c", _RUN, config, str(out), "1" if in_process else "0"],
+        [sys.executable, "-c", _RUN, config, str(out), "1" if in_process else "0", str(stop)],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
@@ -137,13 +137,16 @@ def _run(config, out, in_process, pure):
 
 
 @needs_compiler
-@pytest.mark.parametrize("config", ["configs/paper.yaml", "configs/paper_multirate.yaml"])
-def test_compiled_and_pure_give_the_same_result_csv_bytes(config, tmp_path):
-    """5 s of the mission: the compiled FMUs, the compiled kernels in process and the pure
-    Python kernels in process write the same result.csv, byte for byte."""
-    fmus, _ = _run(config, tmp_path / "fmu", in_process=False, pure=False)
-    compiled, flags = _run(config, tmp_path / "compiled", in_process=True, pure=False)
-    pure, pure_flags = _run(config, tmp_path / "pure", in_process=True, pure=True)
+@pytest.mark.parametrize("config, stop", [("configs/paper.yaml", 5.0),
+                                          ("configs/paper_multirate.yaml", 5.0),
+                                          ("configs/paper_rendered.yaml", 2.0)])  # fmt: skip
+def test_compiled_and_pure_give_the_same_result_csv_bytes(config, stop, tmp_path):
+    """A few seconds of the mission: the compiled FMUs, the compiled kernels in process and
+    the pure Python kernels in process write the same result.csv, byte for byte (full runs:
+    ``benchmarks/check_identity.py``)."""
+    fmus, _ = _run(config, tmp_path / "fmu", False, False, stop)
+    compiled, flags = _run(config, tmp_path / "compiled", True, False, stop)
+    pure, pure_flags = _run(config, tmp_path / "pure", True, True, stop)
     assert flags == ["True", "True"] and pure_flags == ["False", "False"]
     assert fmus == compiled == pure
 

@@ -67,13 +67,15 @@ def test_a_system_with_scaled_connections_gives_the_same_bytes_in_both_loops(
 
 
 @needs_loop
-@pytest.mark.parametrize("config", ["configs/paper.yaml", "configs/paper_multirate.yaml"])
-def test_the_mission_gives_the_same_bytes_in_both_loops_and_in_process(config, tmp_path):
+@pytest.mark.parametrize("config, stop", [("configs/paper.yaml", 1.5),
+                                          ("configs/paper_multirate.yaml", 1.5),
+                                          ("configs/paper_rendered.yaml", 0.5)])  # fmt: skip
+def test_the_mission_gives_the_same_bytes_in_both_loops_and_in_process(config, stop, tmp_path):
     """Through the FMUs with each loop, and in process with the compiled loop (the model
     slaves' batches through their attribute dictionaries)."""
-    python, _, compiled, info = _both(lambda: load(config, stop=1.5), tmp_path)
+    python, _, compiled, info = _both(lambda: load(config, stop=stop), tmp_path)
     assert info["loop"] == "compiled (C)" and python == compiled
-    _result, info = simulate(load(config, stop=1.5), out=tmp_path / "in", in_process=True)
+    _result, info = simulate(load(config, stop=stop), out=tmp_path / "in", in_process=True)
     assert info["loop"] == "compiled (C)"
     assert (tmp_path / "in" / "result.csv").read_bytes() == compiled
 
@@ -115,6 +117,40 @@ def test_a_failure_is_the_same_error_at_the_same_tick_in_both_loops(test_fmus, t
             simulate(load(_faulty(test_fmus, mode)), out=tmp_path / loop, loop=loop)
         info = raised.value.info
         seen[loop] = (str(raised.value), info["ticks_done"], info["phase"],
+                      (tmp_path / loop / "result.csv").read_bytes())  # fmt: skip
+    assert seen["python"] == seen["compiled"]
+
+
+def _float32_overflow(c3: str, connected: bool) -> dict:
+    """y32 = (float) x + u32 is inf once x = 1e40 (a finite double): after the first step
+    (x' = gain u, 1e43 * 1e-3). Connected, y32 is a hot get (checked after each step), else a
+    cold one (checked on recorded ticks, every 2 ms here)."""
+    components = {"c": {"fmu": c3, "parameters": {"label": "z", "gain": 1.0},
+                        "start": {"u": 1.0e43}}}  # fmt: skip
+    if connected:
+        components["d"] = {"fmu": c3, "parameters": {"label": "z"}}
+    return {
+        "experiment": {"stop": 0.01},
+        "components": components,
+        "connections": ["c.y32 -> d.u32"] if connected else [],
+        "record": {"interval": 0.002, "variables": ["c.steps"]},
+    }
+
+
+@needs_loop
+@pytest.mark.parametrize("connected, when", [(True, "0.001"), (False, "0.002")])
+def test_a_float32_output_that_overflows_is_the_same_error_in_both_loops(
+    test_fmus, tmp_path, connected, when
+):
+    if "C3Types" not in test_fmus:
+        pytest.skip("no C compiler")
+    seen = {}
+    for loop in ("python", "compiled"):
+        system = load(_float32_overflow(str(test_fmus["C3Types"]), connected))
+        expected = rf"output y32 is inf \(at t = {when} s\)"
+        with pytest.raises(OutputError, match=expected) as raised:
+            simulate(system, out=tmp_path / loop, loop=loop)
+        seen[loop] = (str(raised.value), raised.value.info["ticks_done"],
                       (tmp_path / loop / "result.csv").read_bytes())  # fmt: skip
     assert seen["python"] == seen["compiled"]
 

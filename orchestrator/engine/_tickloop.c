@@ -4,7 +4,8 @@
  * orchestrator/engine/algorithm.py reads on every tick (orchestrator/engine/native.py
  * makes it from the nodes): the pulls (element addresses and type codes, with factor and
  * offset), the batched sets (the discrete ones made only when a value changed), the raw
- * doStep, the hot gets and the 64-bit float get summed for the NaN/inf check. A batch or
+ * doStep, the hot gets and the float gets summed for the NaN/inf check (the cold gets and
+ * their check on recorded ticks: Loop.refresh; a result row: Loop.record). A batch or
  * step of an FMU is one call through the FMU's C function pointer (taken from fmpy's
  * ctypes functions); an in-process model's batches go straight through the model's
  * __dict__ and its step through the model's own step (and input check); anything else
@@ -58,6 +59,15 @@ typedef struct {
     double factor, offset;
 } Pull;
 
+/* a float get checked for NaN/inf: its values summed (as doubles, as Python's sum does),
+ * and on a non-finite sum node.check_finite(time, batch, names) names the variable */
+typedef struct {
+    const char *values;
+    int code; /* T_F64 or T_F32 */
+    Py_ssize_t count;
+    PyObject *batch, *names;
+} Check;
+
 typedef struct {
     PyObject *node, *slave, *step_function, *do_step, *h_obj;
     PyObject *check_inputs, *model_step; /* VIA_MODEL: the model's own calls */
@@ -69,13 +79,12 @@ typedef struct {
     Py_ssize_t npulls;
     Batch *sets, *gets;
     Py_ssize_t nsets, ngets;
-    const double *real;
-    Py_ssize_t nreal;
+    Check *checks;         /* the hot float gets summed for the NaN/inf check */
+    Py_ssize_t nchecks;
     Batch *cold;           /* the gets read on recorded ticks only (Loop.refresh) */
     Py_ssize_t ncold;
-    const double *cold_real;
-    Py_ssize_t ncold_real;
-    PyObject *cold_batch, *cold_names; /* named by check_finite on a NaN */
+    Check *cold_checks;    /* the cold float gets, checked there */
+    Py_ssize_t ncold_checks;
     int stepped, fresh;
     long long ns_set, ns_step, ns_get, steps; /* with profiling: wall ns in each part */
 } Node;
@@ -406,6 +415,34 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
     return 0;
 }
 
+/* The NaN/inf check of ``checks`` (node.check_finite raises, naming the first non-finite
+ * value, at ``time``); -1 with that exception. */
+static int check_all(Node *node, const Check *checks, Py_ssize_t n, double time)
+{
+    Py_ssize_t c, i;
+    for (c = 0; c < n; c++) {
+        const Check *check = &checks[c];
+        double total = 0.0;
+        if (check->code == T_F64)
+            for (i = 0; i < check->count; i++)
+                total += ((const double *)check->values)[i];
+        else
+            for (i = 0; i < check->count; i++)
+                total += (double)((const float *)check->values)[i];
+        if (total - total != 0.0) { /* NaN or infinity somewhere: named by the node */
+            PyObject *w = PyFloat_FromDouble(time), *r = NULL;
+            if (w != NULL)
+                r = PyObject_CallMethodObjArgs(node->node, s_check_finite, w, check->batch,
+                                               check->names, NULL);
+            Py_XDECREF(w);
+            if (r == NULL)
+                return -1;
+            Py_DECREF(r);
+        }
+    }
+    return 0;
+}
+
 static int get(Loop *self, Py_ssize_t index, long long k)
 {
     Node *node = &self->nodes[index];
@@ -419,21 +456,10 @@ static int get(Loop *self, Py_ssize_t index, long long k)
         if (status > 1)
             return fail(node, node->gets[i].function, status, t);
     }
-    if (node->real != NULL) {
-        double total = 0.0;
-        for (i = 0; i < node->nreal; i++)
-            total += node->real[i];
-        if (total - total != 0.0) { /* NaN or infinity somewhere: named by the node */
-            double when = self->start + (double)(k + node->multiple) * self->step;
-            PyObject *w = PyFloat_FromDouble(when), *r = NULL;
-            if (w != NULL)
-                r = PyObject_CallMethodObjArgs(node->node, s_check_finite, w, NULL);
-            Py_XDECREF(w);
-            if (r == NULL)
-                return -1;
-            Py_DECREF(r);
-        }
-    }
+    if (node->nchecks &&
+        check_all(node, node->checks, node->nchecks,
+                  self->start + (double)(k + node->multiple) * self->step) < 0)
+        return -1;
     if (self->profiling)
         node->ns_get += now_ns() - t0;
     return 0;
@@ -549,21 +575,8 @@ static PyObject *Loop_refresh(Loop *self, PyObject *arg)
                 return NULL;
             }
         }
-        if (node->cold_real != NULL) {
-            double total = 0.0;
-            for (i = 0; i < node->ncold_real; i++)
-                total += node->cold_real[i];
-            if (total - total != 0.0) {
-                PyObject *w = PyFloat_FromDouble(time), *r = NULL;
-                if (w != NULL)
-                    r = PyObject_CallMethodObjArgs(node->node, s_check_finite, w,
-                                                   node->cold_batch, node->cold_names, NULL);
-                Py_XDECREF(w);
-                if (r == NULL)
-                    return NULL;
-                Py_DECREF(r);
-            }
-        }
+        if (check_all(node, node->cold_checks, node->ncold_checks, time) < 0)
+            return NULL;
     }
     Py_RETURN_NONE;
 }
@@ -648,6 +661,8 @@ static void free_node(Node *node)
     PyMem_Free(node->sets);
     PyMem_Free(node->gets);
     PyMem_Free(node->cold);
+    PyMem_Free(node->checks);
+    PyMem_Free(node->cold_checks);
     Py_XDECREF(node->h_obj);
 }
 
@@ -725,20 +740,48 @@ static int parse_batches(PyObject *list, Batch **out, Py_ssize_t *count)
     return 0;
 }
 
+/* checks: [(values address, type code, count, batch, names), ...] */
+static int parse_checks(PyObject *list, Check **out, Py_ssize_t *count)
+{
+    Py_ssize_t i, n = PyList_Size(list);
+    if (n < 0)
+        return -1;
+    if ((*out = PyMem_Calloc(n ? n : 1, sizeof(Check))) == NULL) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        Check *c = &(*out)[i];
+        PyObject *values;
+        if (!PyArg_ParseTuple(PyList_GET_ITEM(list, i), "OinOO", &values, &c->code, &c->count,
+                              &c->batch, &c->names))
+            return -1;
+        if (c->code != T_F64 && c->code != T_F32) {
+            PyErr_SetString(PyExc_ValueError, "a checked get holds doubles or floats");
+            return -1;
+        }
+        c->values = address(values);
+        *count = i + 1;
+    }
+    return 0;
+}
+
 /* node: (node, slave, step_function, do_step, via, step fn, component, multiple, h, pulls,
- * sets, gets, real address or None, real count, check_inputs or None, model_step or None,
- * cold gets, cold real address or None, cold real count, cold real batch, its names) */
+ * sets, gets, hot checks, check_inputs or None, model_step or None, cold gets, cold
+ * checks) */
 static int parse_node(Node *node, PyObject *spec)
 {
-    PyObject *step_fn, *component, *pulls, *sets, *gets, *real, *cold, *cold_real;
-    if (!PyArg_ParseTuple(spec, "OOOOiOOLdOOOOnOOOOnOO", &node->node, &node->slave,
+    PyObject *step_fn, *component, *pulls, *sets, *gets, *checks, *cold, *cold_checks;
+    if (!PyArg_ParseTuple(spec, "OOOOiOOLdOOOO!OOOO!", &node->node, &node->slave,
                           &node->step_function, &node->do_step, &node->via, &step_fn,
-                          &component, &node->multiple, &node->h, &pulls, &sets, &gets, &real,
-                          &node->nreal, &node->check_inputs, &node->model_step, &cold,
-                          &cold_real, &node->ncold_real, &node->cold_batch, &node->cold_names))
+                          &component, &node->multiple, &node->h, &pulls, &sets, &gets,
+                          &PyList_Type, &checks, &node->check_inputs, &node->model_step, &cold,
+                          &PyList_Type, &cold_checks))
         return -1;
     node->fresh = 1;
-    node->cold_real = address(cold_real);
+    if (parse_checks(checks, &node->checks, &node->nchecks) < 0 ||
+        parse_checks(cold_checks, &node->cold_checks, &node->ncold_checks) < 0)
+        return -1;
     if (parse_batches(cold, &node->cold, &node->ncold) < 0)
         return -1;
     if (node->multiple < 1) {
@@ -747,7 +790,6 @@ static int parse_node(Node *node, PyObject *spec)
     }
     node->step_fn = address(step_fn);
     node->component = address(component);
-    node->real = address(real);
     if ((node->h_obj = PyFloat_FromDouble(node->h)) == NULL)
         return -1;
     if (parse_pulls(node, pulls) < 0)

@@ -5,12 +5,14 @@ with the same steps, in the same order, as the Python loop of
 
 Per tick and due node (Gauss-Seidel: each node pulls, sets, steps and gets in turn; Jacobi:
 every due node pulls, sets and steps, then every one gets): the pulls with their factors and
-offsets, the Integer/Boolean sets only when a value changed, the Real sets, the step, the hot
-gets and the NaN/inf check of the 64-bit float get, with the multi-rate schedule and the end
-rule (no step ends after the stop time). An FMU's batches and step are calls through its C
-function pointers (:meth:`orchestrator.fmi.slave.Slave.native_step`, ``Batch.native``), not a
-ctypes call each; an in-process model's batches read and write the model's attributes
-directly (``ModelBatch.attributes``) and its step is the model's own
+offsets, the Integer/Boolean sets only when a value changed, the Real sets, the step, the
+hot gets and the NaN/inf check of the float gets (Float64 and FMI 3.0's Float32), with the
+multi-rate schedule and the end rule (no step ends after the stop time); on recorded ticks
+the cold gets with their check (:meth:`CompiledLoop.refresh`) and the copy of the recorded
+values into the result's row (:meth:`CompiledLoop.recorder`). An FMU's batches and step are
+calls through its C function pointers (:meth:`orchestrator.fmi.slave.Slave.native_step`,
+``Batch.native``), not a ctypes call each; an in-process model's batches read and write the
+model's attributes directly (``ModelBatch.attributes``) and its step is the model's own
 (``ModelSlave.model_calls``); anything else goes through its Python ``call()`` and
 ``do_step`` in the same loop. The loop returns to Python at every tick an observer or a
 manipulator is due, on a non-OK status (then ``slave.check`` raises today's error), on a NaN
@@ -114,22 +116,26 @@ def _node(node) -> tuple:
     own = getattr(node.slave, "model_calls", None)
     if step is None and callable(own) and getattr(node.do_step, "__self__", None) is node.slave:
         via, (check, model) = "model", own()  # an in-process model: its step called directly
-    real, count = None, 0
-    if node.real_get is not None:
-        real, count = ctypes.addressof(node.real_get.values), node.real_get.n
-        if code(node.real_get.values) != 0:
-            raise Unsupported("a checked get that is not of doubles")
+    hot = [] if node.real_get is None else [(node.real_get, node.real_names)]
+    cold = [] if node.cold_real is None else [(node.cold_real, node.cold_real_names)]
+    hot += [(batch, names) for _values, batch, names in node.float_checks]
+    cold += [(batch, names) for _values, batch, names in node.cold_float_checks]
     sets = [_batch(b, True, last is not None) for b, last in node.set_plan]
-    gets = [_batch(b, False, False) for b in node.gets]
-    cold = [_batch(b, False, False) for b in node.cold]
-    cold_real, cold_count = None, 0
-    if node.cold_real is not None:
-        cold_real, cold_count = ctypes.addressof(node.cold_real.values), node.cold_real.n
-        if code(node.cold_real.values) != 0:
-            raise Unsupported("a checked get that is not of doubles")
     return (node, node.slave, node.step_function, node.do_step, _VIA[via], fn, component,
-            node.multiple, node.h, _pulls(node), sets, gets, real, count, check, model, cold,
-            cold_real, cold_count, node.cold_real, node.cold_real_names)  # fmt: skip
+            node.multiple, node.h, _pulls(node), sets, [_batch(b, False, False) for b in
+            node.gets], _checks(hot), check, model, [_batch(b, False, False) for b in
+            node.cold], _checks(cold))  # fmt: skip
+
+
+def _checks(checked) -> list[tuple]:
+    """``(batch, names)`` of the float gets checked for NaN/inf as the C loop takes them."""
+    out = []
+    for batch, names in checked:
+        kind = code(batch.values)
+        if kind not in _FLOAT.values():
+            raise Unsupported("a checked get that is not of floats")
+        out.append((ctypes.addressof(batch.values), kind, batch.n, batch, list(names)))
+    return out
 
 
 #: numpy's type names -> the C loop's type codes (a recorded slice is a numpy view)
