@@ -23,9 +23,10 @@ from pathlib import Path
 from typing import Any
 
 from ..engine.algorithm import ALGORITHMS
+from ..engine.signals import MAX_STEP_TIMEOUT
 from ..errors import ConfigError, FmuError
 from ..fmi.archive import unpacked
-from ..fmi.types import INT_MAX, INT_MIN, TYPES, convert
+from ..fmi.types import INT_MAX, INT_MIN, TYPES, bound, value_of
 from ..problems import Problems, close
 from ..structure import Component, Experiment, Section, System, Variable
 from .loader import (
@@ -33,7 +34,6 @@ from .loader import (
     Origins,
     absolute_fmus,
     apply_overrides,
-    check_tree,
     load_file,
     merge,
     parent_files,
@@ -41,6 +41,7 @@ from .loader import (
 )
 from .parameters import check_parameters, normalize
 from .wiring import check_connections, check_events, check_record, ticks_of
+from .yaml_text import check_tree
 
 EXPERIMENT_KEYS = (
     "start", "stop", "step", "seed", "algorithm", "init_iterations", "init_tolerance",
@@ -81,7 +82,8 @@ def _experiment(data: dict, check: Problems):
         check.add((*p, "init_tolerance"), f"expected a number >= 0, got {tolerance!r}")
     step_timeout = None
     if exp.get("step_timeout") is not None:
-        step_timeout = check.number(exp, "step_timeout", p, positive=True)
+        step_timeout = check.number(exp, "step_timeout", p, positive=True,
+                                    maximum=MAX_STEP_TIMEOUT)  # fmt: skip
     algorithm = exp.get("algorithm", DEFAULTS["algorithm"])
     names = tuple(ALGORITHMS)  # the engine's registry: an algorithm is added there only
     if algorithm not in names:
@@ -182,9 +184,13 @@ def variables_of(component: str, description) -> dict[str, Variable]:
             declared = getattr(v.declaredType, "items", None) or ()
             items = tuple((item.name, int(item.value)) for item in declared)
             unit = v.unit or getattr(v.declaredType, "unit", None) or ""
+            low = bound(v.min if v.min is not None else getattr(v.declaredType, "min", None),
+                        v.type)  # fmt: skip
+            high = bound(v.max if v.max is not None else getattr(v.declaredType, "max", None),
+                         v.type)  # fmt: skip
             out[v.name] = Variable(
                 component, v.name, v.type, v.causality, v.variability, v.valueReference, items,
-                unit,
+                unit, low, high,
             )  # fmt: skip
     return out
 
@@ -219,7 +225,7 @@ def _component_values(name, index, spec, variables, seed, check: Problems) -> tu
                 )
                 continue
             try:
-                values[var_name] = convert(value, var.type, dict(var.items))
+                values[var_name] = value_of(value, var)
             except ValueError as error:
                 check.add(vp, str(error))
     auto = variables.get("seed")
