@@ -6,9 +6,10 @@ foreign C FMUs, ours against libcosim in line, on the same exported SSP.
 
 Two systems for each N:
 
-* **mission x N**: N copies of ``configs/paper.yaml``'s six components (plant, target,
-  camera, vision, guidance, controller), each copy wired and recorded as the paper's
-  (its system parameters bound per copy), all at 1 ms;
+* **mission x N**: N copies of ``configs/paper_ideal.yaml``'s six components (plant,
+  target, camera, vision, guidance, controller: the UAV chain on the idealized sensors,
+  so that a copy is the same six FMUs whatever the realistic suite adds), each copy wired
+  and recorded as the paper's (its system parameters bound per copy), all at 1 ms;
 * **CGain x N**: a chain of N ``CGain`` FMUs (tests/helpers/master_fmus.py: a C FMU, not
   pythonfmu: nearly free to call), ``y_i -> u_(i+1)``, the last ``y`` recorded.
 
@@ -80,12 +81,15 @@ def _rename(text: str, prefix: str) -> str:
     return re.sub(r"(?<![\w.])([A-Za-z_]\w*)\.", lambda m: f"{prefix}{m[1]}.", text)
 
 
+MISSION = "paper_ideal.yaml"
+
+
 def mission_copies(n: int) -> dict:
-    """``configs/paper.yaml`` resolved, its components, connections, system parameters and
+    """``configs/paper_ideal.yaml`` resolved, its components, connections, system parameters and
     record repeated ``n`` times (copy ``i`` named ``m<i>_<component>``)."""
     from quadtrack.project import load
 
-    resolved = load(str(ROOT / "configs" / "paper.yaml")).resolved
+    resolved = load(str(ROOT / "configs" / MISSION)).resolved
     out = {"experiment": dict(resolved["experiment"]), "components": {}, "connections": [],
            "parameters": {}, "record": {"interval": resolved["record"]["interval"],
                                          "variables": []}}  # fmt: skip
@@ -156,8 +160,8 @@ def overhead(profile: dict, ticks: int, n: int) -> float:
     return (profile["run_s"] - inside) / ticks / n * 1e6
 
 
-def measure(label: str, ssp: str, n: int, stop: float, repeat: int) -> dict:
-    row = {"system": label, "n": n}
+def measure(label: str, ssp: str, n: int, stop: float, repeat: int, components: int) -> dict:
+    row = {"system": label, "n": n, "components": components}
     runs: dict[str, list] = {"compiled": [], "python": [], "libcosim": []}
     for _ in range(repeat):  # alternated, so that a change of load hits each alike
         for tool in runs:
@@ -166,7 +170,7 @@ def measure(label: str, ssp: str, n: int, stop: float, repeat: int) -> dict:
         row[f"{tool}_us"] = statistics.median(r["loop"] / r["ticks"] * 1e6 for r in results)
         row[f"{tool}_cpu_us"] = statistics.median(r["cpu"] / r["ticks"] * 1e6 for r in results)
     profiled = child("compiled", ssp, stop, profile=True)
-    row["overhead_us"] = overhead(profiled["profile"], profiled["ticks"], n)
+    row["overhead_us"] = overhead(profiled["profile"], profiled["ticks"], components)
     row["load"] = os.getloadavg()[0]
     return row
 
@@ -181,7 +185,7 @@ def table(rows: list[dict]) -> list[str]:
             f"| {r['system']} | {r['n']} | {r['compiled_us']:.1f} ({r['compiled_cpu_us']:.1f}) "
             f"| {r['libcosim_us']:.1f} ({r['libcosim_cpu_us']:.1f}) | "
             f"{r['compiled_us'] / r['libcosim_us']:.2f} | {r['python_us']:.1f} | "
-            f"{r['compiled_us'] / r['n'] / (6 if r['system'] == 'mission' else 1):.2f} | "
+            f"{r['compiled_us'] / r['components']:.2f} | "
             f"{r['overhead_us']:.3f} | {r['load']:.1f} |"
         )
     return lines
@@ -234,8 +238,9 @@ def main(argv=None) -> int:
             for n in args.n:
                 if any(r["system"] == system and r["n"] == n for r in rows):
                     continue
-                ssp = export(make(n), Path(tmp) / f"{system}_{n}.ssp")
-                row = measure(system, ssp, n, stop, args.repeat)
+                config = make(n)
+                ssp = export(config, Path(tmp) / f"{system}_{n}.ssp")
+                row = measure(system, ssp, n, stop, args.repeat, len(config["components"]))
                 rows.append(row)
                 print(json.dumps(row), flush=True)
                 if args.rows:

@@ -143,7 +143,7 @@ def test_the_smc_torques_make_the_plants_angular_acceleration_the_demanded_one()
     w1, w2, w3, w4 = W_PREVIOUS
     wrench = (6.0, U2, U3, U4, -w1 + w2 - w3 + w4)
     constants = (c["m"], *inertia, c["kftx"], c["kfty"], c["kftz"], *friction, c["g"])
-    derivative = plant.derivatives(state, wrench, constants, (0.0,) * 9)  # no disturbance, still air
+    derivative = plant.derivatives(state, wrench, constants, (0.0,) * 9)  # still air
     assert derivative[9:] == pytest.approx(v, rel=1e-12)
 
 
