@@ -15,7 +15,6 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
 import zipfile
 from pathlib import Path
 
@@ -29,6 +28,7 @@ from orchestrator.errors import FmuError
 from orchestrator.fmi.archive import safe_extract, unpacked
 from quadtrack import load, run, simulate
 from quadtrack.cli import main
+from tests.helpers.events import wait_until
 
 ROOT = Path(__file__).resolve().parent.parent
 BAD = Path(__file__).resolve().parent / "data" / "bad"
@@ -261,15 +261,13 @@ def long_run(test_fmus, tmp_path, stop=1000.0):
     return process, out / "result.csv"
 
 
-def wait_for_rows(process, csv: Path, rows: int, timeout=60.0) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        assert process.poll() is None, process.communicate()
-        if csv.exists() and csv.read_bytes().count(b"\n") > rows:
-            return
-        time.sleep(0.05)
-    process.kill()
-    raise AssertionError("the result did not grow")
+def wait_for_rows(process, csv: Path, rows: int) -> None:
+    """Until ``csv`` holds more than ``rows`` lines (woken by its writes, not a clock)."""
+
+    def more() -> bool:
+        return csv.exists() and csv.read_bytes().count(b"\n") > rows
+
+    wait_until(more, csv.parent, f"{rows} rows in {csv}", process, timeout=SAFETY_NET)
 
 
 @pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
@@ -555,12 +553,9 @@ def test_a_signal_ends_a_hang_in_any_phase(test_fmus, tmp_path, case, signum, st
     assert meta["phase"] == HANGS[case][2], meta
 
 
-def wait_for(path: Path, process, timeout: float = 60.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not path.exists():
-        assert process.poll() is None, process.communicate()
-        assert time.monotonic() < deadline, f"no {path}"
-        time.sleep(0.02)
+def wait_for(path: Path, process) -> None:
+    """Until the file ``path`` exists (woken by its creation, not a clock)."""
+    wait_until(path.exists, path.parent, f"the file {path}", process, timeout=SAFETY_NET)
 
 
 def test_cleanup_is_bounded_without_step_timeout(test_fmus, tmp_path):
@@ -716,3 +711,51 @@ def test_the_header_quoting_stays_readable(test_fmus, tmp_path):
     path = tmp_path / "h.csv"
     path.write_text(header(["time", "a.x[1]", "b.der(y)"]) + "0,1,2\n")
     assert read_csv(path).dtype.names == ("time", "a.x[1]", "b.der(y)")
+
+
+@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_during_the_mission_figures_is_not_lost(tmp_path, monkeypatch, capsys,
+                                                         signum, status):  # fmt: skip
+    """A stop signal while the mission's figures are drawn (after the run) ends the command
+    with its status, says so in one line and in run.json (phase outputs); the rows stay."""
+    import quadtrack.mission.figures as figures
+
+    drawn = []
+
+    def figures_then_a_signal(result, out, spec):
+        drawn.append(len(result))
+        os.kill(os.getpid(), signum)  # delivered here, in the main thread: as from a user
+
+    monkeypatch.setattr(figures, "mission_figures", figures_then_a_signal)
+    out = tmp_path / "out"
+    paper = ROOT / "configs" / "paper.yaml"
+    assert main(["run", str(paper), "--stop", "1", "--quiet", "--out", str(out)]) == status
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert err.startswith(f"interrupted by {signal.Signals(signum).name}; partial result written "
+                          f"to {out}: result.csv"), err  # fmt: skip
+    meta = json.loads((out / "run.json").read_text())
+    assert (meta["status"], meta["phase"]) == ("interrupted", "outputs"), meta
+    assert meta["signal"] == signal.Signals(signum).name
+    assert drawn == [len(read_csv(out / "result.csv"))]
+
+
+@pytest.mark.slow
+def test_sigint_to_a_dask_sweep_is_said_and_keeps_the_stored_runs(tmp_path):
+    """Ctrl-C while a Dask cluster runs a campaign: exit 130, the line says the signal, the
+    runs finished before it stay in runs.jsonl (a resumed sweep keeps them)."""
+    campaign = tmp_path / "c.yml"
+    campaign.write_text(f"base: {ROOT / 'configs' / 'paper.yaml'}\nruns: 6\n"
+                        "set:\n  experiment.stop: 0.5\n")  # fmt: skip
+    out = tmp_path / "out"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "quadtrack.cli", "sweep", str(campaign), "--workers", "1",
+         "--out", str(out)], stderr=subprocess.PIPE, text=True, cwd=ROOT,
+    )  # fmt: skip
+    # one run stored (the safety net: the cluster's start and a run, on a loaded machine)
+    wait_for_rows(process, out / "runs.jsonl", 0, timeout=10 * SAFETY_NET)
+    process.send_signal(signal.SIGINT)
+    _out, err = process.communicate(timeout=10 * SAFETY_NET)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err and err.strip().splitlines()[-1].endswith("interrupted by SIGINT")
+    assert 1 <= len((out / "runs.jsonl").read_text().splitlines()) < 6
