@@ -180,6 +180,23 @@ def test_what_the_compiled_loop_cannot_move_runs_the_python_loop(test_fmus):
         simulate(load(data), loop="compiled")
 
 
+_STALE = """
+import sys, types
+sys.modules["orchestrator.engine._tickloop"] = types.ModuleType("_tickloop")  # no LAYOUT
+from orchestrator.engine import native
+print(native._tickloop is None, native.MISSING)
+"""
+
+
+def test_a_build_of_an_older_source_is_not_used():
+    """An extension built before its source changed (a work tree not rebuilt) would take
+    specs of another layout: the Python loop runs instead, and says why."""
+    done = subprocess.run([sys.executable, "-c", _STALE], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.startswith("True the compiled loop was built from an older source")
+
+
 _RUN_JSON = """
 import json, sys
 from quadtrack.cli import main

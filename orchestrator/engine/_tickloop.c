@@ -34,6 +34,10 @@ typedef int (*fmi2_batch_t)(void *, const unsigned int *, size_t, void *);
 typedef int (*fmi3_step_t)(void *, double, double, bool, bool *, bool *, bool *, double *);
 typedef int (*fmi3_batch_t)(void *, const unsigned int *, size_t, void *, size_t);
 
+/* The layout of the node specs Loop takes (orchestrator/engine/native.py: LAYOUT): raised
+ * with every change of parse_node, parse_batches or parse_checks. */
+#define LAYOUT 2
+
 enum { VIA_PYTHON = 0, VIA_DICT = 1, VIA_FMI2 = 2, VIA_FMI3 = 3, VIA_MODEL = 4 };
 /* element types (orchestrator/engine/native.py: CODES) */
 enum { T_F64, T_F32, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_I64, T_U64, T_BOOL };
@@ -981,6 +985,11 @@ PyMODINIT_FUNC PyInit__tickloop(void)
     m = PyModule_Create(&module);
     if (m == NULL)
         return NULL;
+    /* what native.py checks: a build of an older source is not used (its specs differ) */
+    if (PyModule_AddIntConstant(m, "LAYOUT", LAYOUT) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
     Py_INCREF(&LoopType);
     if (PyModule_AddObject(m, "Loop", (PyObject *)&LoopType) < 0) {
         Py_DECREF(&LoopType);

@@ -34,6 +34,9 @@ from __future__ import annotations
 import ctypes
 import os
 
+#: The layout of the node specs this module gives the C loop (``LAYOUT`` in _tickloop.c).
+LAYOUT = 2
+
 try:
     from . import _tickloop
 except ImportError as missing:  # no compiler at install: the Python loop
@@ -41,6 +44,10 @@ except ImportError as missing:  # no compiler at install: the Python loop
     MISSING = f"the compiled loop is not built ({missing})"
 else:
     MISSING = ""
+    if getattr(_tickloop, "LAYOUT", None) != LAYOUT:  # built from an older source
+        _tickloop = None
+        MISSING = ("the compiled loop was built from an older source (rebuild it: pip "
+                   "install -e . or python setup.py build_ext --inplace)")  # fmt: skip
 
 #: ``python`` forces the Python loop everywhere (every test passes either way).
 ENVIRONMENT = "COSIM_LOOP"
