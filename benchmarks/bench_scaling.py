@@ -197,22 +197,24 @@ def plot(rows: list[dict], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    for ax, system in zip(axes, ("mission", "CGain")):
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    for column, system in enumerate(("mission", "CGain")):
         chosen = [r for r in rows if r["system"] == system]
         n = [r["n"] for r in chosen]
-        for key, label, style in (("compiled_us", "ours (compiled loop)", "o-"),
-                                  ("python_us", "ours (Python loop)", "s--"),
-                                  ("libcosim_us", "libcosim in line", "^-")):  # fmt: skip
-            ax.plot(n, [r[key] for r in chosen], style, label=label)
-        ax.set_xscale("log", base=2)
-        ax.set_yscale("log")
-        ax.set_xlabel("N")
-        ax.set_ylabel("wall time per 1 ms tick [us]")
-        what = "copies of the UAV chain (6 FMUs each)" if system == "mission" else "CGain (C FMUs)"
-        ax.set_title(f"{system}: N {what}")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
+        for row, (suffix, what) in enumerate((("_us", "wall time"), ("_cpu_us", "CPU time"))):
+            ax = axes[row][column]
+            for key, label, style in (("compiled", "ours (compiled loop)", "o-"),
+                                      ("python", "ours (Python loop)", "s--"),
+                                      ("libcosim", "libcosim in line", "^-")):  # fmt: skip
+                ax.plot(n, [r[key + suffix] for r in chosen], style, label=label)
+            ax.set_xscale("log", base=2)
+            ax.set_yscale("log")
+            ax.set_xlabel("N")
+            ax.set_ylabel(f"{what} per 1 ms tick [us]")
+            kind = "UAV chains (6 FMUs each)" if system == "mission" else "CGain (C FMUs)"
+            ax.set_title(f"{system}: N {kind}, {what}", fontsize=10)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
