@@ -46,3 +46,34 @@ fmus/kernels/smc.py:
   - from: "kix, kiy, kiz = params[48:51]"
     to: "kix, kiy, kiz = params[48:52]"
     why: *slice_end
+fmus/wind.py:
+  - from: "if x >= 1.0:"
+    to: "if x > 1.0:"
+    why: &gamma_branch >-
+      where the finite sum or the series is used changes nothing measurable: both are accurate
+      to a few ulps on [1, 2] (tests/test_mutants_wind.py checks P(n, x) against scipy's
+      gammainc to 1e-13 at x = 1 and 1.5); the series is needed only for small x, where the
+      finite sum cancels
+  - from: "if x >= 1.0:"
+    to: "if x >= 2.0:"
+    why: *gamma_branch
+  - from: "while term > 1e-17 * total:"
+    to: "while term >= 1e-17 * total:"
+    why: >-
+      one more term of relative size 1e-17, below the last bit of the sum
+  - from: "self.c1, self.c2 = gain / tau, 0.0"
+    to: "self.c1, self.c2 = gain / tau, 1.0"
+    why: &order_one >-
+      a first-order component (u) never leaves x2 = 0 (advance updates x2 only for order 2,
+      and the stationary draw too), so its c2 multiplies 0
+  - from: "self.x1 = self.x2 = 0.0"
+    to: "self.x1 = self.x2 = 1.0"
+    why: >-
+      the initial state is overwritten by the stationary draw when sigma > 0; with sigma = 0
+      value() returns 0 and advance() returns before reading it; a first-order component's x2
+      is multiplied by c2 = 0
+  - from: "self._h = None"
+    to: "self._h = \"\""
+    why: >-
+      the cache key only has to differ from every step size at the first step: None and ""
+      both do
