@@ -78,8 +78,11 @@ MODULES: dict[str, list[str]] = {
     "orchestrator/engine/algorithm.py": [
         "tests/test_references.py", "tests/test_algorithm.py", "tests/test_mutants_engine.py",
     ],
-    "orchestrator/fmi/archive.py": ["tests/test_references.py", "tests/test_mutants_engine.py",
-                                    "tests/test_reliability.py::test_unsafe_archive_entries_are_rejected"],
+    "orchestrator/fmi/archive.py": [
+        "tests/test_references.py", "tests/test_mutants_engine.py",
+        "tests/test_reliability.py::test_unsafe_archive_entries_are_rejected",
+        "tests/test_reliability.py::test_bad_input_gives_one_line_and_status_2",
+    ],
 }  # fmt: skip
 
 #: mutmut's exit-code classes (mutmut.stats.status_by_exit_code) counted as a kill
