@@ -32,8 +32,17 @@ components:
       # sliding surface up less, and the overshoot after the lock is smaller (evasive: 0.29 m
       # at most after lock instead of 0.35, 0.089 m RMS instead of 0.096; lock 3.6 s, not 2.9).
       e_h_ramp: 1.0
-      # e' and a_t low-passed (first order, 40 ms, about a frame) before the controller: the
-      # IMM's estimates jump at every frame, and its quick gains made the torques chatter
-      # (chattering index 10.8 N m/s against the one filter's 4.6); with the low-pass 5.1, for
-      # 0.071 m RMS after lock instead of 0.070 (evasive: 5.3 against 10.8, 0.094 m for 0.089).
-      kf_output_tau: 0.04
+      # e' and a_t low-passed (first order) before the controller: the IMM's estimates jump
+      # at every frame, and its quick gains made the torques chatter (on the idealized sensors
+      # 40 ms, about a frame: chattering index from the 10 ms recording 5.1 against 10.8
+      # unfiltered, 0.071 m RMS after lock instead of 0.070). On the realistic sensing 80 ms:
+      # its estimates are noisier, and the longer low-pass follows the target more closely
+      # (0.080 m RMS after lock with the integral below, 0.087 with 40 ms).
+      kf_output_tau: 0.08
+  controller:
+    parameters:
+      # half paper.yaml's integral slope of the horizontal surfaces (1): the integral wound up
+      # during the approach from 20 m is the overshoot after the lock, larger on the realistic
+      # sensing (0.100 m RMS after lock with 1, 0.087 with 0.5)
+      lambda_i_x: 0.5
+      lambda_i_y: 0.5
