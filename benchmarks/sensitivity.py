@@ -4,6 +4,7 @@
 
     python benchmarks/sensitivity.py                       # every row, seed 7, 2 workers
     python benchmarks/sensitivity.py --rows none imu --seeds 7 1 --workers 1
+    python benchmarks/sensitivity.py --store results/sensitivity   # each run kept, reused
 
 Each row is paper.yaml (realistic wiring: the attitude estimator, the altimeter, the
 guidance's own footprint; the same controller tuning) with every error source switched off
@@ -76,14 +77,22 @@ def overrides(row: str) -> tuple[str, dict]:
     return "paper.yaml", values
 
 
-def run(row: str, seed: int) -> dict:
+def run(row: str, seed: int, store: str | None = None) -> dict:
+    """The metrics of one row and seed; with ``store``, kept in ``store/<row>-<seed>.json``
+    and read from there when a run before left them (an interrupted table resumes)."""
     from quadtrack import load, simulate
 
+    kept = Path(store) / f"{row}-{seed}.json" if store else None
+    if kept is not None and kept.exists():
+        return json.loads(kept.read_text())
     config, values = overrides(row)
     values = {**values, "experiment.seed": seed, "mission.figures": False}
     with tempfile.TemporaryDirectory() as out:
         simulate(load(str(ROOT / "configs" / config), values), out=out, in_process=True)
-        return json.loads((Path(out) / "metrics.json").read_text())
+        metrics = json.loads((Path(out) / "metrics.json").read_text())
+    if kept is not None:
+        kept.write_text(json.dumps(metrics))
+    return metrics
 
 
 def main() -> None:
@@ -91,19 +100,20 @@ def main() -> None:
     parser.add_argument("--rows", nargs="+", default=list(ROWS), choices=ROWS)
     parser.add_argument("--seeds", nargs="+", type=int, default=[7])
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--json", help="also write the metrics of every run here")
+    parser.add_argument("--store", help="keep each run's metrics in this folder (and reuse them)")
     args = parser.parse_args()
+    if args.store:
+        Path(args.store).mkdir(parents=True, exist_ok=True)
     jobs = [(row, seed) for row in args.rows for seed in args.seeds]
     with ProcessPoolExecutor(args.workers) as pool:
-        metrics = dict(zip(jobs, pool.map(run, *zip(*jobs))))
+        runs = pool.map(run, *zip(*jobs), [args.store] * len(jobs))
+        metrics = dict(zip(jobs, runs))
     print("| row | seed | " + " | ".join(COLUMNS) + " |")
     print("|---" * (len(COLUMNS) + 2) + "|")
     for (row, seed), m in metrics.items():
         cells = [f"{m.get(c):.4g}" if isinstance(m.get(c), float) else str(m.get(c))
                  for c in COLUMNS]  # fmt: skip
         print(f"| {row} | {seed} | " + " | ".join(cells) + " |")
-    if args.json:
-        Path(args.json).write_text(json.dumps({f"{r}/{s}": m for (r, s), m in metrics.items()}))
 
 
 if __name__ == "__main__":

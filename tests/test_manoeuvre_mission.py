@@ -1,4 +1,4 @@
-"""configs/paper_manoeuvre*.yaml through all six FMUs, shortened: an evasive target chased
+"""configs/paper_manoeuvre*.yaml through the FMUs (the realistic suite of paper.yaml), shortened: an evasive target chased
 with the manoeuvre-adaptive tracker and with the one filter, on the same target path (the
 jinks are scripted: the same whatever the UAV does).
 
