@@ -1,6 +1,6 @@
-"""configs/paper_manoeuvre*.yaml through the FMUs (the realistic suite of paper.yaml), shortened: an evasive target chased
-with the manoeuvre-adaptive tracker and with the one filter, on the same target path (the
-jinks are scripted: the same whatever the UAV does).
+"""configs/paper_manoeuvre*.yaml (the realistic suite of paper.yaml) through the FMUs,
+shortened: an evasive target chased with the manoeuvre-adaptive tracker and with the one
+filter, on the same target path (the jinks are scripted: the same whatever the UAV does).
 
 Tracking is forced at 14 s, during the climb, with the target in view (as tests/test_mission.py
 does): a walker going east at 0.8 m/s that starts jinking at 14 s."""
