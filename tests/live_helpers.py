@@ -24,9 +24,10 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
 
 
 class Served:
-    """A ``quadtrack`` command that serves a page: ``url`` from its first line."""
+    """A ``quadtrack`` command that serves a page: ``url`` from its first line (``timeout``:
+    the safety net of the wait for it; a loaded machine takes minutes to load and build)."""
 
-    def __init__(self, *arguments: str, timeout: float = 120.0):
+    def __init__(self, *arguments: str, timeout: float = 600.0):
         env = {**os.environ, "PYTHONPATH": str(ROOT)}
         command = [sys.executable, "-m", "quadtrack.cli", *arguments]
         self.process = subprocess.Popen(command, cwd=ROOT, env=env, stdout=subprocess.PIPE,

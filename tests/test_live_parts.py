@@ -62,6 +62,16 @@ def test_a_recording_without_what_the_page_draws_has_no_mission_view():
     assert MissionView.of([n for n in names if n != "guidance.phase"], {}) is None
 
 
+def test_the_page_gets_the_guidances_reference_when_it_is_recorded():
+    # the top view's search circle is the one the reference flew (draw.js searchRadius)
+    names, _rows = mission_rows()
+    view = MissionView.of(names, MissionSpec().as_dict())
+    assert "guidance.x_ref" not in view.page({})["columns"]
+    names += ["guidance.x_ref", "guidance.y_ref"]
+    columns = MissionView.of(names, MissionSpec().as_dict()).page({})["columns"]
+    assert columns["guidance.x_ref"] == "guidance.x_ref" and "guidance.y_ref" in columns
+
+
 def test_the_camera_image_of_a_row_is_the_cameras():
     values = {"render": 1, "scene_seed": 7, "decoys": 3, "image_noise": 2.0}
     pose = {"uav.x": 8.0, "uav.y": 7.0, "uav.z": 12.0, "uav.phi": 0.02, "uav.theta": -0.01,

@@ -30,6 +30,9 @@ DRAWN = {
     "vision": ERRORS + ("z_d", "valid"),
     "guidance": ("phase",),
 }
+#: Columns the page draws when they are recorded: the detector's verdict, and the guidance's
+#: reference (the search circle it flew: its largest distance from the search centre).
+OPTIONAL = {"camera": ("detected",), "guidance": ("x_ref", "y_ref")}
 #: The page's colours of the phases (those of the figures, quadtrack.mission.figures).
 PHASE_COLOURS = {0: "#1f77b4", 1: "#ff7f0e", 2: "#2ca02c", 3: "#d62728"}
 #: Rows of the previous block kept to differentiate across the seam.
@@ -81,8 +84,10 @@ class MissionView:
             part[f"camera.{name}"] = col("camera", name)
         for name in (f"n{i}" for i in range(1, 5)):
             part[f"camera.{name}"] = col("camera", name)
-        if col("camera", "detected") in self.names:
-            part["camera.detected"] = col("camera", "detected")
+        for role, columns in OPTIONAL.items():
+            for name in columns:
+                if col(role, name) in self.names:
+                    part[f"{role}.{name}"] = col(role, name)
         return {
             "columns": part,
             "phases": {str(k): v for k, v in PHASE_NAMES.items()},

@@ -68,8 +68,22 @@ const QT = (() => {
     return [1, 2, 5, 10].map((k) => k * p).find((s) => s >= raw);
   }
 
+  // the search circle's radius: with the guidance's reference recorded, its largest distance
+  // from the search centre in the first search (the level R_cca the guidance latched and
+  // flies; the figures' top view draws the same), else the camera's mean coverage radius
   function searchRadius(store, m, upto) {
-    const phase = store.col(m.columns["guidance.phase"]), r = store.col(m.columns["camera.r_cca"]);
+    const c = m.columns, phase = store.col(c["guidance.phase"]);
+    if (c["guidance.x_ref"] !== undefined && c["guidance.y_ref"] !== undefined) {
+      const xr = store.col(c["guidance.x_ref"]), yr = store.col(c["guidance.y_ref"]);
+      let best = 0, searched = false;
+      for (let i = 0; i <= upto; i++) {
+        if (phase[i] === null || Math.round(phase[i]) !== 1) { if (searched) break; continue; }
+        searched = true;
+        if (xr[i] !== null && yr[i] !== null) best = Math.max(best, Math.hypot(xr[i] - m.search_centre[0], yr[i] - m.search_centre[1]));
+      }
+      return best > 0 ? best : null;
+    }
+    const r = store.col(c["camera.r_cca"]);
     let sum = 0, count = 0;
     for (let i = 0; i <= upto; i++) if (phase[i] !== null && Math.round(phase[i]) === 1 && r[i] > 0) { sum += r[i]; count++; }
     return count ? sum / count : null;
