@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from orchestrator.engine.run_record import portable_path
+from orchestrator.plots import quiet_numerics
 
 from .figures import write_figures
 from .spec import EXECUTION_COLUMNS, STATUSES, Campaign
@@ -198,9 +199,10 @@ def write_outputs(
 ) -> dict:
     rows = table_rows(campaign, records)
     write_table(rows, out)
-    summary = summarize(campaign, rows, total, out)
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
-    (out / "summary.md").write_text(summary_markdown(summary, campaign))
-    if rows and figures:
-        write_figures(campaign, rows, out, numeric_metrics(rows, campaign))
+    with quiet_numerics():
+        summary = summarize(campaign, rows, total, out)
+        (out / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+        (out / "summary.md").write_text(summary_markdown(summary, campaign))
+        if rows and figures:
+            write_figures(campaign, rows, out, numeric_metrics(rows, campaign))
     return summary

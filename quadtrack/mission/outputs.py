@@ -15,6 +15,7 @@ import numpy as np
 
 from orchestrator.engine.results import write_json
 from orchestrator.errors import ConfigError, one_line
+from orchestrator.plots import quiet_numerics
 from orchestrator.structure import Section
 
 from .metrics import mission_metrics
@@ -24,12 +25,13 @@ from .spec import FIGURE_COLUMNS, REQUIRED, MissionSpec, check_section
 def write_mission(out: str | Path, result: np.ndarray, spec: MissionSpec) -> dict:
     """Write ``metrics.json`` (and the figures, unless ``spec.figures`` is false)."""
     out = Path(out)
-    metrics = mission_metrics(result, spec)
-    write_json(out / "metrics.json", metrics)
-    if spec.figures:
-        from .figures import mission_figures
+    with quiet_numerics():
+        metrics = mission_metrics(result, spec)
+        write_json(out / "metrics.json", metrics)
+        if spec.figures:
+            from .figures import mission_figures
 
-        mission_figures(result, out, spec)
+            mission_figures(result, out, spec)
     return metrics
 
 
@@ -144,7 +146,7 @@ def compare_runs(folders, out=None):
     out.mkdir(parents=True, exist_ok=True)
     if any(spec is None for spec in specs.values()):
         return {}, time_series(runs, out / "compare.png")
-    with _MissingColumns(folders[0]):
+    with _MissingColumns(folders[0]), quiet_numerics():
         metrics = {label: mission_metrics(runs[label], specs[label]) for label in runs}
         return metrics, compare_figure(runs, out / "compare.png", specs[label])
 
@@ -179,4 +181,17 @@ def _camera_values(folder, spec: MissionSpec) -> dict:
         return {}
     values = info.get("component_values") if isinstance(info, dict) else None
     camera = values.get(spec.roles["camera"]) if isinstance(values, dict) else None
-    return dict(camera) if isinstance(camera, dict) else {}
+    camera = dict(camera) if isinstance(camera, dict) else {}
+    if camera.get("render") == 1:  # the scene is rendered again: it must be one the Camera takes
+        from fmus.camera import CameraModel
+        from fmus.model import ModelError
+
+        known = {v.name for v in CameraModel.VARIABLES}
+        try:
+            model = CameraModel(**{k: v for k, v in camera.items() if k in known})
+            model.check_bounds()
+            model.initialize()
+        except (ModelError, ValueError, TypeError, OverflowError, IndexError) as error:
+            raise ConfigError(f"{info_path}: component_values.{spec.roles['camera']}: "
+                              f"{one_line(error)} (not a scene the Camera renders)") from None
+    return camera
