@@ -5,12 +5,14 @@ with the same steps, in the same order, as the Python loop of
 
 Per tick and due node (Gauss-Seidel: each node pulls, sets, steps and gets in turn; Jacobi:
 every due node pulls, sets and steps, then every one gets): the pulls with their factors and
-offsets, the Integer/Boolean sets only when a value changed, the Real sets, the step, the hot
-gets and the NaN/inf check of the 64-bit float get, with the multi-rate schedule and the end
-rule (no step ends after the stop time). An FMU's batches and step are calls through its C
-function pointers (:meth:`orchestrator.fmi.slave.Slave.native_step`, ``Batch.native``), not a
-ctypes call each; an in-process model's batches read and write the model's attributes
-directly (``ModelBatch.attributes``) and its step is the model's own
+offsets, the Integer/Boolean sets only when a value changed, the Real sets, the step, the
+hot gets and the NaN/inf check of the float gets (Float64 and FMI 3.0's Float32), with the
+multi-rate schedule and the end rule (no step ends after the stop time); on recorded ticks
+the cold gets with their check (:meth:`CompiledLoop.refresh`) and the copy of the recorded
+values into the result's row (:meth:`CompiledLoop.recorder`). An FMU's batches and step are
+calls through its C function pointers (:meth:`orchestrator.fmi.slave.Slave.native_step`,
+``Batch.native``), not a ctypes call each; an in-process model's batches read and write the
+model's attributes directly (``ModelBatch.attributes``) and its step is the model's own
 (``ModelSlave.model_calls``); anything else goes through its Python ``call()`` and
 ``do_step`` in the same loop. The loop returns to Python at every tick an observer or a
 manipulator is due, on a non-OK status (then ``slave.check`` raises today's error), on a NaN
@@ -32,6 +34,9 @@ from __future__ import annotations
 import ctypes
 import os
 
+#: The layout of the node specs this module gives the C loop (``LAYOUT`` in _tickloop.c).
+LAYOUT = 2
+
 try:
     from . import _tickloop
 except ImportError as missing:  # no compiler at install: the Python loop
@@ -39,6 +44,10 @@ except ImportError as missing:  # no compiler at install: the Python loop
     MISSING = f"the compiled loop is not built ({missing})"
 else:
     MISSING = ""
+    if getattr(_tickloop, "LAYOUT", None) != LAYOUT:  # built from an older source
+        _tickloop = None
+        MISSING = ("the compiled loop was built from an older source (rebuild it: pip "
+                   "install -e . or python setup.py build_ext --inplace)")  # fmt: skip
 
 #: ``python`` forces the Python loop everywhere (every test passes either way).
 ENVIRONMENT = "COSIM_LOOP"
@@ -114,32 +123,51 @@ def _node(node) -> tuple:
     own = getattr(node.slave, "model_calls", None)
     if step is None and callable(own) and getattr(node.do_step, "__self__", None) is node.slave:
         via, (check, model) = "model", own()  # an in-process model: its step called directly
-    real, count = None, 0
-    if node.real_get is not None:
-        real, count = ctypes.addressof(node.real_get.values), node.real_get.n
-        if code(node.real_get.values) != 0:
-            raise Unsupported("a checked get that is not of doubles")
+    hot = [] if node.real_get is None else [(node.real_get, node.real_names)]
+    cold = [] if node.cold_real is None else [(node.cold_real, node.cold_real_names)]
+    hot += [(batch, names) for _values, batch, names in node.float_checks]
+    cold += [(batch, names) for _values, batch, names in node.cold_float_checks]
     sets = [_batch(b, True, last is not None) for b, last in node.set_plan]
-    gets = [_batch(b, False, False) for b in node.gets]
     return (node, node.slave, node.step_function, node.do_step, _VIA[via], fn, component,
-            node.multiple, node.h, _pulls(node), sets, gets, real, count, check, model)  # fmt: skip
+            node.multiple, node.h, _pulls(node), sets, [_batch(b, False, False) for b in
+            node.gets], _checks(hot), check, model, [_batch(b, False, False) for b in
+            node.cold], _checks(cold))  # fmt: skip
+
+
+def _checks(checked) -> list[tuple]:
+    """``(batch, names)`` of the float gets checked for NaN/inf as the C loop takes them."""
+    out = []
+    for batch, names in checked:
+        kind = code(batch.values)
+        if kind not in _FLOAT.values():
+            raise Unsupported("a checked get that is not of floats")
+        out.append((ctypes.addressof(batch.values), kind, batch.n, batch, list(names)))
+    return out
+
+
+#: numpy's type names -> the C loop's type codes (a recorded slice is a numpy view)
+_DTYPES = {"float64": 0, "float32": 1, "int8": 2, "uint8": 3, "int16": 4, "uint16": 5,
+           "int32": 6, "uint32": 7, "int64": 8, "uint64": 9, "bool": 10}  # fmt: skip
 
 
 class CompiledLoop:
     """The ticks of ``algorithm`` (a :class:`GaussSeidel` or :class:`Jacobi`) in C; ``run``
     and ``tick`` as :func:`orchestrator.engine.execution.step_ticks` calls them."""
 
-    def __init__(self, algorithm, watchdog=None):
+    def __init__(self, algorithm, watchdog=None, declared=None):
+        """``declared``: the nodes in declaration order (the order of :meth:`refresh`;
+        default the algorithm's)."""
         from .algorithm import GaussSeidel, Jacobi
 
         if type(algorithm) not in (GaussSeidel, Jacobi):
             raise Unsupported(f"the algorithm {type(algorithm).__name__}")
         self.nodes = list(algorithm.nodes)
         specs = [_node(n) for n in self.nodes]
+        order = [self.nodes.index(n) for n in (declared or self.nodes)]
         start, stop = (None, None) if watchdog is None else (watchdog.start, watchdog.stop)
         self.loop = _tickloop.Loop(specs, type(algorithm) is Jacobi, algorithm.start,
                                    algorithm.step_size, algorithm.ticks, algorithm.tail,
-                                   start, stop)  # fmt: skip
+                                   start, stop, order)  # fmt: skip
         self.revisions = [n.revision for n in self.nodes]
         self.profiling = os.environ.get(PROFILE, "") == "1"
         self.loop.profile(self.profiling)
@@ -156,6 +184,22 @@ class CompiledLoop:
     @property
     def tick(self) -> int:
         return self.loop.tick
+
+    def refresh(self, time: float) -> None:
+        """:func:`orchestrator.engine.node.read_cold` of every node, in C."""
+        self.loop.refresh(time)
+
+    def recorder(self, slices):
+        """``record(row address, time)``: the row of a result block (doubles) filled from
+        the recorded ``slices`` (``(numpy view, first, last)``, :attr:`Plan.slices`), as
+        ``row[first:last] = view`` fills it; None if a view is of no known type."""
+        try:
+            spec = [(view.ctypes.data, _DTYPES[view.dtype.name], last - first, first)
+                    for view, first, last in slices]  # fmt: skip
+        except KeyError:
+            return None
+        self.loop.set_record(spec)
+        return self.loop.record
 
     def profile(self) -> dict:
         """With :data:`PROFILE`: wall seconds in the loop (``run``) and per node in its sets
@@ -180,11 +224,12 @@ def checked(loop: str | None) -> str | None:
     return loop
 
 
-def choose(algorithm, watchdog=None, loop: str | None = None):
+def choose(algorithm, watchdog=None, loop: str | None = None, declared=None):
     """``(runner, description)``: a :class:`CompiledLoop` of ``algorithm`` or None (the
     Python loop), and what ``info["loop"]`` says. ``loop``: ``"python"``, ``"compiled"`` (an
     error where it cannot run) or None (the compiled one where it can, unless the
-    environment variable :data:`ENVIRONMENT` says ``python``)."""
+    environment variable :data:`ENVIRONMENT` says ``python``); ``declared``: the nodes in
+    declaration order."""
     wanted = checked(loop) or (PYTHON if os.environ.get(ENVIRONMENT, "").lower() == PYTHON
                                else None)  # fmt: skip
     if wanted == PYTHON:
@@ -193,7 +238,7 @@ def choose(algorithm, watchdog=None, loop: str | None = None):
     try:
         if _tickloop is None:
             raise Unsupported(MISSING)
-        runner = CompiledLoop(algorithm, watchdog)
+        runner = CompiledLoop(algorithm, watchdog, declared)
     except Unsupported as reason:
         if wanted == COMPILED:
             raise ValueError(f"the compiled loop cannot run this system: {reason}") from None
