@@ -67,13 +67,15 @@ def test_a_system_with_scaled_connections_gives_the_same_bytes_in_both_loops(
 
 
 @needs_loop
-@pytest.mark.parametrize("config", ["configs/paper.yaml", "configs/paper_multirate.yaml"])
-def test_the_mission_gives_the_same_bytes_in_both_loops_and_in_process(config, tmp_path):
+@pytest.mark.parametrize("config, stop", [("configs/paper.yaml", 1.5),
+                                          ("configs/paper_multirate.yaml", 1.5),
+                                          ("configs/paper_rendered.yaml", 0.5)])  # fmt: skip
+def test_the_mission_gives_the_same_bytes_in_both_loops_and_in_process(config, stop, tmp_path):
     """Through the FMUs with each loop, and in process with the compiled loop (the model
     slaves' batches through their attribute dictionaries)."""
-    python, _, compiled, info = _both(lambda: load(config, stop=1.5), tmp_path)
+    python, _, compiled, info = _both(lambda: load(config, stop=stop), tmp_path)
     assert info["loop"] == "compiled (C)" and python == compiled
-    _result, info = simulate(load(config, stop=1.5), out=tmp_path / "in", in_process=True)
+    _result, info = simulate(load(config, stop=stop), out=tmp_path / "in", in_process=True)
     assert info["loop"] == "compiled (C)"
     assert (tmp_path / "in" / "result.csv").read_bytes() == compiled
 
@@ -119,6 +121,40 @@ def test_a_failure_is_the_same_error_at_the_same_tick_in_both_loops(test_fmus, t
     assert seen["python"] == seen["compiled"]
 
 
+def _float32_overflow(c3: str, connected: bool) -> dict:
+    """y32 = (float) x + u32 is inf once x = 1e40 (a finite double): after the first step
+    (x' = gain u, 1e43 * 1e-3). Connected, y32 is a hot get (checked after each step), else a
+    cold one (checked on recorded ticks, every 2 ms here)."""
+    components = {"c": {"fmu": c3, "parameters": {"label": "z", "gain": 1.0},
+                        "start": {"u": 1.0e43}}}  # fmt: skip
+    if connected:
+        components["d"] = {"fmu": c3, "parameters": {"label": "z"}}
+    return {
+        "experiment": {"stop": 0.01},
+        "components": components,
+        "connections": ["c.y32 -> d.u32"] if connected else [],
+        "record": {"interval": 0.002, "variables": ["c.steps"]},
+    }
+
+
+@needs_loop
+@pytest.mark.parametrize("connected, when", [(True, "0.001"), (False, "0.002")])
+def test_a_float32_output_that_overflows_is_the_same_error_in_both_loops(
+    test_fmus, tmp_path, connected, when
+):
+    if "C3Types" not in test_fmus:
+        pytest.skip("no C compiler")
+    seen = {}
+    for loop in ("python", "compiled"):
+        system = load(_float32_overflow(str(test_fmus["C3Types"]), connected))
+        expected = rf"output y32 is inf \(at t = {when} s\)"
+        with pytest.raises(OutputError, match=expected) as raised:
+            simulate(system, out=tmp_path / loop, loop=loop)
+        seen[loop] = (str(raised.value), raised.value.info["ticks_done"],
+                      (tmp_path / loop / "result.csv").read_bytes())  # fmt: skip
+    assert seen["python"] == seen["compiled"]
+
+
 def test_the_python_loop_is_forced_by_the_environment(test_fmus, monkeypatch):
     monkeypatch.setenv(native.ENVIRONMENT, "python")
     _result, info = simulate(load(_chain(test_fmus, "jacobi")))
@@ -142,6 +178,23 @@ def test_what_the_compiled_loop_cannot_move_runs_the_python_loop(test_fmus):
     assert info["loop"].startswith("python (values of C type c_char_p")
     with pytest.raises(SimulationError, match="the compiled loop cannot run this system"):
         simulate(load(data), loop="compiled")
+
+
+_STALE = """
+import sys, types
+sys.modules["orchestrator.engine._tickloop"] = types.ModuleType("_tickloop")  # no LAYOUT
+from orchestrator.engine import native
+print(native._tickloop is None, native.MISSING)
+"""
+
+
+def test_a_build_of_an_older_source_is_not_used():
+    """An extension built before its source changed (a work tree not rebuilt) would take
+    specs of another layout: the Python loop runs instead, and says why."""
+    done = subprocess.run([sys.executable, "-c", _STALE], cwd=ROOT, capture_output=True,
+                          text=True, timeout=120)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.startswith("True the compiled loop was built from an older source")
 
 
 _RUN_JSON = """
