@@ -51,8 +51,13 @@ AREA_RANGE = (0.4, 2.0)
 #: components gave no candidate, the most contrasted first.
 MAX_MODEL_FITS = 3
 #: Allowance of a model fit's side ratio: MODEL_ASPECT + MODEL_ASPECT_PX / image side [px]
-#: (the target's fits: 1.00 to 1.07 at 4 to 17 px; the clutter's rectangles: 1.3 to 1.8).
-MODEL_ASPECT, MODEL_ASPECT_PX = 1.06, 0.5
+#: (the target's fits: 1.00 to 1.07 at 4 to 17 px; the clutter's rectangles: 1.3 to 1.8,
+#: fitted as 1.14 to 1.25 below 9 px), its excess weighed MODEL_ASPECT_WEIGHT times the
+#: component's (a fit to every pixel: half the spread of a covariance's ratio).
+MODEL_ASPECT, MODEL_ASPECT_PX, MODEL_ASPECT_WEIGHT = 1.04, 0.3, 2.0
+#: Smallest expected side [px] for the deeper cuts after a candidate not of the target's
+#: shape (below it a deeper cut of a small rectangle of clutter is as square as the target).
+DEEPER_CUT_SIDE = 10.0
 #: Edge spread [px] of a sharp side (the target's: 0.5 to 0.8 px, unblurred; a dip of the
 #: ground's texture: 1.5 px or more on every side).
 SHARP_SIDE = 1.0
@@ -245,12 +250,14 @@ def score_corners(img, sub, origin, corners, spreads, filled, aspect, side, R_vc
     # the sides' spreads show (a motion M across two sides spreads them by M / sqrt(12))
     image_side = math.sqrt(max(abs(shoelace(raw[:, 0], raw[:, 1])), 1.0))
     allowed = 1.12 + (0.8 + 1.7 * float(spreads.max() - spreads.min())) / image_side
+    excess = max(0.0, aspect - allowed)
     if model_aspect is not None:  # the targets' fits measure 1.00 to 1.07 (4 to 17 px sides)
-        aspect, allowed = model_aspect, MODEL_ASPECT + MODEL_ASPECT_PX / image_side
+        allowed = MODEL_ASPECT + MODEL_ASPECT_PX / image_side
+        excess = MODEL_ASPECT_WEIGHT * max(0.0, model_aspect - allowed)
     terms: dict = {}
     score = model_score(corners, filled, side, R_vc, cam, fill, size_tolerance, uniformity,
                         mag, terms, background - level, float(spreads.mean()), texture,
-                        max(0.0, aspect - allowed))  # fmt: skip
+                        excess)  # fmt: skip
     if trace is not None:
         trace.append(dict(stage="scored", centre=centre, score=score, status=status,
                           spreads=spreads.round(2).tolist(), contrast=background - level,
@@ -372,7 +379,7 @@ def search_region(work, box, full, side, R_vc, cam, lens, code_id, size_toleranc
             if result[3] > MAX_REFIT_SHORTFALL:
                 refit = False  # its corners are not filled: a round object, not a square
                 break
-            if result[0] >= accept or result[4] > SHARP_SIDE:
+            if result[0] >= accept or result[4] > SHARP_SIDE or side < DEEPER_CUT_SIDE:
                 break
             # not the target's shape, with a side as sharp as the target's: a sharp object
             # merged with dark ground, which a deeper cut may split off (a dip of the

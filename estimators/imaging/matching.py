@@ -30,6 +30,12 @@ REFERENCE_CONTRAST = 50.0
 #: of 1.5 px, a motion of 5 px across a side: 1.4 px); a dip of the ground's texture has
 #: edges several pixels wide.
 SHARP_SPREAD = 2.0
+#: Mean edge spread of a sharp target's sides [px] (the pixel's ramp and the noise: 0.5 to
+#: 0.8); beyond it the shape tolerances grow as the spread, at most MAX_SOFT times, for a
+#: candidate whose contrast is at least SOFT_TEXTURE_SIGMAS spreads of the ground's texture.
+SHARP_EDGE = 0.75
+MAX_SOFT = 2.0
+SOFT_TEXTURE_SIGMAS = 5.0
 #: A candidate's contrast below this many spreads of the ground's texture (the depth of its
 #: own dips, measured over the search region) is doubtful: a texture guard that scales with
 #: the texture, one sigma of doubt per spread short of it.
@@ -276,6 +282,11 @@ def model_score(
     # corner errors of ~0.3 px make the sides differ by ~1 px and the angles by ~80/L deg
     # ... and as the noise over the contrast: a faint target's edges are noisier
     faint = min(max(1.0, REFERENCE_CONTRAST / max(abs(contrast), 1.0)), 2.5)
+    # ... and as the edges' measured spread (a blurred corner is rounded over about its
+    # spread), for a candidate that stands SOFT_TEXTURE_SIGMAS above the texture: a dip of the
+    # texture is as soft, but shallow
+    if abs(contrast) >= SOFT_TEXTURE_SIGMAS * max(texture, 1.0):
+        faint *= min(max(1.0, edge_spread / SHARP_EDGE), MAX_SOFT)
     sig_sides = math.hypot(sig_sides, 1.2 * faint / image_side)
     sig_angle = math.hypot(sig_angle, 80.0 * faint / image_side)
     sig_area = math.hypot(0.1, 1.5 * faint / image_side)
