@@ -146,6 +146,25 @@ def is_listed(module: str, original: str, mutated: str, listed: dict) -> str | N
     return None
 
 
+#: run in the module's copy: the diff of each named mutant (what ``mutmut show`` prints), in
+#: one process (a ``mutmut show`` per survivor costs seconds of start-up each)
+DIFFS = """
+import json, sys
+from mutmut.__main__ import find_mutant
+from mutmut.mutation.diff_apply import get_diff_for_mutant
+names = json.loads(sys.stdin.read())
+print(json.dumps({n: get_diff_for_mutant(n, path=find_mutant(n).path) for n in names}))
+"""
+
+
+def survivor_diffs(names: list[str], folder: Path, env: dict) -> dict[str, str]:
+    if not names:
+        return {}
+    done = subprocess.run([sys.executable, "-c", DIFFS], input=json.dumps(names), cwd=folder,
+                          env=env, capture_output=True, text=True, check=True)  # fmt: skip
+    return json.loads(done.stdout)
+
+
 def run_module(module: str, work: Path, build: Path, children: int) -> dict:
     tests = existing(MODULES[module])
     folder = work / module.replace("/", "_").removesuffix(".py")
@@ -178,9 +197,10 @@ def run_module(module: str, work: Path, build: Path, children: int) -> dict:
     statuses = {name: status_by_exit_code[code] for name, code in codes.items()}
     listed = equivalents()
     survivors, equivalent = [], []
-    for name in sorted(n for n, s in statuses.items() if s not in KILLED):
-        diff = subprocess.run(["mutmut", "show", name], cwd=folder, env=env,
-                              capture_output=True, text=True).stdout  # fmt: skip
+    names = sorted(n for n, s in statuses.items() if s not in KILLED)
+    diffs = survivor_diffs(names, folder, env)
+    for name in names:
+        diff = diffs[name]
         original, mutated = changed_lines(diff)
         row = {"name": name, "status": statuses[name], "from": original, "to": mutated}
         why = is_listed(module, original, mutated, listed)
