@@ -77,3 +77,24 @@ fmus/wind.py:
     why: >-
       the cache key only has to differ from every step size at the first step: None and ""
       both do
+  - from: "if amplitude == 0.0 or t < start or t > start + length:"
+    to: "if amplitude == 0.0 or t <= start or t > start + length:"
+    why: &gust_ends >-
+      the 1-cosine pulse is 0 at both of its ends, 0.5 A (1 - cos 0) and 0.5 A (1 - cos 2 pi),
+      math.cos(2 pi) being exactly 1.0: which branch gives the 0 there does not matter
+  - from: "if amplitude == 0.0 or t < start or t > start + length:"
+    to: "if amplitude == 0.0 or t < start or t >= start + length:"
+    why: *gust_ends
+  - from: "n1 = rng.gauss(0.0, 1.0)"
+    to: "n1 = rng.gauss(0.0, )"
+    why: &gauss_default >-
+      random.gauss's sigma defaults to 1.0: the same call
+  - from: "self.x2 = s21 * n1 + s22 * rng.gauss(0.0, 1.0)"
+    to: "self.x2 = s21 * n1 + s22 * rng.gauss(0.0, )"
+    why: *gauss_default
+  - from: "n1 = gauss(0.0, 1.0)"
+    to: "n1 = gauss(0.0, )"
+    why: *gauss_default
+  - from: "self.x2 = phi * (self.x2 + h * x1) + l21 * n1 + l22 * gauss(0.0, 1.0)"
+    to: "self.x2 = phi * (self.x2 + h * x1) + l21 * n1 + l22 * gauss(0.0, )"
+    why: *gauss_default
