@@ -58,3 +58,13 @@ def test_reset_starts_at_the_state_with_a_diagonal_covariance(order):
     assert kf.x == [1.0, -2.0, 3.0][:order]
     expected = np.diag([0.25, 4.0, 9.0][:order])
     assert np.array_equal(np.array(kf.P), expected)
+
+
+@pytest.mark.parametrize("order", [2, 3])
+def test_a_fresh_filter_starts_at_rest_and_certain(order):
+    """Before any reset: x = 0, P = 0, so the first prediction is x = G u, P = Q exactly."""
+    kf = KinematicFilter(order, q=0.7, sigma_u=0.2)
+    kf.predict(1.5, 0.02)
+    _F, G, Q = van_loan(order, 0.02, 0.7, 0.2)
+    assert kf.x == pytest.approx(G * 1.5, rel=1e-12, abs=1e-15)
+    assert np.array(kf.P) == pytest.approx(Q, rel=1e-10, abs=1e-18)

@@ -98,3 +98,28 @@ fmus/wind.py:
   - from: "self.x2 = phi * (self.x2 + h * x1) + l21 * n1 + l22 * gauss(0.0, 1.0)"
     to: "self.x2 = phi * (self.x2 + h * x1) + l21 * n1 + l22 * gauss(0.0, )"
     why: *gauss_default
+estimators/tracking/target_motion.py:
+  - from: "g = input_gain(order, h)"
+    to: "g = input_gain(None, h)"
+    why: &gain_length >-
+      input_gain(None, h) is the whole list (h^2/2, h, 0); only its first ``order`` entries
+      are ever read
+  - from: "self._G = input_gain(self.order, h)"
+    to: "self._G = input_gain(None, h)"
+    why: *gain_length
+  - from: "self._h = math.nan"
+    to: "self._h = None"
+    why: &first_step >-
+      the cache of G and Q only has to differ from every step size before the first
+      prediction (nan and None both do); G and Q are computed there before any use
+  - from: "self._Q: list[list[float]] = []"
+    to: "self._Q: list[list[float]] = None"
+    why: *first_step
+  - from: "self._G: list[float] = []"
+    to: "self._G: list[float] = None"
+    why: *first_step
+  - from: "self._h = h"
+    to: "self._h = None"
+    why: >-
+      the cache is then never hit: G and Q are recomputed every step, to the same values (a
+      cost, not a result)
