@@ -1,7 +1,7 @@
 """Mutation testing (mutmut 3) of the modules whose one-line errors would give wrong science
 or lost data: prints the score per module and the surviving mutants (docs/testing.md).
 
-    python tools/mutation.py                     # every module of MODULES (about an hour)
+    python tools/mutation.py                     # every module of MODULES (hours)
     python tools/mutation.py fmus/kernels/smc.py # one or more of them
     python tools/mutation.py --list              # the modules and the tests run on each
 
@@ -17,7 +17,8 @@ those listed with their reason in tools/mutation_equivalent.yaml (a change that 
 result, e.g. ``dtype=None`` for ``dtype=float`` on floats); the score without that list is
 printed too. ``--report FILE`` writes every count and every survivor as JSON.
 
-Not part of CI's default run: it takes about an hour on two cores (docs/testing.md).
+Not part of CI's default run: it takes 7 to 50 minutes a module on a loaded 2-core machine
+(docs/testing.md, "The last scores").
 """
 
 from __future__ import annotations
