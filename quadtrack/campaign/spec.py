@@ -139,6 +139,19 @@ def format_value(value) -> str:
     return text
 
 
+def command_line_sets(sets, stop: float | None) -> dict:
+    """``{dotted key: value}`` of ``--set`` texts and ``--stop`` (``experiment.stop``)."""
+    fixed = {}
+    for text in sets:
+        key, sep, value = str(text).partition("=")
+        if not sep or "." not in key:
+            raise ConfigError(f"--set {text}: expected comp.var=value")
+        fixed[key.strip()] = parse_value(value.strip())
+    if stop is not None:
+        fixed["experiment.stop"] = stop
+    return fixed
+
+
 def _base_value(system, key: str):
     """``(value, is_integer, problem)`` of ``key`` in the loaded base system; ``problem`` is
     the text of what is wrong with ``key``, or None."""
@@ -175,9 +188,11 @@ def _base_value(system, key: str):
     return value, var.type == "Integer", None
 
 
-def load_campaign(path) -> Campaign:
+def load_campaign(path, sets=(), stop: float | None = None) -> Campaign:
     """Read and check a campaign file; raise :class:`ValidationError` (one line per problem:
-    ``<file>: <key>: <what was expected>``) or :class:`ConfigError`."""
+    ``<file>: <key>: <what was expected>``) or :class:`ConfigError`. ``sets`` (``--set``
+    texts ``comp.var=value``) and ``stop`` (``--stop``) are added to the file's ``set:``
+    (over what it says of the same key), as ``quadtrack run`` adds them to a config."""
     from ..project import load
 
     path = Path(path)
@@ -201,6 +216,7 @@ def load_campaign(path) -> Campaign:
     if not isinstance(fixed, dict):
         problems.add("set", f"expected a mapping of comp.var to values, got {fixed!r}")
         fixed = {}
+    fixed = {**fixed, **command_line_sets(sets, stop)}
     vary = raw.get("vary") or {}
     if not isinstance(vary, dict):
         problems.add("vary", f"expected a mapping of comp.var to draws, got {vary!r}")
@@ -247,7 +263,9 @@ def load_campaign(path) -> Campaign:
     try:
         system = load(base, {str(k): v for k, v in fixed.items()})
     except ValidationError as error:
-        raise ValidationError([f"{source}: set: {p}" for p in error.problems]) from None
+        # a key of the command line's --set is named as such, one of the file's by its file
+        raise ValidationError([p if p.startswith("--set") else f"{source}: set: {p}"
+                               for p in error.problems]) from None  # fmt: skip
     draws = []
     for key, entry in vary.items():
         key = str(key)

@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from .options import count, examples
+from .options import add_overrides, count, examples
 
 
 def cmd_sweep(args) -> int:
+    from ..campaign.spec import load_campaign
     from ..campaign.sweep import sweep
 
     summary = sweep(
-        args.campaign,
+        load_campaign(args.campaign, args.set, args.stop),
         out=args.out,
         workers=args.workers,
         scheduler=args.scheduler,
@@ -30,7 +31,9 @@ def add_commands(sub) -> None:
         "sweep", help="run a Monte Carlo / parameter campaign on Dask",
         epilog=examples("quadtrack sweep configs/campaign_uncertainty.yaml --workers 4",
                         "quadtrack sweep configs/campaign_uncertainty.yaml --runs 10 "
-                        "--in-process --workers 0"),
+                        "--in-process --workers 0",
+                        "quadtrack sweep configs/campaign_uncertainty.yaml --stop 60 "
+                        "--set mission.figures=false --out runs/short"),
     )  # fmt: skip
     sweep.add_argument("campaign", help="campaign YAML (docs/campaigns.md)")
     sweep.add_argument(
@@ -41,6 +44,7 @@ def add_commands(sub) -> None:
     sweep.add_argument(
         "--runs", type=count(1), default=None, help="only the first N runs of the spec"
     )
+    add_overrides(sweep, "override experiment.stop [s] of every run")
     sweep.add_argument("--save-runs", action="store_true", help="write each run's result folder")
     sweep.add_argument(
         "--in-process",

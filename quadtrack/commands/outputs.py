@@ -28,12 +28,24 @@ def cmd_compare(args) -> int:
         return 0
     labels = list(metrics)
     names = [k for k in metrics[labels[0]] if k != "phases"]
+    names += [k for label in labels[1:] for k in metrics[label] if k not in names + ["phases"]]
     print(f"{'metric':36s}" + "".join(f"{label:>22s}" for label in labels))
     for name in names:
-        cells = "".join(f"{metrics[label][name]:22.5g}" for label in labels)
+        cells = "".join(_cell(metrics[label].get(name, float("nan"))) for label in labels)
         print(f"{name:36s}{cells}")
-    print(f"figure: {figure}")
+    if figure is None:
+        print("figure: none (fewer than two of the runs have a result.csv; the others' "
+              "metrics are their metrics.json)")  # fmt: skip
+    else:
+        print(f"figure: {figure}")
     return 0
+
+
+def _cell(value) -> str:
+    """A metric in the table: numbers as 5 significant digits, anything else as written."""
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        return f"{value:22.5g}"
+    return f"{str(value)[:21]:>22s}"
 
 
 def cmd_animate(args) -> int:
@@ -55,7 +67,8 @@ def add_commands(sub) -> None:
 
     compare = sub.add_parser(
         "compare", help="overlay runs and print their metrics side by side",
-        epilog=examples("quadtrack compare runs/paper runs/paper_pid --out runs/cmp"),
+        epilog=examples("quadtrack compare runs/paper runs/paper_pid --out runs/cmp",
+                        "quadtrack compare runs/paper results/paper results/paper_pid"),
     )  # fmt: skip
     compare.add_argument("dirs", nargs="+", help="folders written by quadtrack run")
     compare.add_argument("--out", default=None, help="folder for compare.png (default: "

@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+from orchestrator.engine.formats import FORMATS
 from orchestrator.errors import CosimError
 
 from .options import (
@@ -93,9 +94,15 @@ def pacing_line(summary: dict) -> str:
 
 
 def cmd_run(args) -> int:
+    from orchestrator.engine.formats import check_formats
+
     from ..project import load
 
-    system = load(args.config, args.set, args.fmi, stop=args.stop)
+    check_formats(args.format)  # a missing package is said now, not after the run
+    sets = list(args.set)
+    if args.record:
+        sets.append(record_override(args, load))
+    system = load(args.config, sets, args.fmi, stop=args.stop)
     out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
     exp = system.experiment
     manipulators, observers = [], []
@@ -124,10 +131,24 @@ def cmd_run(args) -> int:
             manipulators.append(pacer)
         if live is not None:
             observers.append(live.feed(pacer))
-        return _run(system, out, terminal, observers, manipulators, args.quiet)
+        return _run(system, out, terminal, observers, manipulators, args.quiet, args.format)
     finally:
         if live is not None:
             live.close()
+
+
+def record_override(args, load) -> str:
+    """The ``--set record.variables=[...]`` of ``--record`` patterns; a config with a
+    mission also records the columns its metrics and figures read."""
+    import json
+
+    patterns = list(dict.fromkeys(args.record))
+    spec = load(args.config, args.set, args.fmi, stop=args.stop).sections.get("mission")
+    if spec is not None:
+        from ..mission.outputs import SECTION
+
+        patterns += [c for c in SECTION.columns(spec) if c not in patterns]
+    return f"record.variables={json.dumps(patterns)}"
 
 
 def loaded_lines(system, config, out: Path, verbose: int) -> list[str]:
@@ -147,7 +168,8 @@ def loaded_lines(system, config, out: Path, verbose: int) -> list[str]:
     return lines
 
 
-def _run(system, out: Path, terminal: Terminal, observers, manipulators, quiet: bool) -> int:
+def _run(system, out: Path, terminal: Terminal, observers, manipulators, quiet: bool,
+         formats=()) -> int:  # fmt: skip
     from orchestrator.engine.pacing import RealTime
 
     from ..project import simulate
@@ -184,6 +206,11 @@ def _run(system, out: Path, terminal: Terminal, observers, manipulators, quiet: 
         raise
     terminal.close()
     _notes(info.get("outputs"), system, out)
+    from orchestrator.engine.formats import write_formats
+
+    for path in write_formats(out / "result.csv", formats):
+        if not quiet:
+            print(f"{path}: written", file=sys.stderr)
     if not quiet:
         _pacing(info, quiet)
         rtf = info.get("real_time_factor") or 0.0
@@ -227,6 +254,7 @@ def add_commands(sub) -> None:
         epilog=examples("quadtrack run configs/paper.yaml",
                         "quadtrack run configs/paper.yaml --stop 30 --set uav.m=0.7 --out runs/m07",
                         "quadtrack run configs/paper.yaml --realtime --live",
+                        "quadtrack run configs/paper.yaml --record 'uav.*' --format mat",
                         "quadtrack run paper.ssp -v"),
     )  # fmt: skip
     run.add_argument("config", help="YAML config (docs/config.md) or an .ssp")
@@ -240,6 +268,16 @@ def add_commands(sub) -> None:
     run.add_argument(
         "--live", type=port, nargs="?", const=DEFAULT_PORT, default=None, metavar="PORT",
         help=f"serve a live view of the run (default port {DEFAULT_PORT}; 0: any free port)",
+    )  # fmt: skip
+    run.add_argument(
+        "--record", action="append", default=[], metavar="PATTERN",
+        help="record only these variables (comp.var globs, repeatable; a mission's own "
+        "columns are kept): record.variables of the config",
+    )  # fmt: skip
+    run.add_argument(
+        "--format", action="append", default=[], choices=sorted(FORMATS), metavar="FORMAT",
+        help="also write the result as result.mat (MATLAB) or result.parquet (repeatable; "
+        "result.csv is always written)",
     )  # fmt: skip
     add_host_option(run)
     add_fmi_option(run)

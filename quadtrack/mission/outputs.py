@@ -130,23 +130,60 @@ def plot_run(folder: str | Path) -> Path:
 
 def compare_runs(folders, out=None):
     """Overlay the runs of ``folders``; returns ``(metrics by label, figure path)`` (no
-    metrics, and the plain time series overlaid, when a run has no mission)."""
+    metrics, and the plain time series overlaid, when a run has no mission). A folder with
+    ``metrics.json`` but no ``result.csv`` (the committed references of ``results/``) gives
+    its metrics as written; the figure overlays the runs that have a result (None when fewer
+    than two have one)."""
     from orchestrator.plots import time_series
 
     from .figures import compare_figure
 
-    runs, specs = {}, {}
-    for folder in folders:
-        label = Path(folder).name
+    runs, specs, written = {}, {}, {}
+    labels = run_labels(folders)
+    for folder, label in zip(folders, labels):
+        folder = Path(folder)
+        if not (folder / "result.csv").is_file() and (folder / "metrics.json").is_file():
+            written[label] = read_metrics(folder / "metrics.json")
+            continue
         runs[label], specs[label] = load_run(folder)
     first = Path(folders[0])
-    out = Path(out) if out else first.parent / ("compare_" + "_vs_".join(runs))
+    names = "_vs_".join(Path(f).name for f in folders)
+    out = Path(out) if out else first.parent / f"compare_{names}"
     out.mkdir(parents=True, exist_ok=True)
     if any(spec is None for spec in specs.values()):
+        if written:
+            raise ConfigError(f"{next(iter(written))}: a mission's metrics.json, and "
+                              f"{next(k for k, v in specs.items() if v is None)} has no mission: "
+                              "expected runs of one kind")  # fmt: skip
         return {}, time_series(runs, out / "compare.png")
     with _MissingColumns(folders[0]):
-        metrics = {label: mission_metrics(runs[label], specs[label]) for label in runs}
-        return metrics, compare_figure(runs, out / "compare.png", specs[label])
+        computed = {label: mission_metrics(runs[label], specs[label]) for label in runs}
+        spec = next(iter(specs.values()), None)
+        figure = compare_figure(runs, out / "compare.png", spec) if len(runs) > 1 else None
+    metrics = {label: {**computed, **written}[label] for label in labels}
+    return metrics, figure
+
+
+def run_labels(folders) -> list[str]:
+    """Each folder's name, or its last two parts where names repeat (runs/paper and
+    results/paper), or its whole path."""
+    paths = [Path(f) for f in folders]
+    for parts in (1, 2):
+        labels = ["/".join(p.parts[-parts:]) for p in paths]
+        if len(set(labels)) == len(labels):
+            return labels
+    return [str(p) for p in paths]
+
+
+def read_metrics(path: Path) -> dict:
+    """A run's ``metrics.json`` (its nulls, the metrics that did not apply, as NaN)."""
+    try:
+        metrics = json.loads(path.read_text())
+    except (OSError, ValueError) as error:
+        raise ConfigError(f"{path}: not a readable metrics.json ({one_line(error)})") from None
+    if not isinstance(metrics, dict):
+        raise ConfigError(f"{path}: expected a mapping of metric names to values")
+    return {k: float("nan") if v is None else v for k, v in metrics.items()}
 
 
 def animate_run(folder: str | Path, out=None, fps: int = 10, speed: float = 4.0) -> Path:
