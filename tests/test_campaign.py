@@ -73,7 +73,7 @@ def test_runs_derive_from_campaign_seed_and_index(tmp_path):
 
 @pytest.mark.parametrize("value", [6e-05, 0.7475, 1e-7, 3, True, 1.5e20, -2.5e-12])
 def test_set_text_reads_back_exactly(value):
-    from orchestrator.config.loader import parse_value
+    from orchestrator.config.yaml_text import parse_value
 
     assert parse_value(format_value(value)) == value
 
@@ -217,3 +217,40 @@ def test_cli_sweep(tmp_path, capsys):
     assert "2 runs (ok 2" in capsys.readouterr().out
     assert main(["sweep", str(write_spec(tmp_path, seeds="never")), "--workers", "0"]) == 2
     assert "seeds: expected one of random, base" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("kind", ["Binary", "Clock"])
+def test_a_binary_or_a_clock_cannot_be_varied(kind):
+    """No value can be drawn for an FMI 3.0 Binary or Clock: refused at load, by name."""
+    from types import SimpleNamespace
+
+    from orchestrator.structure import Variable
+    from quadtrack.campaign.spec import _base_value
+
+    var = Variable("c", "v", kind, "input", "discrete", 1)
+    comp = SimpleNamespace(name="c", variables={"v": var}, values=())
+    system = SimpleNamespace(components=[comp], component=lambda name: comp)
+    value, integer, problem = _base_value(system, "c.v")
+    assert problem == f"expected a variable a value can be drawn for, c.v is a {kind}"
+    var = Variable("c", "v", "Float64", "input", "continuous", 1)
+    comp.variables["v"] = var
+    comp.description = SimpleNamespace(modelVariables=[SimpleNamespace(name="v", start="0.5")])
+    assert _base_value(system, "c.v")[2] is None
+
+
+def test_a_second_sweep_into_a_busy_folder_is_refused(tmp_path, capsys):
+    """Two sweeps into one --out would both run and store every run twice: the second is
+    refused in one line (exit 2) and writes nothing."""
+    from orchestrator.simulation import folder_lock
+
+    campaign = tmp_path / "c.yml"
+    paper = Path(__file__).resolve().parents[1] / "configs" / "paper.yaml"
+    campaign.write_text(f"base: {paper}\nruns: 1\n")
+    out = tmp_path / "out"
+    with folder_lock(out):  # the first sweep holds it (flock: per open file, also in-process)
+        status = main(["sweep", str(campaign), "--workers", "0", "--out", str(out)])
+        assert status == 2
+        err = capsys.readouterr().err
+        assert err.strip() == f"error: {out}: another run is writing to this folder (pid " \
+            f"{__import__('os').getpid()})"  # fmt: skip
+        assert sorted(p.name for p in out.iterdir()) == [".lock"]
