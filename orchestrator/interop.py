@@ -68,6 +68,13 @@ def refuse_fmi3(tool: str, path: str | Path) -> str | None:
             "take FMI 3.0)")  # fmt: skip
 
 
+def _quiet_libcosim() -> None:
+    """libcosim's warnings only: at its default level it logs every FMI call (debug)."""
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.WARNING)
+
+
 def _ns(seconds: float) -> int:
     return int(round(seconds * NS_PER_S))
 
@@ -126,6 +133,8 @@ def libcosim_ssp(ssp: str | Path, stop: float, names: list[str], every: int = 1)
 
     from .ssp.reader import read_ssp
 
+    _quiet_libcosim()
+
     step = read_ssp(ssp)["experiment"].get("step", 1e-3)  # only the XML: no FMU is loaded
     execution = CosimExecution.from_ssp_file(str(Path(ssp).resolve()))
     observer = CosimObserver.create_last_value()
@@ -182,6 +191,7 @@ def libcosim_fmu(fmu: str | Path, table: dict) -> dict:
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
 
+    _quiet_libcosim()
     step = table["step"]
     execution = CosimExecution.from_step_size(_ns(step))
     index = execution.add_local_slave(CosimLocalSlave(str(Path(fmu).resolve()), "fmu"))
@@ -269,20 +279,24 @@ def fmpy_fmu(fmu: str | Path, table: dict) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m orchestrator.interop", description=__doc__)
-    sub = parser.add_subparsers(dest="tool", required=True)
-    for name in ("libcosim-ssp", "ecos-ssp"):
-        ssp = sub.add_parser(name)
-        ssp.add_argument("ssp")
-        ssp.add_argument("--stop", type=float, required=True)
-        ssp.add_argument("--every", type=int, default=1)
-        ssp.add_argument("--var", action="append", default=[])
-        ssp.add_argument("--out", required=True)
-    for tool in ("libcosim-fmu", "fmpy-fmu"):
-        p = sub.add_parser(tool)
-        p.add_argument("fmu")
-        p.add_argument("--inputs", required=True, help="input table (JSON)")
-        p.add_argument("--out", required=True)
+    raw = argparse.RawDescriptionHelpFormatter  # the examples above, line by line
+    parser = argparse.ArgumentParser(prog="python -m orchestrator.interop", description=__doc__,
+                                     formatter_class=raw)  # fmt: skip
+    sub = parser.add_subparsers(dest="tool", required=True, metavar="TOOL")
+    for name, tool in (("libcosim-ssp", "libcosim (FMI 2.0 only)"), ("ecos-ssp", "ecos")):
+        ssp = sub.add_parser(name, help=f"run an SSP archive in {tool}")
+        ssp.add_argument("ssp", help="the .ssp archive (quadtrack export-ssp writes one)")
+        ssp.add_argument("--stop", type=float, required=True, help="stop time [s]")
+        ssp.add_argument("--every", type=int, default=1, help="sample every N base steps "
+                         "(default 1)")  # fmt: skip
+        ssp.add_argument("--var", action="append", default=[], metavar="COMP.VAR",
+                         help="a variable to sample (repeatable)")  # fmt: skip
+        ssp.add_argument("--out", required=True, help="the result (JSON) to write")
+    for name, tool in (("libcosim-fmu", "libcosim (FMI 2.0 only)"), ("fmpy-fmu", "fmpy")):
+        p = sub.add_parser(name, help=f"run one FMU alone in {tool} with an input table")
+        p.add_argument("fmu", help="the .fmu")
+        p.add_argument("--inputs", required=True, help="input table (JSON, see above)")
+        p.add_argument("--out", required=True, help="the result (JSON) to write")
     args = parser.parse_args(argv)
     path = args.ssp if args.tool in ("libcosim-ssp", "ecos-ssp") else args.fmu
     try:  # every failure one line on stderr, exit status 1 (no traceback)

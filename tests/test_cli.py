@@ -247,3 +247,31 @@ def test_a_missing_format_package_is_one_line_naming_the_extra(test_fmus, tmp_pa
     assert ended.value.code == 2
     (line,) = capsys.readouterr().err.splitlines()
     assert line.startswith("error: quadtrack run: argument --format: invalid choice: 'xlsx'")
+
+
+def test_an_fmi3_fmu_with_array_variables_is_refused_at_load_in_one_line(test_fmus, tmp_path):
+    """C3Types with its input u made a 3-vector (<Dimension start="3"/>): run and info say
+    so in one line, exit 2, before anything is instantiated."""
+    import zipfile
+
+    if "C3Types" not in test_fmus:
+        pytest.skip("no C compiler: the C test FMUs are not built")
+    arrays = tmp_path / "Arrays.fmu"
+    with zipfile.ZipFile(test_fmus["C3Types"]) as source, zipfile.ZipFile(arrays, "w") as out:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                old = b'<Float64 name="u" valueReference="1" causality="input" start="0"/>'
+                assert old in data
+                data = data.replace(old, old[:-2] + b'><Dimension start="3"/></Float64>')
+            out.writestr(item, data)
+    config = tmp_path / "arrays.yaml"
+    config.write_text(f"experiment: {{stop: 0.01}}\ncomponents:\n  a: {{fmu: {arrays}}}\n")
+    expected = (f"{arrays}: array variables u (FMI 3.0 <Dimension>): the master runs FMUs "
+                "of scalar variables only")  # fmt: skip
+    done = quadtrack("run", str(config), "--out", str(tmp_path / "out"))
+    assert done.returncode == 2
+    assert done.stderr.splitlines() == [f"error: {config}: components.a.fmu: {expected}"]
+    assert not (tmp_path / "out" / "result.csv").exists()
+    done = quadtrack("info", str(arrays))
+    assert done.returncode == 2 and done.stderr.splitlines() == [f"error: {expected}"]

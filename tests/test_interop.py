@@ -20,7 +20,10 @@ from quadtrack import run, simulate_single
 from quadtrack.project import export_ssp
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER = ROOT / "configs" / "paper.yaml"
+#: The paper's system at one rate: libcosim hands values between components of different
+#: rates otherwise than the master (docs/interop.md, "Multi-rate"), and paper.yaml's
+#: altimeter runs at 100 Hz (multiple: 10); paper_ideal.yaml has the same FMUs at 1 kHz.
+PAPER = ROOT / "configs" / "paper_ideal.yaml"
 
 try:
     import libcosimpy  # noqa: F401
@@ -325,3 +328,79 @@ def test_libcosim_refuses_an_fmi3_fmu_or_ssp_in_one_line(tmp_path):
         assert named in lines[0] and "libcosim runs FMI 1.0 and 2.0 FMUs only" in lines[0]
     assert refuse_fmi3("libcosim-ssp", export_ssp(PAPER, tmp_path / "paper2.ssp")) is None
     assert refuse_fmi3("ecos-ssp", ssp) is None
+
+
+# -- the recipes of docs/interop.md, run as written ------------------------------------------
+
+
+def doc_block(marker_text: str, language: str) -> str:
+    """The first ``language`` fenced block of docs/interop.md after ``marker_text``."""
+    text = (ROOT / "docs" / "interop.md").read_text()
+    after = text[text.index(marker_text):]
+    start = after.index(f"```{language}\n") + len(language) + 4
+    return after[start:after.index("```", start)]
+
+
+def python3_first(tmp_path) -> dict:
+    """An environment whose ``python3`` is this interpreter (the recipes call python3)."""
+    import os
+
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "python3").symlink_to(sys.executable)
+    return {**os.environ, "PATH": f"{bin_dir}:{os.environ['PATH']}", "PYTHONPATH": str(ROOT)}
+
+
+@pytest.mark.skipif(not HAVE_ECOS, reason="ecospy cannot be loaded (apt-get install libtbb12)")
+def test_the_ecos_command_line_of_the_docs_runs_the_exported_system(tmp_path):
+    """docs/interop.md's ecos recipe (the loader, LD_PRELOAD, PYTHONHOME), 0.05 s of the
+    exported paper system: exit 0, every row, the UAV where quadtrack run (Jacobi) has it."""
+    script = doc_block("<!-- the ecos command line", "sh")
+    script = script.replace("--stopTime 3", "--stopTime 0.05")
+    assert "--stopTime 0.05" in script
+    ssp = export_ssp(PAPER, tmp_path / "paper.ssp", stop=0.05, algorithm="jacobi")
+    done = subprocess.run(["bash", "-e", "-c", script], cwd=tmp_path, env=python3_first(tmp_path),
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:] + done.stdout[-2000:]
+    lines = (tmp_path / "paper.csv").read_text().splitlines()
+    header = [cell.strip() for cell in lines[0].split(",")]
+    rows = [[float(cell) for cell in line.split(",")] for line in lines[1:]]
+    ours = run(ssp)
+    assert len(rows) == 50  # ecos logs 0 to 0.049 s, each row the state at its time
+    ecos_z = {round(row[header.index("time")], 9): row[header.index("uav::z[REAL]")]
+              for row in rows}  # fmt: skip
+    compared = [(t, z) for t, z in zip(ours["time"], ours["uav.z"]) if round(t, 9) in ecos_z]
+    assert len(compared) == 5  # 0 to 0.04 s, recorded every 0.01 s
+    for t, z in compared:  # ecos prints 6 significant digits
+        assert abs(ecos_z[round(t, 9)] - z) <= 5e-7, (t, ecos_z[round(t, 9)], z)
+    assert ours["uav.z"][4] < 0.094  # it moved (falls before the rotors spin up): not rests
+
+
+@needs_libcosim
+def test_the_libcosim_snippet_of_the_docs_is_quiet_and_reads_by_value_reference(tmp_path):
+    """docs/interop.md's libcosim block as written: one line, the UAV's position after 1 s
+    as quadtrack run (Jacobi) has it to the printed millimetre."""
+    export_ssp(PAPER, tmp_path / "paper.ssp", stop=1.0, algorithm="jacobi")
+    done = subprocess.run([sys.executable, "-c", doc_block("## Running in libcosim", "python")],
+                          cwd=tmp_path, env=python3_first(tmp_path), capture_output=True,
+                          text=True, timeout=600)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    ours = run(tmp_path / "paper.ssp")
+    x, y, z = (ours[f"uav.{n}"][-1] for n in "xyz")
+    assert done.stdout.splitlines() == [f"t = 1 s: uav at ({x:.3f}, {y:.3f}, {z:.3f}) m"]
+    assert done.stderr == ""
+
+
+def test_the_interop_help_keeps_its_examples_line_by_line():
+    done = subprocess.run([sys.executable, "-m", "orchestrator.interop", "--help"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert done.returncode == 0
+    import orchestrator.interop
+
+    lines = done.stdout.splitlines()
+    written = [line for line in orchestrator.interop.__doc__.splitlines() if "--out" in line]
+    assert len(written) == 4
+    for line in written:  # each example line as the docstring has it, not run together
+        assert line.replace("\\\\", "\\") in lines, line
+    for tool in ("libcosim-ssp", "ecos-ssp", "libcosim-fmu", "fmpy-fmu"):
+        assert any(line.split()[:1] == [tool] for line in lines), tool

@@ -25,13 +25,10 @@ FORMATS = {
     "mat": ("result.mat", "scipy.io", "scipy"),
     "parquet": ("result.parquet", "pyarrow.parquet", "pyarrow"),
 }
-#: The extra of the distribution that installs every format's package.
-EXTRA = "quadtrack[formats]"
-
-
-def check_formats(formats) -> None:
+def check_formats(formats, install: str | None = None) -> None:
     """Raise a one-line :class:`ConfigError` for an unknown format or one whose package is
-    missing, before anything runs."""
+    missing, before anything runs; ``install``: what the application's users install to
+    have them all (an extra of its distribution), named in that error."""
     import importlib
 
     for name in formats:
@@ -43,17 +40,20 @@ def check_formats(formats) -> None:
         try:
             importlib.import_module(module)
         except ImportError:
-            hint = f"pip install '{EXTRA}' (or pip install {package})"
+            hint = f"pip install {package}"
+            if install is not None:
+                hint = f"pip install '{install}' (or {hint})"
             raise ConfigError(f"--format {name} needs {package}, which is not installed: "
                               f"{hint}") from None  # fmt: skip
 
 
-def write_formats(csv_path: str | Path, formats) -> list[Path]:
-    """Write ``csv_path``'s result in each of ``formats`` beside it; returns the files."""
+def write_formats(csv_path: str | Path, formats, install: str | None = None) -> list[Path]:
+    """Write ``csv_path``'s result in each of ``formats`` beside it; returns the files
+    (``install``: as for :func:`check_formats`)."""
     from fmpy.util import read_csv
 
     csv_path = Path(csv_path)
-    check_formats(formats)
+    check_formats(formats, install)
     wanted = [name for name in dict.fromkeys(formats) if name != "csv"]
     if not wanted:
         return []

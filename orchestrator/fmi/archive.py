@@ -200,6 +200,7 @@ def _read_description(path: Path, folder: Path):
     if description.coSimulation is None:
         raise FmuError(f"{path}: not a co-simulation FMU (expected FMI {EXPECTED} co-simulation)")
     _check_references(path, description)
+    _refuse_arrays(path, description)
     identifier = description.coSimulation.modelIdentifier
     platform = platform_tuple if description.fmiVersion.startswith("3") else fmpy_platform
     binary = folder / "binaries" / platform / (identifier + sharedLibraryExtension)
@@ -228,6 +229,17 @@ def _fmi_version(xml: Path) -> str | None:
     except ElementTree.ParseError:
         return None
     return None
+
+
+def _refuse_arrays(path: Path, description) -> None:
+    """FMI 3.0 array variables (``<Dimension>``) are refused: the master gets, sets,
+    connects and records one value per variable (an array's values would be read as its
+    first one, and the FMU refuses a get of fewer values than its size)."""
+    arrays = [v.name for v in description.modelVariables if getattr(v, "dimensions", None)]
+    if arrays:
+        shown = ", ".join(arrays[:5]) + (f" and {len(arrays) - 5} more" if len(arrays) > 5 else "")
+        raise FmuError(f"{path}: array variables {shown} (FMI 3.0 <Dimension>): the master "
+                       "runs FMUs of scalar variables only")  # fmt: skip
 
 
 def _check_references(path: Path, description) -> None:

@@ -26,6 +26,8 @@ from .options import (
     positive,
 )
 
+#: What installs the packages of every ``--format`` (pyproject.toml's extra).
+FORMATS_EXTRA = "quadtrack[formats]"
 #: Wall seconds between two lines saying that a paced run is behind.
 BEHIND_LINES = 5.0
 #: Simulated seconds of rows a paced run streams to result.csv at once.
@@ -107,7 +109,7 @@ def cmd_run(args) -> int:
 
     from ..project import load
 
-    check_formats(args.format)  # a missing package is said now, not after the run
+    check_formats(args.format, FORMATS_EXTRA)  # a missing package is said now, not after
     sets = list(args.set)
     if args.record:
         sets.append(record_override(args, load))
@@ -217,7 +219,7 @@ def _run(system, out: Path, terminal: Terminal, observers, manipulators, quiet: 
     _notes(info.get("outputs"), system, out)
     from orchestrator.engine.formats import write_formats
 
-    for path in write_formats(out / "result.csv", formats):
+    for path in write_formats(out / "result.csv", formats, FORMATS_EXTRA):
         if not quiet:
             print(f"{path}: written", file=sys.stderr)
     if not quiet:
