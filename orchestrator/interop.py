@@ -285,7 +285,7 @@ def main(argv: list[str] | None = None) -> int:
     sub = parser.add_subparsers(dest="tool", required=True, metavar="TOOL")
     for name, tool in (("libcosim-ssp", "libcosim (FMI 2.0 only)"), ("ecos-ssp", "ecos")):
         ssp = sub.add_parser(name, help=f"run an SSP archive in {tool}")
-        ssp.add_argument("ssp", help="the .ssp archive (quadtrack export-ssp writes one)")
+        ssp.add_argument("ssp", help="the .ssp archive")
         ssp.add_argument("--stop", type=float, required=True, help="stop time [s]")
         ssp.add_argument("--every", type=int, default=1, help="sample every N base steps "
                          "(default 1)")  # fmt: skip

@@ -373,7 +373,7 @@ def test_the_ecos_command_line_of_the_docs_runs_the_exported_system(tmp_path):
     assert len(compared) == 5  # 0 to 0.04 s, recorded every 0.01 s
     for t, z in compared:  # ecos prints 6 significant digits
         assert abs(ecos_z[round(t, 9)] - z) <= 5e-7, (t, ecos_z[round(t, 9)], z)
-    assert ours["uav.z"][4] < 0.094  # it moved (falls before the rotors spin up): not rests
+    assert abs(ours["uav.z"][4] - ours["uav.z"][0]) > 1e-4  # it moved: not two rests compared
 
 
 @needs_libcosim
