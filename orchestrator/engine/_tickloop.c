@@ -4,7 +4,8 @@
  * orchestrator/engine/algorithm.py reads on every tick (orchestrator/engine/native.py
  * makes it from the nodes): the pulls (element addresses and type codes, with factor and
  * offset), the batched sets (the discrete ones made only when a value changed), the raw
- * doStep, the hot gets and the 64-bit float get summed for the NaN/inf check. A batch or
+ * doStep, the hot gets and the float gets summed for the NaN/inf check (the cold gets and
+ * their check on recorded ticks: Loop.refresh; a result row: Loop.record). A batch or
  * step of an FMU is one call through the FMU's C function pointer (taken from fmpy's
  * ctypes functions); an in-process model's batches go straight through the model's
  * __dict__ and its step through the model's own step (and input check); anything else
@@ -33,6 +34,10 @@ typedef int (*fmi2_batch_t)(void *, const unsigned int *, size_t, void *);
 typedef int (*fmi3_step_t)(void *, double, double, bool, bool *, bool *, bool *, double *);
 typedef int (*fmi3_batch_t)(void *, const unsigned int *, size_t, void *, size_t);
 
+/* The layout of the node specs Loop takes (orchestrator/engine/native.py: LAYOUT): raised
+ * with every change of parse_node, parse_batches or parse_checks. */
+#define LAYOUT 2
+
 enum { VIA_PYTHON = 0, VIA_DICT = 1, VIA_FMI2 = 2, VIA_FMI3 = 3, VIA_MODEL = 4 };
 /* element types (orchestrator/engine/native.py: CODES) */
 enum { T_F64, T_F32, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_I64, T_U64, T_BOOL };
@@ -58,6 +63,15 @@ typedef struct {
     double factor, offset;
 } Pull;
 
+/* a float get checked for NaN/inf: its values summed (as doubles, as Python's sum does),
+ * and on a non-finite sum node.check_finite(time, batch, names) names the variable */
+typedef struct {
+    const char *values;
+    int code; /* T_F64 or T_F32 */
+    Py_ssize_t count;
+    PyObject *batch, *names;
+} Check;
+
 typedef struct {
     PyObject *node, *slave, *step_function, *do_step, *h_obj;
     PyObject *check_inputs, *model_step; /* VIA_MODEL: the model's own calls */
@@ -69,16 +83,30 @@ typedef struct {
     Py_ssize_t npulls;
     Batch *sets, *gets;
     Py_ssize_t nsets, ngets;
-    const double *real;
-    Py_ssize_t nreal;
-    int stepped;
+    Check *checks;         /* the hot float gets summed for the NaN/inf check */
+    Py_ssize_t nchecks;
+    Batch *cold;           /* the gets read on recorded ticks only (Loop.refresh) */
+    Py_ssize_t ncold;
+    Check *cold_checks;    /* the cold float gets, checked there */
+    Py_ssize_t ncold_checks;
+    int stepped, fresh;
     long long ns_set, ns_step, ns_get, steps; /* with profiling: wall ns in each part */
 } Node;
+
+/* one recorded slice: count values from src into the row's columns first.. */
+typedef struct {
+    const char *src;
+    int code;
+    Py_ssize_t count, first;
+} Slice;
 
 typedef struct {
     PyObject_HEAD
     Node *nodes;
     Py_ssize_t n;
+    Py_ssize_t *order; /* the nodes in declaration order (refresh) */
+    Slice *slices;
+    Py_ssize_t nslices;
     int jacobi;
     double start, step;
     long long ticks, tail, tick;
@@ -352,7 +380,7 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
         Py_BEGIN_ALLOW_THREADS
         status = ((fmi2_step_t)node->step_fn)(node->component, t, node->h, 1);
         Py_END_ALLOW_THREADS
-        node->stepped = 1;
+        node->stepped = node->fresh = 1;
         if (PyErr_CheckSignals() < 0)
             return -1;
     } else if (node->via == VIA_FMI3) {
@@ -362,14 +390,14 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
         status = ((fmi3_step_t)node->step_fn)(node->component, t, node->h, true, &event,
                                               &terminate, &early, &last);
         Py_END_ALLOW_THREADS
-        node->stepped = 1;
+        node->stepped = node->fresh = 1;
         if (terminate && PyObject_SetAttr(node->slave, s_terminate, Py_True) < 0)
             return -1;
         if (PyErr_CheckSignals() < 0)
             return -1;
     } else if (node->via == VIA_MODEL) {
         status = model_step(node, t);
-        node->stepped = 1;
+        node->stepped = node->fresh = 1;
         if (status < 0)
             return -1;
     } else {
@@ -378,7 +406,7 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
             return -1;
         status = status_of(PyObject_Vectorcall(node->do_step, args, 2, NULL));
         Py_DECREF(args[0]);
-        node->stepped = 1;
+        node->stepped = node->fresh = 1;
         if (status < 0)
             return -1;
     }
@@ -388,6 +416,34 @@ static int set_and_step(Loop *self, Py_ssize_t index, double t)
     }
     if (status > 1)
         return fail(node, node->step_function, status, t);
+    return 0;
+}
+
+/* The NaN/inf check of ``checks`` (node.check_finite raises, naming the first non-finite
+ * value, at ``time``); -1 with that exception. */
+static int check_all(Node *node, const Check *checks, Py_ssize_t n, double time)
+{
+    Py_ssize_t c, i;
+    for (c = 0; c < n; c++) {
+        const Check *check = &checks[c];
+        double total = 0.0;
+        if (check->code == T_F64)
+            for (i = 0; i < check->count; i++)
+                total += ((const double *)check->values)[i];
+        else
+            for (i = 0; i < check->count; i++)
+                total += (double)((const float *)check->values)[i];
+        if (total - total != 0.0) { /* NaN or infinity somewhere: named by the node */
+            PyObject *w = PyFloat_FromDouble(time), *r = NULL;
+            if (w != NULL)
+                r = PyObject_CallMethodObjArgs(node->node, s_check_finite, w, check->batch,
+                                               check->names, NULL);
+            Py_XDECREF(w);
+            if (r == NULL)
+                return -1;
+            Py_DECREF(r);
+        }
+    }
     return 0;
 }
 
@@ -404,21 +460,10 @@ static int get(Loop *self, Py_ssize_t index, long long k)
         if (status > 1)
             return fail(node, node->gets[i].function, status, t);
     }
-    if (node->real != NULL) {
-        double total = 0.0;
-        for (i = 0; i < node->nreal; i++)
-            total += node->real[i];
-        if (total - total != 0.0) { /* NaN or infinity somewhere: named by the node */
-            double when = self->start + (double)(k + node->multiple) * self->step;
-            PyObject *w = PyFloat_FromDouble(when), *r = NULL;
-            if (w != NULL)
-                r = PyObject_CallMethodObjArgs(node->node, s_check_finite, w, NULL);
-            Py_XDECREF(w);
-            if (r == NULL)
-                return -1;
-            Py_DECREF(r);
-        }
-    }
+    if (node->nchecks &&
+        check_all(node, node->checks, node->nchecks,
+                  self->start + (double)(k + node->multiple) * self->step) < 0)
+        return -1;
     if (self->profiling)
         node->ns_get += now_ns() - t0;
     return 0;
@@ -510,6 +555,100 @@ static PyObject *Loop_run(Loop *self, PyObject *args)
     return PyLong_FromLongLong(self->tick);
 }
 
+/* Loop.refresh(time): the cold gets of every node stepped since they were last read, in
+ * declaration order, as orchestrator/engine/node.py's read_cold does (node.fresh follows). */
+static PyObject *Loop_refresh(Loop *self, PyObject *arg)
+{
+    double time = PyFloat_AsDouble(arg);
+    Py_ssize_t k, i;
+    if (time == -1.0 && PyErr_Occurred())
+        return NULL;
+    for (k = 0; k < self->n; k++) {
+        Node *node = &self->nodes[self->order[k]];
+        if (!node->fresh)
+            continue;
+        node->fresh = 0;
+        if (PyObject_SetAttr(node->node, s_fresh, Py_False) < 0)
+            return NULL;
+        for (i = 0; i < node->ncold; i++) {
+            int status = batch_call(&node->cold[i]);
+            if (status < 0)
+                return NULL;
+            if (status > 1) {
+                fail(node, node->cold[i].function, status, time);
+                return NULL;
+            }
+        }
+        if (check_all(node, node->cold_checks, node->ncold_checks, time) < 0)
+            return NULL;
+    }
+    Py_RETURN_NONE;
+}
+
+/* Loop.record(row address, time): row[0] = time and every recorded slice into its columns,
+ * as doubles (numpy's casts: the same values). */
+static PyObject *Loop_record(Loop *self, PyObject *args)
+{
+    PyObject *where;
+    double time, *row;
+    Py_ssize_t s, i;
+    if (!PyArg_ParseTuple(args, "Od", &where, &time))
+        return NULL;
+    if ((row = PyLong_AsVoidPtr(where)) == NULL)
+        return NULL;
+    row[0] = time;
+    for (s = 0; s < self->nslices; s++) {
+        const Slice *slice = &self->slices[s];
+        double *out = row + slice->first;
+        if (slice->code == T_F64) {
+            memcpy(out, slice->src, (size_t)slice->count * sizeof(double));
+            continue;
+        }
+        for (i = 0; i < slice->count; i++) {
+            if (slice->code == T_F32)
+                out[i] = (double)((const float *)slice->src)[i];
+            else if (slice->code == T_U64)
+                out[i] = (double)((const uint64_t *)slice->src)[i];
+            else {
+                size_t size = slice->code == T_BOOL || slice->code == T_I8 || slice->code == T_U8
+                                  ? 1 : slice->code == T_I16 || slice->code == T_U16 ? 2
+                                  : slice->code == T_I32 || slice->code == T_U32 ? 4 : 8;
+                out[i] = (double)read_int(slice->src + (size_t)i * size, slice->code);
+            }
+        }
+    }
+    Py_RETURN_NONE;
+}
+
+/* Loop.set_record([(address, code, count, first column), ...]): what record copies. */
+static PyObject *Loop_set_record(Loop *self, PyObject *arg)
+{
+    Py_ssize_t s, n;
+    Slice *slices;
+    if (!PyList_Check(arg)) {
+        PyErr_SetString(PyExc_TypeError, "expected a list of slices");
+        return NULL;
+    }
+    n = PyList_GET_SIZE(arg);
+    if ((slices = PyMem_Calloc(n ? n : 1, sizeof(Slice))) == NULL)
+        return PyErr_NoMemory();
+    for (s = 0; s < n; s++) {
+        PyObject *src;
+        if (!PyArg_ParseTuple(PyList_GET_ITEM(arg, s), "Oinn", &src, &slices[s].code,
+                              &slices[s].count, &slices[s].first)) {
+            PyMem_Free(slices);
+            return NULL;
+        }
+        slices[s].src = PyLong_AsVoidPtr(src);
+    }
+    PyMem_Free(self->slices);
+    self->slices = slices;
+    self->nslices = n;
+    if (PyList_Append(self->keep, arg) < 0)
+        return NULL;
+    Py_RETURN_NONE;
+}
+
 /* -- building ----------------------------------------------------------------------------- */
 
 static void *address(PyObject *o)
@@ -525,6 +664,9 @@ static void free_node(Node *node)
         PyMem_Free(node->sets[i].last);
     PyMem_Free(node->sets);
     PyMem_Free(node->gets);
+    PyMem_Free(node->cold);
+    PyMem_Free(node->checks);
+    PyMem_Free(node->cold_checks);
     Py_XDECREF(node->h_obj);
 }
 
@@ -602,15 +744,49 @@ static int parse_batches(PyObject *list, Batch **out, Py_ssize_t *count)
     return 0;
 }
 
+/* checks: [(values address, type code, count, batch, names), ...] */
+static int parse_checks(PyObject *list, Check **out, Py_ssize_t *count)
+{
+    Py_ssize_t i, n = PyList_Size(list);
+    if (n < 0)
+        return -1;
+    if ((*out = PyMem_Calloc(n ? n : 1, sizeof(Check))) == NULL) {
+        PyErr_NoMemory();
+        return -1;
+    }
+    for (i = 0; i < n; i++) {
+        Check *c = &(*out)[i];
+        PyObject *values;
+        if (!PyArg_ParseTuple(PyList_GET_ITEM(list, i), "OinOO", &values, &c->code, &c->count,
+                              &c->batch, &c->names))
+            return -1;
+        if (c->code != T_F64 && c->code != T_F32) {
+            PyErr_SetString(PyExc_ValueError, "a checked get holds doubles or floats");
+            return -1;
+        }
+        c->values = address(values);
+        *count = i + 1;
+    }
+    return 0;
+}
+
 /* node: (node, slave, step_function, do_step, via, step fn, component, multiple, h, pulls,
- * sets, gets, real address or None, real count, check_inputs or None, model_step or None) */
+ * sets, gets, hot checks, check_inputs or None, model_step or None, cold gets, cold
+ * checks) */
 static int parse_node(Node *node, PyObject *spec)
 {
-    PyObject *step_fn, *component, *pulls, *sets, *gets, *real;
-    if (!PyArg_ParseTuple(spec, "OOOOiOOLdOOOOnOO", &node->node, &node->slave,
+    PyObject *step_fn, *component, *pulls, *sets, *gets, *checks, *cold, *cold_checks;
+    if (!PyArg_ParseTuple(spec, "OOOOiOOLdOOOO!OOOO!", &node->node, &node->slave,
                           &node->step_function, &node->do_step, &node->via, &step_fn,
-                          &component, &node->multiple, &node->h, &pulls, &sets, &gets, &real,
-                          &node->nreal, &node->check_inputs, &node->model_step))
+                          &component, &node->multiple, &node->h, &pulls, &sets, &gets,
+                          &PyList_Type, &checks, &node->check_inputs, &node->model_step, &cold,
+                          &PyList_Type, &cold_checks))
+        return -1;
+    node->fresh = 1;
+    if (parse_checks(checks, &node->checks, &node->nchecks) < 0 ||
+        parse_checks(cold_checks, &node->cold_checks, &node->ncold_checks) < 0)
+        return -1;
+    if (parse_batches(cold, &node->cold, &node->ncold) < 0)
         return -1;
     if (node->multiple < 1) {
         PyErr_SetString(PyExc_ValueError, "a step multiple must be at least 1");
@@ -618,7 +794,6 @@ static int parse_node(Node *node, PyObject *spec)
     }
     node->step_fn = address(step_fn);
     node->component = address(component);
-    node->real = address(real);
     if ((node->h_obj = PyFloat_FromDouble(node->h)) == NULL)
         return -1;
     if (parse_pulls(node, pulls) < 0)
@@ -634,30 +809,47 @@ static void Loop_dealloc(Loop *self)
     for (i = 0; i < self->n; i++)
         free_node(&self->nodes[i]);
     PyMem_Free(self->nodes);
+    PyMem_Free(self->order);
+    PyMem_Free(self->slices);
     Py_XDECREF(self->watch_start);
     Py_XDECREF(self->watch_stop);
     Py_XDECREF(self->keep);
     Py_TYPE(self)->tp_free((PyObject *)self);
 }
 
-/* Loop(nodes, jacobi, start, step, ticks, tail, watch_start, watch_stop): ``nodes`` (a list
- * of node specs, see parse_node) is kept alive with everything it references. */
+/* Loop(nodes, jacobi, start, step, ticks, tail, watch_start, watch_stop, order): ``nodes``
+ * (a list of node specs, see parse_node) is kept alive with everything it references;
+ * ``order``: the node indices in declaration order. */
 static int Loop_init(Loop *self, PyObject *args, PyObject *kwargs)
 {
-    PyObject *nodes, *start_cb, *stop_cb;
+    PyObject *nodes, *start_cb, *stop_cb, *order;
     Py_ssize_t i, n;
     if (self->nodes != NULL) {
         PyErr_SetString(PyExc_RuntimeError, "a Loop is made once");
         return -1;
     }
-    if (!PyArg_ParseTuple(args, "O!pddLLOO", &PyList_Type, &nodes, &self->jacobi, &self->start,
-                          &self->step, &self->ticks, &self->tail, &start_cb, &stop_cb))
+    if (!PyArg_ParseTuple(args, "O!pddLLOOO!", &PyList_Type, &nodes, &self->jacobi,
+                          &self->start, &self->step, &self->ticks, &self->tail, &start_cb,
+                          &stop_cb, &PyList_Type, &order))
         return -1;
     n = PyList_GET_SIZE(nodes);
+    if (PyList_GET_SIZE(order) != n) {
+        PyErr_SetString(PyExc_ValueError, "the order must name every node once");
+        return -1;
+    }
     self->nodes = PyMem_Calloc(n ? n : 1, sizeof(Node));
-    if (self->nodes == NULL) {
+    self->order = PyMem_Calloc(n ? n : 1, sizeof(Py_ssize_t));
+    if (self->nodes == NULL || self->order == NULL) {
         PyErr_NoMemory();
         return -1;
+    }
+    for (i = 0; i < n; i++) {
+        self->order[i] = PyLong_AsSsize_t(PyList_GET_ITEM(order, i));
+        if (self->order[i] < 0 || self->order[i] >= n) {
+            if (!PyErr_Occurred())
+                PyErr_SetString(PyExc_ValueError, "no such node in the order");
+            return -1;
+        }
     }
     self->current = -1;
     Py_INCREF(nodes);
@@ -740,6 +932,12 @@ static PyMethodDef Loop_methods[] = {
      "run(tick, end) -> end: step ticks tick .. end - 1 (on an error .tick is the tick reached)"},
     {"set_pulls", (PyCFunction)Loop_set_pulls, METH_VARARGS,
      "set_pulls(index, pulls): the pulls of node index (after a detach or attach)"},
+    {"refresh", (PyCFunction)Loop_refresh, METH_O,
+     "refresh(time): the cold gets of the nodes stepped since they were last read"},
+    {"record", (PyCFunction)Loop_record, METH_VARARGS,
+     "record(row address, time): the time and the recorded slices into a row of doubles"},
+    {"set_record", (PyCFunction)Loop_set_record, METH_O,
+     "set_record(slices): [(address, type code, count, first column), ...]"},
     {"profile", (PyCFunction)Loop_profile, METH_O,
      "profile(on): time the sets, steps and gets of every node (wall clock)"},
     {"timings", (PyCFunction)Loop_timings, METH_NOARGS,
@@ -787,6 +985,11 @@ PyMODINIT_FUNC PyInit__tickloop(void)
     m = PyModule_Create(&module);
     if (m == NULL)
         return NULL;
+    /* what native.py checks: a build of an older source is not used (its specs differ) */
+    if (PyModule_AddIntConstant(m, "LAYOUT", LAYOUT) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
     Py_INCREF(&LoopType);
     if (PyModule_AddObject(m, "Loop", (PyObject *)&LoopType) < 0) {
         Py_DECREF(&LoopType);

@@ -15,6 +15,7 @@ import numpy as np
 
 from orchestrator.engine.results import write_json
 from orchestrator.errors import ConfigError, one_line
+from orchestrator.plots import quiet_numerics
 from orchestrator.structure import Section
 
 from .metrics import mission_metrics
@@ -24,12 +25,13 @@ from .spec import FIGURE_COLUMNS, REQUIRED, MissionSpec, check_section
 def write_mission(out: str | Path, result: np.ndarray, spec: MissionSpec) -> dict:
     """Write ``metrics.json`` (and the figures, unless ``spec.figures`` is false)."""
     out = Path(out)
-    metrics = mission_metrics(result, spec)
-    write_json(out / "metrics.json", metrics)
-    if spec.figures:
-        from .figures import mission_figures
+    with quiet_numerics():
+        metrics = mission_metrics(result, spec)
+        write_json(out / "metrics.json", metrics)
+        if spec.figures:
+            from .figures import mission_figures
 
-        mission_figures(result, out, spec)
+            mission_figures(result, out, spec)
     return metrics
 
 
@@ -156,7 +158,7 @@ def compare_runs(folders, out=None):
                               f"{next(k for k, v in specs.items() if v is None)} has no mission: "
                               "expected runs of one kind")  # fmt: skip
         return {}, time_series(runs, out / "compare.png")
-    with _MissingColumns(folders[0]):
+    with _MissingColumns(folders[0]), quiet_numerics():
         computed = {label: mission_metrics(runs[label], specs[label]) for label in runs}
         spec = next(iter(specs.values()), None)
         figure = compare_figure(runs, out / "compare.png", spec) if len(runs) > 1 else None
@@ -186,9 +188,11 @@ def read_metrics(path: Path) -> dict:
     return {k: float("nan") if v is None else v for k, v in metrics.items()}
 
 
-def animate_run(folder: str | Path, out=None, fps: int = 10, speed: float = 4.0) -> Path:
+def animate_run(folder: str | Path, out=None, fps: int = 10, speed: float = 4.0,
+                progress=None) -> Path:  # fmt: skip
     """A GIF of a mission run (top view beside the camera image); for a run without a
-    mission, the plain time-series plot instead (``time_series.png``)."""
+    mission, the plain time-series plot instead (``time_series.png``). ``progress(done,
+    total)``: after each frame of the GIF."""
     from orchestrator.plots import time_series
 
     from .animation import animate
@@ -199,7 +203,8 @@ def animate_run(folder: str | Path, out=None, fps: int = 10, speed: float = 4.0)
     out = Path(out) if out else Path(folder) / "animation.gif"
     with _MissingColumns(folder):
         animate(
-            result, out, spec, fps=fps, speed=speed, camera_values=_camera_values(folder, spec)
+            result, out, spec, fps=fps, speed=speed, camera_values=_camera_values(folder, spec),
+            progress=progress,
         )
     return out
 
@@ -213,4 +218,17 @@ def _camera_values(folder, spec: MissionSpec) -> dict:
         return {}
     values = info.get("component_values") if isinstance(info, dict) else None
     camera = values.get(spec.roles["camera"]) if isinstance(values, dict) else None
-    return dict(camera) if isinstance(camera, dict) else {}
+    camera = dict(camera) if isinstance(camera, dict) else {}
+    if camera.get("render") == 1:  # the scene is rendered again: it must be one the Camera takes
+        from fmus.camera import CameraModel
+        from fmus.model import ModelError
+
+        known = {v.name for v in CameraModel.VARIABLES}
+        try:
+            model = CameraModel(**{k: v for k, v in camera.items() if k in known})
+            model.check_bounds()
+            model.initialize()
+        except (ModelError, ValueError, TypeError, OverflowError, IndexError) as error:
+            raise ConfigError(f"{info_path}: component_values.{spec.roles['camera']}: "
+                              f"{one_line(error)} (not a scene the Camera renders)") from None
+    return camera
