@@ -77,3 +77,49 @@ fmus/wind.py:
     why: >-
       the cache key only has to differ from every step size at the first step: None and ""
       both do
+  - from: "if amplitude == 0.0 or t < start or t > start + length:"
+    to: "if amplitude == 0.0 or t <= start or t > start + length:"
+    why: &gust_ends >-
+      the 1-cosine pulse is 0 at both of its ends, 0.5 A (1 - cos 0) and 0.5 A (1 - cos 2 pi),
+      math.cos(2 pi) being exactly 1.0: which branch gives the 0 there does not matter
+  - from: "if amplitude == 0.0 or t < start or t > start + length:"
+    to: "if amplitude == 0.0 or t < start or t >= start + length:"
+    why: *gust_ends
+  - from: "n1 = rng.gauss(0.0, 1.0)"
+    to: "n1 = rng.gauss(0.0, )"
+    why: &gauss_default >-
+      random.gauss's sigma defaults to 1.0: the same call
+  - from: "self.x2 = s21 * n1 + s22 * rng.gauss(0.0, 1.0)"
+    to: "self.x2 = s21 * n1 + s22 * rng.gauss(0.0, )"
+    why: *gauss_default
+  - from: "n1 = gauss(0.0, 1.0)"
+    to: "n1 = gauss(0.0, )"
+    why: *gauss_default
+  - from: "self.x2 = phi * (self.x2 + h * x1) + l21 * n1 + l22 * gauss(0.0, 1.0)"
+    to: "self.x2 = phi * (self.x2 + h * x1) + l21 * n1 + l22 * gauss(0.0, )"
+    why: *gauss_default
+estimators/tracking/target_motion.py:
+  - from: "g = input_gain(order, h)"
+    to: "g = input_gain(None, h)"
+    why: &gain_length >-
+      input_gain(None, h) is the whole list (h^2/2, h, 0); only its first ``order`` entries
+      are ever read
+  - from: "self._G = input_gain(self.order, h)"
+    to: "self._G = input_gain(None, h)"
+    why: *gain_length
+  - from: "self._h = math.nan"
+    to: "self._h = None"
+    why: &first_step >-
+      the cache of G and Q only has to differ from every step size before the first
+      prediction (nan and None both do); G and Q are computed there before any use
+  - from: "self._Q: list[list[float]] = []"
+    to: "self._Q: list[list[float]] = None"
+    why: *first_step
+  - from: "self._G: list[float] = []"
+    to: "self._G: list[float] = None"
+    why: *first_step
+  - from: "self._h = h"
+    to: "self._h = None"
+    why: >-
+      the cache is then never hit: G and Q are recomputed every step, to the same values (a
+      cost, not a result)
