@@ -1,7 +1,7 @@
 """Mutation testing (mutmut 3) of the modules whose one-line errors would give wrong science
 or lost data: prints the score per module and the surviving mutants (docs/testing.md).
 
-    python tools/mutation.py                     # every module of MODULES (about an hour)
+    python tools/mutation.py                     # every module of MODULES (hours)
     python tools/mutation.py fmus/kernels/smc.py # one or more of them
     python tools/mutation.py --list              # the modules and the tests run on each
 
@@ -17,7 +17,8 @@ those listed with their reason in tools/mutation_equivalent.yaml (a change that 
 result, e.g. ``dtype=None`` for ``dtype=float`` on floats); the score without that list is
 printed too. ``--report FILE`` writes every count and every survivor as JSON.
 
-Not part of CI's default run: it takes about an hour on two cores (docs/testing.md).
+Not part of CI's default run: it takes 7 to 50 minutes a module on a loaded 2-core machine
+(docs/testing.md, "The last scores").
 """
 
 from __future__ import annotations
@@ -78,8 +79,11 @@ MODULES: dict[str, list[str]] = {
     "orchestrator/engine/algorithm.py": [
         "tests/test_references.py", "tests/test_algorithm.py", "tests/test_mutants_engine.py",
     ],
-    "orchestrator/fmi/archive.py": ["tests/test_references.py", "tests/test_mutants_engine.py",
-                                    "tests/test_reliability.py::test_unsafe_archive_entries_are_rejected"],
+    "orchestrator/fmi/archive.py": [
+        "tests/test_references.py", "tests/test_mutants_engine.py",
+        "tests/test_reliability.py::test_unsafe_archive_entries_are_rejected",
+        "tests/test_reliability.py::test_bad_input_gives_one_line_and_status_2",
+    ],
 }  # fmt: skip
 
 #: mutmut's exit-code classes (mutmut.stats.status_by_exit_code) counted as a kill
@@ -143,6 +147,25 @@ def is_listed(module: str, original: str, mutated: str, listed: dict) -> str | N
     return None
 
 
+#: run in the module's copy: the diff of each named mutant (what ``mutmut show`` prints), in
+#: one process (a ``mutmut show`` per survivor costs seconds of start-up each)
+DIFFS = """
+import json, sys
+from mutmut.__main__ import find_mutant
+from mutmut.mutation.diff_apply import get_diff_for_mutant
+names = json.loads(sys.stdin.read())
+print(json.dumps({n: get_diff_for_mutant(n, path=find_mutant(n).path) for n in names}))
+"""
+
+
+def survivor_diffs(names: list[str], folder: Path, env: dict) -> dict[str, str]:
+    if not names:
+        return {}
+    done = subprocess.run([sys.executable, "-c", DIFFS], input=json.dumps(names), cwd=folder,
+                          env=env, capture_output=True, text=True, check=True)  # fmt: skip
+    return json.loads(done.stdout)
+
+
 def run_module(module: str, work: Path, build: Path, children: int) -> dict:
     tests = existing(MODULES[module])
     folder = work / module.replace("/", "_").removesuffix(".py")
@@ -175,9 +198,10 @@ def run_module(module: str, work: Path, build: Path, children: int) -> dict:
     statuses = {name: status_by_exit_code[code] for name, code in codes.items()}
     listed = equivalents()
     survivors, equivalent = [], []
-    for name in sorted(n for n, s in statuses.items() if s not in KILLED):
-        diff = subprocess.run(["mutmut", "show", name], cwd=folder, env=env,
-                              capture_output=True, text=True).stdout  # fmt: skip
+    names = sorted(n for n, s in statuses.items() if s not in KILLED)
+    diffs = survivor_diffs(names, folder, env)
+    for name in names:
+        diff = diffs[name]
         original, mutated = changed_lines(diff)
         row = {"name": name, "status": statuses[name], "from": original, "to": mutated}
         why = is_listed(module, original, mutated, listed)

@@ -46,3 +46,80 @@ fmus/kernels/smc.py:
   - from: "kix, kiy, kiz = params[48:51]"
     to: "kix, kiy, kiz = params[48:52]"
     why: *slice_end
+fmus/wind.py:
+  - from: "if x >= 1.0:"
+    to: "if x > 1.0:"
+    why: &gamma_branch >-
+      where the finite sum or the series is used changes nothing measurable: both are accurate
+      to a few ulps on [1, 2] (tests/test_mutants_wind.py checks P(n, x) against scipy's
+      gammainc to 1e-13 at x = 1 and 1.5); the series is needed only for small x, where the
+      finite sum cancels
+  - from: "if x >= 1.0:"
+    to: "if x >= 2.0:"
+    why: *gamma_branch
+  - from: "while term > 1e-17 * total:"
+    to: "while term >= 1e-17 * total:"
+    why: >-
+      one more term of relative size 1e-17, below the last bit of the sum
+  - from: "self.c1, self.c2 = gain / tau, 0.0"
+    to: "self.c1, self.c2 = gain / tau, 1.0"
+    why: &order_one >-
+      a first-order component (u) never leaves x2 = 0 (advance updates x2 only for order 2,
+      and the stationary draw too), so its c2 multiplies 0
+  - from: "self.x1 = self.x2 = 0.0"
+    to: "self.x1 = self.x2 = 1.0"
+    why: >-
+      the initial state is overwritten by the stationary draw when sigma > 0; with sigma = 0
+      value() returns 0 and advance() returns before reading it; a first-order component's x2
+      is multiplied by c2 = 0
+  - from: "self._h = None"
+    to: "self._h = \"\""
+    why: >-
+      the cache key only has to differ from every step size at the first step: None and ""
+      both do
+  - from: "if amplitude == 0.0 or t < start or t > start + length:"
+    to: "if amplitude == 0.0 or t <= start or t > start + length:"
+    why: &gust_ends >-
+      the 1-cosine pulse is 0 at both of its ends, 0.5 A (1 - cos 0) and 0.5 A (1 - cos 2 pi),
+      math.cos(2 pi) being exactly 1.0: which branch gives the 0 there does not matter
+  - from: "if amplitude == 0.0 or t < start or t > start + length:"
+    to: "if amplitude == 0.0 or t < start or t >= start + length:"
+    why: *gust_ends
+  - from: "n1 = rng.gauss(0.0, 1.0)"
+    to: "n1 = rng.gauss(0.0, )"
+    why: &gauss_default >-
+      random.gauss's sigma defaults to 1.0: the same call
+  - from: "self.x2 = s21 * n1 + s22 * rng.gauss(0.0, 1.0)"
+    to: "self.x2 = s21 * n1 + s22 * rng.gauss(0.0, )"
+    why: *gauss_default
+  - from: "n1 = gauss(0.0, 1.0)"
+    to: "n1 = gauss(0.0, )"
+    why: *gauss_default
+  - from: "self.x2 = phi * (self.x2 + h * x1) + l21 * n1 + l22 * gauss(0.0, 1.0)"
+    to: "self.x2 = phi * (self.x2 + h * x1) + l21 * n1 + l22 * gauss(0.0, )"
+    why: *gauss_default
+estimators/tracking/target_motion.py:
+  - from: "g = input_gain(order, h)"
+    to: "g = input_gain(None, h)"
+    why: &gain_length >-
+      input_gain(None, h) is the whole list (h^2/2, h, 0); only its first ``order`` entries
+      are ever read
+  - from: "self._G = input_gain(self.order, h)"
+    to: "self._G = input_gain(None, h)"
+    why: *gain_length
+  - from: "self._h = math.nan"
+    to: "self._h = None"
+    why: &first_step >-
+      the cache of G and Q only has to differ from every step size before the first
+      prediction (nan and None both do); G and Q are computed there before any use
+  - from: "self._Q: list[list[float]] = []"
+    to: "self._Q: list[list[float]] = None"
+    why: *first_step
+  - from: "self._G: list[float] = []"
+    to: "self._G: list[float] = None"
+    why: *first_step
+  - from: "self._h = h"
+    to: "self._h = None"
+    why: >-
+      the cache is then never hit: G and Q are recomputed every step, to the same values (a
+      cost, not a result)
