@@ -104,13 +104,13 @@ def test_garbage_gps_after_good_is_refused_through_fmi(fmu):
 
 def _with_ahrs(tmp_path):
     config = tmp_path / "with_ahrs.yaml"
-    config.write_text(f"extends: [{ROOT / 'configs/paper.yaml'}, "
+    config.write_text(f"extends: [{ROOT / 'configs/paper_ideal.yaml'}, "
                       f"{ROOT / 'configs/parts/ahrs.yaml'}]\n")  # fmt: skip
     return load(config, stop=2.0)
 
 
 def test_in_the_mission_loop_the_fmus_and_the_pure_models_agree_to_the_bit(tmp_path):
-    """configs/parts/ahrs.yaml on paper.yaml: the estimator feeds the controller, guidance and
+    """configs/parts/ahrs.yaml on paper_ideal.yaml: the estimator feeds the controller, guidance and
     vision estimator (no uav.imu_* attitude reaches them), and 2 s of the mission through
     the FMUs equal the in-process run."""
     system = _with_ahrs(tmp_path)

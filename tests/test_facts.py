@@ -184,6 +184,9 @@ CARRIERS = {
     "Camera": {"half_size": TARGET_HALF_SIDE, "cam_x": CAMERA_MOUNT[0], "cam_y": CAMERA_MOUNT[1],
                "cam_z": CAMERA_MOUNT[2]},
     "VisionEstimator": {"half_size": TARGET_HALF_SIDE, "cam_offset": -CAMERA_MOUNT[2]},
+    # the footprint from the estimated attitude and the altimeter (fmus/parts/coverage.py)
+    "MissionGuidance": {"cam_x": CAMERA_MOUNT[0], "cam_y": CAMERA_MOUNT[1],
+                        "cam_z": CAMERA_MOUNT[2]},
 }  # fmt: skip
 
 

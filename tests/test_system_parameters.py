@@ -20,6 +20,12 @@ from quadtrack.cli import main
 PAPER = str(Path(__file__).resolve().parents[1] / "configs" / "paper.yaml")
 
 
+#: The camera's intrinsics, one value each for the Camera, the VisionEstimator and the guidance's
+#: footprint (the realistic suite binds the Camera's calibrated copy, ``cal_*``).
+INTRINSICS = {"camera_f", "camera_kx", "camera_ky", "camera_u0", "camera_n0", "camera_width",
+              "camera_height"}  # fmt: skip
+
+
 def values(system, name: str) -> dict:
     return dict(system.component(name).values)
 
@@ -27,7 +33,7 @@ def values(system, name: str) -> dict:
 def test_the_paper_configs_bind_the_half_side_and_the_mount_with_the_models_defaults():
     system = load(PAPER)
     found = {p.name: p for p in system.parameters}
-    assert set(found) == {"target_half_side", "camera_mount_z"}
+    assert set(found) == {"target_half_side", "camera_mount_z", *INTRINSICS}
     half, mount = found["target_half_side"], found["camera_mount_z"]
     assert (half.value, half.unit) == (TARGET_HALF_SIDE, "m")
     assert (mount.value, mount.unit) == (CAMERA_MOUNT[2], "m")  # (start - 0) / -1 of vision's
@@ -35,11 +41,12 @@ def test_the_paper_configs_bind_the_half_side_and_the_mount_with_the_models_defa
         "target.half_size", "camera.half_size", "vision.half_size"
     ]  # fmt: skip
     assert [(b.target.full, b.factor) for b in mount.bindings] == [
-        ("camera.cam_z", 1.0), ("vision.cam_offset", -1.0)
+        ("camera.cam_z", 1.0), ("vision.cam_offset", -1.0), ("guidance.cam_z", 1.0)
     ]  # fmt: skip
     for name in ("target", "camera", "vision"):
         assert values(system, name)["half_size"] == TARGET_HALF_SIDE
-    assert values(system, "camera")["cam_z"] == CAMERA_MOUNT[2]
+    assert values(system, "camera")["cam_z"] == values(system, "guidance")["cam_z"] == \
+        CAMERA_MOUNT[2]  # fmt: skip
     assert values(system, "vision")["cam_offset"] == -CAMERA_MOUNT[2]  # to the bit: 0.05
 
 
@@ -74,7 +81,7 @@ def test_a_part_adds_a_system_parameter(tmp_path):
     (tmp_path / "sys.yaml").write_text(f"extends: [{PAPER}, part.yaml]\n")
     system = load(tmp_path / "sys.yaml")
     assert {p.name for p in system.parameters} == {"target_half_side", "camera_mount_z",
-                                                   "frame_rate"}  # fmt: skip
+                                                   *INTRINSICS, "frame_rate"}  # fmt: skip
     assert values(system, "camera")["frame_rate"] == 25.0
     assert system.sections["mission"].frame_rate == 25.0  # the mission reads the component's
 
@@ -212,8 +219,9 @@ def test_the_cli_sets_a_system_parameter_and_run_json_records_the_bound_values(t
     assert code == 0
     info = yaml.safe_load((out / "run.json").read_text())  # JSON is YAML
     bound = {c: dict(v).get("half_size") for c, v in info["component_values"].items()}
-    assert bound == {"uav": None, "target": 0.25, "camera": 0.25, "vision": 0.25,
-                     "guidance": None, "controller": None}  # fmt: skip
+    assert {c: v for c, v in bound.items() if v is not None} == {
+        "target": 0.25, "camera": 0.25, "vision": 0.25}  # fmt: skip
+    assert {"uav", "guidance", "controller"} <= set(bound)  # the others hold no half side
     assert info["resolved"]["parameters"]["target_half_side"]["value"] == 0.25
     assert math.isclose(dict(info["component_values"]["vision"])["cam_offset"], 0.05)
 
