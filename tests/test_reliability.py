@@ -626,19 +626,19 @@ def test_a_second_run_on_the_same_folder_is_refused(test_fmus, tmp_path):
 
 
 def test_a_result_over_the_memory_budget_is_refused_up_front(test_fmus, tmp_path):
+    """Held in memory (no output folder): refused before any FMU is opened. Streamed to a
+    folder (the command line's runs): streaming-only, nothing held in memory, not refused."""
+    from orchestrator.engine.recorder import holds_result
     from orchestrator.errors import ConfigError
 
     data = faults_config(test_fmus, 0, step=1.0e-9)
     data["experiment"]["stop"] = 10.0  # 1e10 rows of 3 columns: 224 GiB
     with pytest.raises(ConfigError, match="memory budget of 2 GiB: raise record.interval"):
         run(data)
-    err = io.StringIO()
-    config = tmp_path / "tiny_step.yaml"
-    config.write_text(yaml.safe_dump(data))
-    with contextlib.redirect_stderr(err):
-        status = main(["run", str(config), "--quiet", "--out", str(tmp_path / "out")])
-    assert status == 2 and "record.interval" in one_error_line(err.getvalue())
-    assert "partial" not in err.getvalue() and not (tmp_path / "out").exists()
+    system = load(data)
+    assert not holds_result(system)  # a streamed run of it keeps no rows in memory
+    data["experiment"]["stop"] = 1.0e-6  # 1e3 rows: held
+    assert holds_result(load(data))
 
 
 def test_a_streamed_block_is_bounded_by_bytes(tmp_path):

@@ -57,25 +57,21 @@ def test_export_validates_against_the_ssp_1_0_schemas(paper_ssp):
         for name in ssvs:
             ssv = etree.fromstring(zf.read(name))
             assert ssv_schema.validate(ssv), (name, ssv_schema.error_log)
+    # the realistic suite's eight models (paper.yaml: the six of the paper, the attitude
+    # estimator and the altimeter), each archived once
     assert sorted(n for n in names if n.endswith(".fmu")) == [
         f"resources/{m}.fmu"
-        for m in sorted(
-            [
-                "Camera",
-                "GroundTarget",
-                "MissionGuidance",
-                "Quadrotor",
-                "SlidingModeController",
-                "VisionEstimator",
-            ]
-        )  # fmt: skip
+        for m in sorted(["Altimeter", "AttitudeEstimator", "Camera", "GroundTarget",
+                         "MissionGuidance", "Quadrotor", "SlidingModeController",
+                         "VisionEstimator"])  # fmt: skip
     ]
     # fmpy's own reader (it validates against the same schema) sees the system
     from fmpy.ssp.ssd import read_ssd
 
     ssd_obj = read_ssd(str(paper_ssp))
     names = [c.name for c in ssd_obj.system.elements]
-    assert names == ["uav", "target", "camera", "vision", "guidance", "controller"]
+    assert names == ["uav", "target", "camera", "vision", "guidance", "controller", "ahrs",
+                     "altimeter"]  # fmt: skip
     assert len(ssd_obj.system.connections) == len(load(PAPER).connections)
     uav = ssd_obj.system.elements[0]
     values = {p.name: p.value for p in uav.parameterBindings[0].parameterValues[0].parameters}

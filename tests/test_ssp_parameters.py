@@ -46,32 +46,34 @@ def test_the_export_writes_system_parameters_valid_against_the_schemas(exported)
     assert ssd_schema.validate(ssd), ssd_schema.error_log
     system = ssd.find("ssd:System", NS)
     connectors = {c.get("name"): c for c in system.findall("ssd:Connectors/ssd:Connector", NS)}
-    assert set(connectors) == {"target_half_side", "camera_mount_z"}
-    for c in connectors.values():
+    lengths = {"target_half_side", "camera_mount_z"}  # the intrinsics besides (their own units)
+    assert lengths <= set(connectors)
+    for c in (connectors[name] for name in lengths):
         assert c.get("kind") == "parameter" and c.find("ssc:Real", NS).get("unit") == "m"
     units = ssd.findall("ssd:Units/ssc:Unit", NS)
-    assert [(u.get("name"), dict(u.find("ssc:BaseUnit", NS).attrib)) for u in units] == [
-        ("m", {"m": "1"})
-    ]
+    assert ("m", {"m": "1"}) in [(u.get("name"), dict(u.find("ssc:BaseUnit", NS).attrib))
+                                 for u in units]  # fmt: skip
     binding = system.find("ssd:ParameterBindings/ssd:ParameterBinding", NS)
     pset = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
     ssv_schema = schema("SystemStructureParameterValues.xsd")
     assert ssv_schema.validate(standalone(pset)), ssv_schema.error_log
     values = {p.get("name"): p.find("ssv:Real", NS).get("value")
-              for p in pset.findall("ssv:Parameters/ssv:Parameter", NS)}  # fmt: skip
+              for p in pset.findall("ssv:Parameters/ssv:Parameter", NS)
+              if p.get("name") in lengths}  # fmt: skip
     assert values == {"target_half_side": "0.25", "camera_mount_z": "-0.08"}
     mapping = binding.find("ssd:ParameterMapping", NS)[0]
     ssm_schema = schema("SystemStructureParameterMapping.xsd")
     assert ssm_schema.validate(standalone(mapping)), ssm_schema.error_log
     entries = [(e.get("source"), e.get("target"), e.find("ssc:LinearTransformation", NS))
-               for e in mapping.findall("ssm:MappingEntry", NS)]  # fmt: skip
+               for e in mapping.findall("ssm:MappingEntry", NS)
+               if e.get("source") in lengths]  # fmt: skip
     assert [(s, t) for s, t, _ in entries] == [
         ("target_half_side", "target_half_side"), ("target_half_side", "target.half_size"),
         ("target_half_side", "camera.half_size"), ("target_half_side", "vision.half_size"),
         ("camera_mount_z", "camera_mount_z"), ("camera_mount_z", "camera.cam_z"),
-        ("camera_mount_z", "vision.cam_offset"),
+        ("camera_mount_z", "vision.cam_offset"), ("camera_mount_z", "guidance.cam_z"),
     ]  # fmt: skip
-    linear = entries[-1][2]
+    linear = entries[-2][2]
     assert (linear.get("factor"), linear.get("offset")) == ("-1.0", "0.0")
     camera = system.find("ssd:Elements/ssd:Component[@name='camera']", NS)
     kinds = {c.get("name"): c.get("kind") for c in camera.findall("ssd:Connectors/ssd:Connector",
@@ -90,7 +92,8 @@ def test_the_round_trip_keeps_the_system_parameters_and_the_values(exported):
     assert data["parameters"]["camera_mount_z"] == {
         "unit": "m", "description": "the camera's z in the body frame (z up; below the centre "
         "of mass < 0)", "value": -0.08,
-        "bind": ["camera.cam_z", {"to": "vision.cam_offset", "factor": -1.0, "offset": 0.0}],
+        "bind": ["camera.cam_z", {"to": "vision.cam_offset", "factor": -1.0, "offset": 0.0},
+                 "guidance.cam_z"],
     }  # fmt: skip
     assert "half_size" not in data["components"]["camera"]["parameters"]  # the copy dropped
     original, back = load(PAPER, SET, stop=0.05), load(path)
