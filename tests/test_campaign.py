@@ -285,7 +285,12 @@ def test_a_ctrl_c_while_the_dask_cluster_starts_is_not_lost(monkeypatch):
 
     monkeypatch.setattr(distributed, "LocalCluster", Cluster)
     monkeypatch.setattr(distributed, "Client", Client)
-    with pytest.raises(KeyboardInterrupt):
-        Dask(1, None)
+    # Python's own Ctrl-C handler, as a command has it (a pytest-xdist worker ignores SIGINT)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            Dask(1, None)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert closed == [True]
     assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, set())  # unblocked

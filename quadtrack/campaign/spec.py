@@ -218,6 +218,7 @@ def load_campaign(path, sets=(), stop: float | None = None) -> Campaign:
     if not isinstance(fixed, dict):
         problems.add("set", f"expected a mapping of comp.var to values, got {fixed!r}")
         fixed = {}
+    file_set = {str(k): v for k, v in fixed.items()}  # the campaign file's own set:
     fixed = {**fixed, **command_line_sets(sets, stop)}
     vary = raw.get("vary") or {}
     if not isinstance(vary, dict):
@@ -268,9 +269,12 @@ def load_campaign(path, sets=(), stop: float | None = None) -> Campaign:
     try:
         system = load(base, {str(k): v for k, v in fixed.items()})
     except ValidationError as error:
-        # a key of the command line's --set is named as such, one of the file's by its file
-        raise ValidationError([p if p.startswith("--set") else f"{source}: set: {p}"
-                               for p in error.problems]) from None  # fmt: skip
+        # a problem of the file's own set is named by its file; else the command line's --set
+        try:
+            load(base, file_set)
+        except ValidationError as own:
+            raise ValidationError([f"{source}: set: {p}" for p in own.problems]) from None
+        raise ValidationError(error.problems) from None
     draws = []
     for key, entry in vary.items():
         key = str(key)
