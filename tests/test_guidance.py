@@ -277,14 +277,26 @@ def test_lock_from_20m_with_the_target_6m_off_keeps_it_in_view():
     assert z[-1] < 6.0
 
 
+# the level footprint's closed form at the end of the climb (z = 20 m, the camera 0.05 m below
+# the centre of mass, looking straight down): half the shorter image side, n0 / fn, times the height
+LEVEL_RADIUS = 240.0 / (125000.0 * 0.004) * (20.0 - 0.05)
+
+
 @pytest.mark.parametrize(
-    "r_cca_level, r_cca, expected",
-    [(9.58, 9.70, 9.58), (0.0, 9.70, 9.70), (0.0, 0.0, 9.6)],  # level, else r_cca, else r_search
+    "source, r_cca_level, r_cca, expected",
+    [
+        (0, 9.58, 9.70, 9.58),  # the Camera's level coverage
+        (0, 0.0, 9.70, 9.70),  # else its r_cca
+        (0, 0.0, 0.0, LEVEL_RADIUS),  # unconnected: computed
+        (1, 9.58, 9.70, LEVEL_RADIUS),  # from the intrinsics, whatever the Camera says
+    ],
 )
-def test_search_circle_radius_is_latched_from_the_level_coverage(r_cca_level, r_cca, expected):
+def test_search_circle_radius_is_latched_from_the_level_coverage(
+    source, r_cca_level, r_cca, expected
+):
     """A UAV that follows its reference exactly: the circle it is sent on has the level
     coverage radius (the tilted r_cca of the moment is larger), r_cca without it."""
-    g = MissionGuidanceModel(track_mode=0, x=0.0, y=0.0, z=0.1)
+    g = MissionGuidanceModel(track_mode=0, footprint_source=source, x=0.0, y=0.0, z=0.1)
     g.initialize()
     g.r_cca_level, g.r_cca = r_cca_level, r_cca
     dt, radii = 0.01, []
@@ -294,7 +306,9 @@ def test_search_circle_radius_is_latched_from_the_level_coverage(r_cca_level, r_
         g.vx = g.vy = g.vz = 0.0
         if g.phase == SEARCH and abs(g.z - 20.0) < 1e-9:
             radii.append(math.hypot(g.x_ref - 8.0, g.y_ref - 7.0))
-    assert radii and radii[-1] == pytest.approx(expected, abs=1e-9)
+    # computed at the height of the step that ends the climb (within 0.1 mm of 20 m here)
+    tolerance = 1e-9 if expected != LEVEL_RADIUS else 1e-4
+    assert radii and radii[-1] == pytest.approx(expected, abs=tolerance)
 
 
 def test_the_footprint_from_the_estimated_attitude_and_the_altimeter():

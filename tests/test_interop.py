@@ -56,6 +56,7 @@ def tool(*args, timeout=300):
 def _libcosim_time_jacobi(monkeypatch):
     """Our Jacobi step handing the FMUs libcosim's t and h (integer ns, then doubles)."""
     import orchestrator.engine.algorithm as A
+    import orchestrator.engine.native as native
 
     def step(self, k):
         ns = int(round(self.step_size * 1e9))
@@ -71,6 +72,9 @@ def _libcosim_time_jacobi(monkeypatch):
             self._get(node, k)
 
     monkeypatch.setattr(A.Jacobi, "step", step)
+    # the compiled tick loop (built wherever a C compiler is) steps Jacobi itself: keep the
+    # patched Python step in charge
+    monkeypatch.setenv(native.ENVIRONMENT, native.PYTHON)
 
 
 @needs_libcosim
@@ -336,9 +340,9 @@ def test_libcosim_refuses_an_fmi3_fmu_or_ssp_in_one_line(tmp_path):
 def doc_block(marker_text: str, language: str) -> str:
     """The first ``language`` fenced block of docs/interop.md after ``marker_text``."""
     text = (ROOT / "docs" / "interop.md").read_text()
-    after = text[text.index(marker_text):]
+    after = text[text.index(marker_text) :]
     start = after.index(f"```{language}\n") + len(language) + 4
-    return after[start:after.index("```", start)]
+    return after[start : after.index("```", start)]
 
 
 def python3_first(tmp_path) -> dict:
