@@ -123,3 +123,26 @@ estimators/tracking/target_motion.py:
     why: >-
       the cache is then never hit: G and Q are recomputed every step, to the same values (a
       cost, not a result)
+estimators/attitude/quaternion.py:
+  - from: "if half < 1e-9:  # sin(half) / norm = h / 2 to far below rounding"
+    to: "if half <= 1e-9:  # sin(half) / norm = h / 2 to far below rounding"
+    why: >-
+      only half == 1e-9 exactly takes the other branch, where cos(half) rounds to 1.0 and
+      sin(half) to half, so k = half / norm is 0.5 h to within one rounding: the same step
+  - from: "sin_theta = 1.0 if sin_theta > 1.0 else (-1.0 if sin_theta < -1.0 else sin_theta)"
+    to: "sin_theta = 1.0 if sin_theta >= 1.0 else (-1.0 if sin_theta < -1.0 else sin_theta)"
+    why: &clamp_bound >-
+      at the bound itself the clamp gives the value it already has (1.0, or -1.0)
+  - from: "sin_theta = 1.0 if sin_theta > 1.0 else (-1.0 if sin_theta < -1.0 else sin_theta)"
+    to: "sin_theta = 1.0 if sin_theta > 1.0 else (-1.0 if sin_theta <= -1.0 else sin_theta)"
+    why: *clamp_bound
+estimators/attitude/gps.py:
+  - from: "self._last_time = -math.inf"
+    to: "self._last_time = None"
+    why: &last_time_unread >-
+      never read before it is set: the first update always sees a new sample (v differs from
+      the initial None), whose plausibility test is skipped for want of a previous one, and
+      sets the time before the staleness test reads it
+  - from: "self._last_time = -math.inf"
+    to: "self._last_time = +math.inf"
+    why: *last_time_unread
