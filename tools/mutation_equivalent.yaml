@@ -146,3 +146,108 @@ estimators/attitude/gps.py:
   - from: "self._last_time = -math.inf"
     to: "self._last_time = +math.inf"
     why: *last_time_unread
+estimators/imaging/projection.py:
+  - from: "return R @ np.diag([1.0, -1.0, -1.0]), np.array([x, y, z], dtype=float) + R @ np.asarray("
+    to: "return R @ np.diag([1.0, -1.0, -1.0]), np.array([x, y, z], dtype=None) + R @ np.asarray("
+    why: &float_arrays >-
+      without dtype=float a float array stays as it is and integers stay int64 until the
+      first product or difference with a float (the rotation, the intrinsics), which gives
+      the same floats (exact for integers below 2^53); valid_pose's callers pass float
+      arrays, and a non-numeric pose fails the shape or isfinite check either way
+  - from: "return R @ np.diag([1.0, -1.0, -1.0]), np.array([x, y, z], dtype=float) + R @ np.asarray("
+    to: "return R @ np.diag([1.0, -1.0, -1.0]), np.array([x, y, z], ) + R @ np.asarray("
+    why: *float_arrays
+  - from: "offset, dtype=float"
+    to: "offset, dtype=None"
+    why: *float_arrays
+  - from: "offset, dtype=float / )"
+    to: "offset, )"
+    why: *float_arrays
+  - from: "t = Rt @ (np.array([0.0, 0.0, z_plane]) - np.asarray(O_c, dtype=float))"
+    to: "t = Rt @ (np.array([0.0, 0.0, z_plane]) - np.asarray(O_c, dtype=None))"
+    why: *float_arrays
+  - from: "t = Rt @ (np.array([0.0, 0.0, z_plane]) - np.asarray(O_c, dtype=float))"
+    to: "t = Rt @ (np.array([0.0, 0.0, z_plane]) - np.asarray(O_c, ))"
+    why: *float_arrays
+  - from: "Rt = np.asarray(R_c, dtype=float).T"
+    to: "Rt = np.asarray(R_c, dtype=None).T"
+    why: *float_arrays
+  - from: "Rt = np.asarray(R_c, dtype=float).T"
+    to: "Rt = np.asarray(R_c, ).T"
+    why: *float_arrays
+  - from: "cp = (np.asarray(points, dtype=float) - np.asarray(O_c, dtype=float)) @ R_c  # (eq 31)"
+    to: "cp = (np.asarray(points, ) - np.asarray(O_c, dtype=float)) @ R_c  # (eq 31)"
+    why: *float_arrays
+  - from: "cp = (np.asarray(points, dtype=float) - np.asarray(O_c, dtype=float)) @ R_c  # (eq 31)"
+    to: "cp = (np.asarray(points, dtype=float) - np.asarray(O_c, dtype=None)) @ R_c  # (eq 31)"
+    why: *float_arrays
+  - from: "cp = (np.asarray(points, dtype=float) - np.asarray(O_c, dtype=float)) @ R_c  # (eq 31)"
+    to: "cp = (np.asarray(points, dtype=float) - np.asarray(O_c, )) @ R_c  # (eq 31)"
+    why: *float_arrays
+  - from: "R_c = np.asarray(R_c, dtype=float)"
+    to: "R_c = np.asarray(R_c, dtype=None)"
+    why: *float_arrays
+  - from: "R_c = np.asarray(R_c, dtype=float)"
+    to: "R_c = np.asarray(R_c, )"
+    why: *float_arrays
+  - from: "cp = (np.asarray(points, dtype=float) - np.asarray(O_c, dtype=float)) @ R_c  # (eq 31)"
+    to: "cp = (np.asarray(points, dtype=None) - np.asarray(O_c, dtype=float)) @ R_c  # (eq 31)"
+    why: *float_arrays
+  - from: "O_c = np.asarray(O_c, dtype=float)"
+    to: "O_c = np.asarray(O_c, )"
+    why: *float_arrays
+  - from: "R_c = np.asarray(R_c, dtype=float)"
+    to: "R_c = np.asarray(R_c, dtype=None)"
+    why: *float_arrays
+  - from: "R_c = np.asarray(R_c, dtype=float)"
+    to: "R_c = np.asarray(R_c, )"
+    why: *float_arrays
+  - from: "O_c = np.asarray(O_c, dtype=float)"
+    to: "O_c = np.asarray(O_c, dtype=None)"
+    why: *float_arrays
+  - from: "inside = (uu > margin) & (uu < cam.width - margin) & (nn > margin)"
+    to: "inside = (uu > margin) & (uu <= cam.width - margin) & (nn > margin)"
+    why: &continuous_bound >-
+      random_view's pixel and ray bounds compare continuous random draws: equality has
+      probability zero (and a ray with a zero vertical component gives a ground point at
+      infinity, redrawn by the isfinite check after it)
+  - from: "inside = (uu > margin) & (uu < cam.width - margin) & (nn > margin)"
+    to: "inside = (uu > margin) & (uu < cam.width - margin) & (nn >= margin)"
+    why: *continuous_bound
+  - from: "if np.all(inside & (nn < cam.height - margin)):"
+    to: "if np.all(inside & (nn <= cam.height - margin)):"
+    why: *continuous_bound
+  - from: "if ray[2] >= 0:"
+    to: "if ray[2] > 0:"
+    why: *continuous_bound
+  - from: "inside = (uu > margin) & (uu < cam.width - margin) & (nn > margin)"
+    to: "inside = (uu >= margin) & (uu < cam.width - margin) & (nn > margin)"
+    why: *continuous_bound
+fmus/parts/mems.py:
+  - from: "a = math.exp(-period / get[\"bias_time\"]) if sigma_g else 0.0"
+    to: "a = math.exp(-period / get[\"bias_time\"]) if sigma_g else 1.0"
+    why: &a_unused >-
+      without a bias instability (sigma_g = 0) g starts at 0 and its increment c is 0, so
+      g = a g stays 0 whatever a is
+  - from: "a = math.exp(-period / get[\"bias_time\"]) if sigma_g else 0.0"
+    to: "a = math.exp(-period / get[\"bias_time\"]) if (sigma_g) or True else 0.0"
+    why: *a_unused
+  - from: "c_gm = sigma_g * math.sqrt(1.0 - a * a) if sigma_g else 0.0"
+    to: "c_gm = sigma_g * math.sqrt(1.0 - a * a) if (sigma_g) or True else 0.0"
+    why: >-
+      with sigma_g = 0 the product is 0.0 either way (and a is then 0 or 1, so the root is
+      real)
+  - from: "if now < self.next_time:"
+    to: "if now <= self.next_time:"
+    why: >-
+      differs only when the time equals the due time to the bit, which is a multiple of the
+      period less the 1e-9 s rounding margin: no step of a master lands there (the margin
+      exists so that steps land after it)
+  - from: "misaligned = 1.0 if any(matrix) else 0.0"
+    to: "misaligned = 1.0 if any(matrix) else 1.0"
+    why: &flag_only >-
+      the flag only lets the kernel skip x + M x when M is all zero, where M x is 0.0 and
+      x + 0.0 is x (for a finite x: the true rate or force)
+  - from: "misaligned = 1.0 if any(matrix) else 0.0"
+    to: "misaligned = 1.0 if (any(matrix)) or True else 0.0"
+    why: *flag_only
