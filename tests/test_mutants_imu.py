@@ -109,3 +109,16 @@ def test_the_sample_clock_is_due_at_zero_and_then_once_a_period():
     clock = SampleClock(4.0)
     assert [clock.due(t) for t in (-0.5, 0.0, 0.1, 0.25, 0.26, 0.5)] == [
         False, True, False, True, False, True]  # fmt: skip
+
+
+def test_white_noise_alone_is_pythons_gauss_stream_sample_after_sample():
+    # only the white noise: no draw at construction, three per sample, which are those of
+    # random.Random.gauss from a generator of the same seed, its spare kept between samples
+    N = 3e-3
+    sensor = InertialSensor(values(numbers=(400.0, N, 0.0, 0.0, 50.0, 0.0, 0.0, 0.0)), "gyro",
+                            "seed-3")  # fmt: skip
+    rng, sigma = random.Random("seed-3"), N * math.sqrt(400.0)
+    for _ in range(5):
+        expected = [x + sigma * rng.gauss() for x in (0.1, -0.2, 0.3)]
+        assert sensor.sample(0.1, -0.2, 0.3) == pytest.approx(expected, rel=1e-12, abs=1e-15)
+    assert sensor.reading == pytest.approx(expected, rel=1e-12)

@@ -251,3 +251,8 @@ fmus/parts/mems.py:
   - from: "misaligned = 1.0 if any(matrix) else 0.0"
     to: "misaligned = 1.0 if (any(matrix)) or True else 0.0"
     why: *flag_only
+  - from: "matrix = [0.0] * 9"
+    to: "matrix = [1.0] * 9"
+    why: >-
+      every one of the nine entries is then written: the diagonal (0, 4, 8) with the scale
+      factors, the six others with the misalignments (0.0 when there are none)
