@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from .corners import FIRST_BAND, NEXT, REACH, initial_quad, refine_corners
+from .edges import level_edges
 from .lens import distort_pixels, undistort_pixels
 from .matching import (
     area_scale,
@@ -207,7 +208,7 @@ def analyse(img, runs, side, R_vc, cam, lens, code_id, size_tolerance, backgroun
     fit = refine_corners(sub, quad, True, ideal, band)
     if fit is None or not np.all(np.isfinite(fit[0])):
         return _note(trace, "corner fit", centre)
-    corners = fit[0]
+    corners = level_edges(sub, fit[0], fit[1], ideal)
     if np.max(np.hypot(*(corners - quad).T)) > 0.35 * side + 2.0 + 2.0 * float(fit[1].max()):
         return _note(trace, "fit ran away", centre)
     return score_corners(img, sub, (a0, b0), corners, fit[1], filled, aspect, side, R_vc, cam,
