@@ -1,5 +1,6 @@
-"""Detection under the cases of issue 26 (seeded random frames): detection, wrong-object and
-false-positive rates, vertex error, and the cost per frame (render and detect apart).
+"""Detection under the detector's acceptance cases (seeded random frames): detection,
+wrong-object and false-positive rates, vertex error, and the cost per frame (render and
+detect apart).
 
     python benchmarks/bench_detection.py [--frames 200] [--renderer both] [--out PATH]
 
@@ -270,7 +271,7 @@ def main(argv=None) -> int:
     if "opencv" in renderers:
         import cv2  # noqa: F811
     lines = [
-        "# Detection benchmark (estimators.imaging.detector, issue 26)",
+        "# Detection benchmark (estimators.imaging.detector)",
         "",
         f"Command: `python benchmarks/bench_detection.py --frames {args.frames} "
         f"--renderer {args.renderer} --seed {args.seed}`",

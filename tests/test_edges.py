@@ -94,3 +94,26 @@ def test_a_blurred_side_keeps_its_line():
     corners = vertices + 0.3
     out = level_edges(img.astype(np.float32), corners, np.full(4, 2.0))
     assert np.array_equal(out, corners)
+
+
+def _off_line(points, a, b):
+    """Distances (k,) of ``points`` (k, 2) from the line through ``a`` and ``b``."""
+    t = (b - a) / np.hypot(*(b - a))
+    return np.abs((points[:, 0] - a[0]) * t[1] - (points[:, 1] - a[1]) * t[0])
+
+
+def test_a_wide_side_is_refitted_only_when_its_opposite_side_is_sharp():
+    """A side of spread 1.4 px is kept as the line fit left it when the opposite side is as
+    wide (a blur, which widens opposite sides alike: the refit's sharp profile would not be
+    its profile), and refitted when the opposite side is sharp (the texture widens one side):
+    corners 0 and 1 lie on side 0's line, 2 and 3 on side 2's."""
+    rng = np.random.default_rng(3)
+    vertices = np.array([[14.3, 13.6], [34.1, 16.2], [31.5, 36.0], [11.7, 33.4]])
+    ground = 140.0 + 12.0 * _rough_ground(rng)
+    img = (_square_image(vertices, ground) + rng.normal(0.0, 2.0, ground.shape)).astype(np.float32)
+    corners, _ = refine_corners(img, vertices + 0.4, True)
+    kept = level_edges(img, corners, np.array([1.4, 0.6, 1.4, 0.6]))
+    assert np.all(_off_line(kept[:2], corners[0], corners[1]) < 1e-9)
+    assert np.all(_off_line(kept[2:], corners[2], corners[3]) < 1e-9)
+    refitted = level_edges(img, corners, np.array([1.4, 0.6, 0.6, 0.6]))
+    assert np.max(_off_line(refitted[:2], corners[0], corners[1])) > 0.01
