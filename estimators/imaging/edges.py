@@ -44,6 +44,9 @@ ROUGH_SPREAD = 1.6
 BAND_IN, BAND_OUT, GROUND_FROM = 2.0, 3.6, 0.9
 #: Length of the bins along a side in which the ground is measured [px].
 BIN_PX = 3.0
+#: Share of a side's mean contrast below which a pixel's contrast leaves it out of the
+#: side's fit (above it, it weighs as the share squared: the coverage's certainty).
+LOW_CONTRAST = 0.4
 #: Gauss-Newton iterations on each side's line; largest step of its offset [px].
 ITERATIONS = 3
 MAX_STEP = 0.5
@@ -132,7 +135,12 @@ def level_edges(sub: np.ndarray, corners: np.ndarray, spreads: np.ndarray, to_id
     contrast = ground - target[side]
     ok &= measured & (np.bincount(side, contrast, 4) > 4.0 * count)
     cover = np.clip((ground - grey) / np.maximum(contrast, 1.0), -0.5, 1.5)
-    e, slope = _fit_lines(side, a - 0.5 * L[side], d, cover, N, ok)
+    # a pixel's coverage is as certain as its contrast: where the ground beside the side is
+    # as dark as the target (a neighbour touching it) the pixels say nothing of the edge
+    typical = np.bincount(side, contrast, 4) / np.maximum(count, 1)
+    share = np.clip(contrast / np.maximum(typical[side], 1.0), 0.0, 1.0)
+    weight = np.where(share < LOW_CONTRAST, 0.0, share * share)
+    e, slope = _fit_lines(side, a - 0.5 * L[side], d, cover, N, ok, weight)
     ok &= np.isfinite(e) & (np.abs(e) < 1.5) & (np.abs(slope) < 0.2)
     if not ok.any():
         return corners
@@ -150,12 +158,13 @@ def level_edges(sub: np.ndarray, corners: np.ndarray, spreads: np.ndarray, to_id
     return np.array(new)
 
 
-def _fit_lines(side, a, d, cover, N, ok):
+def _fit_lines(side, a, d, cover, N, ok, weight):
     """``(e, s)`` (4,) of each side's line ``d = e + s a`` (``a`` centred on the side) fitted
-    by Gauss-Newton to the coverages of its pixels (``side`` (P,) says whose; only the sides
-    ``ok`` are fitted); NaN where the normal equations are singular."""
+    by Gauss-Newton to the coverages of its pixels (``side`` (P,) says whose, ``weight``
+    (P,) how much each counts; only the sides ``ok`` are fitted); NaN where the normal
+    equations are singular."""
     nu, nn = N[side, 0], N[side, 1]
-    weight = ok[side].astype(float)
+    weight = weight * ok[side]
     e, s = np.zeros(4), np.zeros(4)
 
     def sums(values):
@@ -163,11 +172,12 @@ def _fit_lines(side, a, d, cover, N, ok):
 
     for _ in range(ITERATIONS):
         model, slope = pixel_coverage(e[side] + s[side] * a - d, nu, nn)
-        ja = slope * weight
+        ja = slope
         jb = ja * a
         r = cover - model
-        m00, m01, m11 = sums(ja * ja), sums(ja * jb), sums(jb * jb)
-        g0, g1 = sums(ja * r), sums(jb * r)
+        wa, wb = weight * ja, weight * jb  # weighted least squares: J^T W J, J^T W r
+        m00, m01, m11 = sums(wa * ja), sums(wa * jb), sums(wb * jb)
+        g0, g1 = sums(wa * r), sums(wb * r)
         det = m00 * m11 - m01 * m01
         with np.errstate(invalid="ignore", divide="ignore"):
             bad = ~(det > 1e-9 * np.maximum(m00 * m11, 1e-12))
