@@ -128,10 +128,16 @@ def _module_name(path: Path) -> str:
 def _imported_modules(path: Path) -> set[str]:
     """Every module name that an ``import`` statement of ``path`` may import (anywhere in the
     file, function bodies included): ``from a import b`` gives ``a`` and ``a.b``."""
-    module = _module_name(path)
-    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    return set(_imports_in(_module_name(path), path.name == "__init__.py", path.read_text()))
+
+
+@functools.lru_cache(maxsize=1024)
+def _imports_in(module: str, is_package: bool, text: str) -> frozenset[str]:
+    """:func:`_imported_modules` of the source ``text`` of ``module``, memoised on the text:
+    every config load hashes each FMU's sources, and parsing them is most of its cost."""
+    package = module if is_package else module.rpartition(".")[0]
     names = set()
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+    for node in ast.walk(ast.parse(text, module)):
         if isinstance(node, ast.Import):
             names.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -143,7 +149,7 @@ def _imported_modules(path: Path) -> set[str]:
                 source = node.module
             names.add(source)
             names.update(f"{source}.{alias.name}" for alias in node.names)
-    return names
+    return frozenset(names)
 
 
 _COMPILE = """\
