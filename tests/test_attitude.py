@@ -145,6 +145,43 @@ def test_the_velocity_aided_tilt_holds_in_a_sustained_turn_where_gravity_does_no
     assert np.ptp(gravity) < 0.1 * predicted  # a steady cone, not a transient
 
 
+def _oscillation(gps_rate, seconds=24.0, h=1e-3, amplitude=0.06, omega=5.0):
+    """A level vehicle swinging along x, ``x = amplitude sin(omega t)`` (1.5 m/s^2 at 0.8 Hz:
+    the tracking loop's oscillation), pitched along its thrust a + g e3; the GPS velocity
+    exact and published at ``gps_rate`` (held in between). The pitch error over the last
+    10 s, RMS [rad]."""
+    n = int(round(seconds / h))
+    t = np.arange(n + 2) * h
+    zero = 0 * t
+    velocity = np.stack([amplitude * omega * np.cos(omega * t), zero, zero], axis=1)
+    accel = np.stack([-amplitude * omega**2 * np.sin(omega * t), zero, zero], axis=1)
+    theta = np.arctan2(accel[:, 0], G)
+    truth = Rotation.from_euler("ZYX", np.stack([zero, theta, zero], axis=1))
+    rates = (truth[:-1].inv() * truth[1:]).as_rotvec() / h
+    f_body = truth.inv().apply(accel + [0.0, 0.0, G])
+    m_body = truth.inv().apply(FIELD)
+    est = ComplementaryFilter(AttitudeParameters(mag_declination=D))
+    every = int(round(1.0 / (gps_rate * h)))
+    errors = []
+    for k in range(n):
+        held = tuple(velocity[k + 1 - (k % every)])  # the last sample, of its own instant
+        est.step(t[k + 1], h, tuple(rates[k]), tuple(f_body[k + 1]), tuple(m_body[k + 1]),
+                 held, True)  # fmt: skip
+        if t[k + 1] > seconds - 10.0:
+            errors.append(est.theta - theta[k + 1])
+    return float(np.sqrt(np.mean(np.square(errors))))
+
+
+def test_a_gps_held_at_its_rate_tilts_the_estimate_no_more_than_one_of_every_step():
+    """A 5 Hz receiver's velocity is of its sample's instant: its innovation is taken when it
+    comes. Compared with the observer at every later step it would read the vehicle's own
+    acceleration since the sample (0.1 s on average) as a tilt error: 11 mrad RMS in this
+    window (2 mrad 20 s later, the velocity-aided loop's transient gone), against 0.06 mrad
+    (a GPS at every step: 0.03 mrad, what is left of the alignment's transient)."""
+    assert _oscillation(gps_rate=1000.0) < 1e-4
+    assert _oscillation(gps_rate=5.0) < 1e-4
+
+
 def test_the_gps_monitor_refuses_garbage_frozen_told_and_inconsistent_samples():
     rng = random.Random(5)
     monitor = GpsMonitor(gate=1.0, max_accel=30.0, timeout=0.5)

@@ -102,6 +102,43 @@ def test_garbage_gps_after_good_is_refused_through_fmi(fmu):
     assert np.max(np.abs(r["phi"][t > 1.0])) < 1e-3 and np.max(np.abs(r["theta"][t > 1.0])) < 1e-3
 
 
+def test_through_fmi_a_gps_held_at_5_hz_does_not_tilt_the_estimate(fmu):
+    """A level vehicle swinging along x (x = 0.06 sin(5 t): 1.5 m/s^2 at 0.8 Hz), pitched along
+    its thrust, its exact velocity published at 5 Hz and held (a receiver's rate): through
+    fmpy the pitch follows the truth within 1 mrad RMS in the alignment's fast loops (0.55 mrad;
+    taking the held velocity for the present one tilted it by 20 mrad) and equals the pure
+    model's to the bit."""
+    h, amplitude, omega = 2e-3, 0.06, 5.0
+
+    def inputs(t):  # the readings at the step's end
+        t = t + h
+        ax = -amplitude * omega**2 * math.sin(omega * t)
+        theta = math.atan2(ax, G)
+        c, s = math.cos(theta), math.sin(theta)
+        sample = math.floor(t * 5.0 + 1e-9) / 5.0
+        return {"gyro_y": G * -amplitude * omega**3 * math.cos(omega * t) / (G * G + ax * ax),
+                "acc_z": math.hypot(ax, G),
+                "mag_x": c * FIELD[0] - s * FIELD[2], "mag_z": s * FIELD[0] + c * FIELD[2],
+                "gps_vx": amplitude * omega * math.cos(omega * sample)}  # fmt: skip
+
+    r = simulate_single(fmu("AttitudeEstimator"), stop_time=6.0, step=h, inputs=inputs,
+                        outputs=["theta", "gps_used"])  # fmt: skip
+    t = r["time"]
+    truth = np.arctan2(-amplitude * omega**2 * np.sin(omega * t), G)
+    late = t > 2.0
+    assert r["gps_used"][late].all()
+    assert np.sqrt(np.mean((r["theta"] - truth)[late] ** 2)) < 1e-3
+    model = AttitudeEstimatorModel(**inputs(-h))
+    model.initialize()
+    pure = [model.theta]
+    for k in range(len(t) - 1):
+        for name, value in inputs(k * h).items():
+            model.set(name, value)
+        model.step(k * h, h)
+        pure.append(model.theta)
+    assert np.array_equal(r["theta"], np.array(pure))
+
+
 def _with_ahrs(tmp_path):
     config = tmp_path / "with_ahrs.yaml"
     config.write_text(f"extends: [{ROOT / 'configs/paper_ideal.yaml'}, "

@@ -27,6 +27,12 @@ The correction c (body frame) has two parts:
   ``s^3 + k_v s^2 + g k_1 s + g k_1 k_I``; the gains put its three poles at -p
   (``vel_bandwidth`` p; ``align_gain`` during the alignment): ``k_v = 3p, k_1 = 3p^2 / g,
   k_I = p / 3``.
+  A receiver publishes at its own rate and its outputs hold in between: a held sample is the
+  velocity of its own instant, so ``nu`` is taken once, when a new sample comes (against the
+  observer's velocity of that step), and held until the next one. Compared with the
+  observer's velocity of every later step, the held sample would read the vehicle's own
+  acceleration since its instant as a tilt error (at 5 Hz a mean lag of 0.1 s: about
+  2 mrad under 1.5 m/s^2 of acceleration oscillating near 1 Hz).
 * **tilt, GPS out of use** (gravity-referenced): the direction of f against the estimated
   vertical ``v_b = R^T e3``, weighted by how close |f| is to g::
 
@@ -142,6 +148,8 @@ class ComplementaryFilter:
         self._start = 0.0  # when the filter aligned (the alignment counts from it)
         self.gps_used = False
         self._gps_ever = False  # the GPS has aided (the bias is learned: no fast alignment)
+        self._gps_sample = None  # the last GPS velocity read (a new one differs from it)
+        self._nu = (0.0, 0.0, 0.0)  # the innovation of the last new accepted sample, held
         self.phi = self.theta = self.psi = 0.0
         self.p = self.q_rate = self.r = self.psi_dot = 0.0
 
@@ -184,15 +192,20 @@ class ComplementaryFilter:
         fix = R[0][0] * fx + R[0][1] * fy + R[0][2] * fz
         fiy = R[1][0] * fx + R[1][1] * fy + R[1][2] * fz
         fiz = R[2][0] * fx + R[2][1] * fy + R[2][2] * fz
-        accept, reset = self.gps.update(now, tuple(v_gps), gps_valid, self.v)
+        sample = tuple(v_gps)
+        fresh, self._gps_sample = sample != self._gps_sample, sample
+        accept, reset = self.gps.update(now, sample, gps_valid, self.v)
         v = self.v
         if reset:
             v[0], v[1], v[2] = v_gps
         self.gps_used = accept
         self._gps_ever = self._gps_ever or accept
+        if not accept:
+            self._nu = (0.0, 0.0, 0.0)
+        elif fresh or reset:  # a new sample: its innovation, held until the next one
+            self._nu = (v_gps[0] - v[0], v_gps[1] - v[1], v_gps[2] - v[2])
         if self.gps.in_use:  # velocity-aided tilt
-            nx, ny, nz = ((v_gps[0] - v[0], v_gps[1] - v[1], v_gps[2] - v[2]) if accept
-                          else (0.0, 0.0, 0.0))  # fmt: skip
+            nx, ny, nz = self._nu
             k_v, k_1, k_i = self._vel_gains[not aligning]
             k = k_1 / pr.g
             wx = k * (fiy * nz - fiz * ny)  # (k_1/g) (R f) x nu, inertial z part removed
