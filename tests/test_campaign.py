@@ -260,8 +260,8 @@ def test_a_ctrl_c_while_the_dask_cluster_starts_is_not_lost(monkeypatch):
     """SIGINT is ignored while the workers spawn (they must not see it) but blocked too: a
     Ctrl-C then stays pending and stops the sweep once the handler is back, closing the
     cluster (it was lost)."""
-    import os
     import signal
+    import threading
 
     import distributed
 
@@ -271,7 +271,10 @@ def test_a_ctrl_c_while_the_dask_cluster_starts_is_not_lost(monkeypatch):
 
     class Cluster:  # starts "for seconds": the signal arrives meanwhile
         def __init__(self, **options):
-            os.kill(os.getpid(), signal.SIGINT)
+            # to the main thread: a terminal's Ctrl-C goes to the process, and the kernel gives it
+            # to a thread that does not block it; `quadtrack sweep` has only the main thread
+            # when the cluster starts, but an xdist worker has more (which would take it)
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
 
         def close(self, timeout=None):
             closed.append(True)
