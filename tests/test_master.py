@@ -4,6 +4,7 @@ results on disk, the CLI, a C FMU and the project's Quadrotor (orchestrator.engi
 from __future__ import annotations
 
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -228,6 +229,28 @@ def test_ctrl_c_saves_what_was_recorded(test_fmus, tmp_path):
     partial = read_csv(tmp_path / "result.csv")
     assert len(partial) == 2001 and partial["time"][-1] == pytest.approx(2.0)
     assert json.loads((tmp_path / "run.json").read_text())["status"] == "interrupted"
+
+
+def test_run_json_names_no_path_of_this_machine(test_fmus, tmp_path):
+    """An FMU outside the working directory, the config's folder and the run's (a build folder
+    elsewhere) is named by its file name in run.json (its SHA-256 beside it), one inside the
+    run's folder relative to it, and the config by its name: no absolute path, no ``..``."""
+    configs, fmus = tmp_path / "configs", tmp_path / "out" / "fmus"
+    configs.mkdir()
+    fmus.mkdir(parents=True)
+    data = chain(test_fmus)
+    data["components"]["gain"]["fmu"] = str(shutil.copy(test_fmus["QttGain"], fmus))
+    path = configs / "elsewhere.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    text = (tmp_path / "out" / "run.json").read_text()
+    record = json.loads(text)
+    assert record["config"] == "elsewhere.yaml"
+    assert record["fmus"]["src"]["fmu"] == "QttIntegrator.fmu"
+    assert record["fmus"]["gain"]["fmu"] == "fmus/QttGain.fmu"
+    assert record["resolved"]["components"]["src"]["fmu"] == "QttIntegrator.fmu"
+    build = str(test_fmus["QttIntegrator"].parent)
+    assert str(tmp_path) not in text and build not in text and "../" not in text
 
 
 def test_result_files_and_cli_run(test_fmus, tmp_path, capsys):

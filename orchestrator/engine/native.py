@@ -39,9 +39,12 @@ LAYOUT = 2
 
 try:
     from . import _tickloop
-except ImportError as missing:  # no compiler at install: the Python loop
+except ImportError:  # no compiler at install: the Python loop
     _tickloop = None
-    MISSING = f"the compiled loop is not built ({missing})"
+    # the module's name, not the error's text: that names the package's folder on this machine,
+    # and the message goes into run.json
+    MISSING = (f"the compiled loop is not built (no {__name__.rpartition('.')[0]}._tickloop: "
+               "pip install -e . or python setup.py build_ext --inplace)")  # fmt: skip
 else:
     MISSING = ""
     if getattr(_tickloop, "LAYOUT", None) != LAYOUT:  # built from an older source

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import functools
 import json
-import os
 import platform
 import re
 import sys
@@ -52,23 +51,26 @@ def loaded_versions() -> dict:
     return out
 
 
-def portable_path(path, config_dir: Path | None = None) -> str:
-    """``path`` as it means something on another machine: ``archive!member`` for a file
-    extracted from an archive, else relative to the working directory, else to the config's
-    folder."""
+def portable_path(path, config_dir: Path | None = None, run_dir: Path | None = None) -> str:
+    """``path`` as it means something on another machine, never a path of this one:
+    ``archive!member`` for a file extracted from an archive, else relative to the working
+    directory (the project a command runs in), else to the config's folder, else to the run's
+    folder (``run_dir``) when it lies inside one of them, else its file name alone (run.json
+    has its SHA-256 beside it: a build folder in /tmp means nothing elsewhere)."""
     from ..fmi.archive import origin
 
     found = origin(path)
     if found is not None:
-        return f"{portable_path(found[0], config_dir)}!{found[1]}"
+        return f"{portable_path(found[0], config_dir, run_dir)}!{found[1]}"
     path = Path(path).resolve()
-    try:
-        return path.relative_to(Path.cwd().resolve()).as_posix()
-    except ValueError:
-        pass
-    if config_dir is not None:
-        return Path(os.path.relpath(path, Path(config_dir).resolve())).as_posix()
-    return path.as_posix()
+    for base in (Path.cwd(), config_dir, run_dir):
+        if base is None:
+            continue
+        try:
+            return path.relative_to(Path(base).resolve()).as_posix()
+        except ValueError:
+            pass
+    return path.name
 
 
 def config_hash(system) -> str:
@@ -79,14 +81,14 @@ def config_hash(system) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def fmu_info(system, config_dir: Path | None = None) -> dict:
+def fmu_info(system, config_dir: Path | None = None, run_dir: Path | None = None) -> dict:
     from ..fmi.archive import file_hash
 
     info = {}
     for comp in system.components:
         d = comp.description
         info[comp.name] = {
-            "fmu": portable_path(comp.fmu, config_dir),
+            "fmu": portable_path(comp.fmu, config_dir, run_dir),
             "sha256": file_hash(comp.fmu),
             "modelName": d.modelName,
             "guid": d.guid,
@@ -97,13 +99,13 @@ def fmu_info(system, config_dir: Path | None = None) -> dict:
     return info
 
 
-def _portable_config(system, config_dir) -> dict:
+def _portable_config(system, config_dir, run_dir) -> dict:
     """The resolved config with its FMU file paths made portable (model names stay)."""
     resolved = dict(system.resolved)
     components = resolved.get("components")
     if isinstance(components, dict):
         resolved["components"] = {
-            name: {**spec, "fmu": portable_path(spec["fmu"], config_dir)}
+            name: {**spec, "fmu": portable_path(spec["fmu"], config_dir, run_dir)}
             if isinstance(spec, dict) and Path(str(spec.get("fmu", ""))).is_absolute()
             else spec
             for name, spec in components.items()
@@ -117,10 +119,11 @@ def write_run_json(path: str | Path, system, info: dict, provenance=None) -> Non
     exp = system.experiment
     source = system.source
     config_dir = None if source.startswith("<") else Path(source).resolve().parent
+    run_dir = Path(path).resolve().parent
     record = {
-        "config": source if source.startswith("<") else portable_path(source),
+        "config": source if source.startswith("<") else portable_path(source, None, run_dir),
         "config_sha256": config_hash(system),
-        "resolved": _portable_config(system, config_dir),
+        "resolved": _portable_config(system, config_dir, run_dir),
         "experiment": {
             "start": exp.start,
             "stop": None if exp.endless else exp.stop,
@@ -132,7 +135,7 @@ def write_run_json(path: str | Path, system, info: dict, provenance=None) -> Non
         },
         "component_values": {c.name: dict(c.values) for c in system.components},
         "versions": {**loaded_versions(), **(provenance() if provenance else {})},
-        "fmus": fmu_info(system, config_dir),
+        "fmus": fmu_info(system, config_dir, run_dir),
         "warnings": list(system.warnings),
         "sections": {k: getattr(v, "as_dict", lambda v=v: v)() for k, v in system.sections.items()},
         **info,
