@@ -115,25 +115,29 @@ def test_a_compiled_kernel_is_cached_and_bundled_beside_its_source():
 
 
 _RUN = """
-import hashlib, sys
+import sys
 from quadtrack import project
 from fmus.kernels import plant, smc
-system = project.load(sys.argv[1], stop=float(sys.argv[4]))
-result, info = project.simulate(system, out=sys.argv[2], in_process=sys.argv[3] == "1")
+config, out, stop, modes = sys.argv[1], sys.argv[2], float(sys.argv[3]), sys.argv[4:]
+for mode in modes:  # "fmu" (through the FMUs) or "inproc" (the models in this process)
+    system = project.load(config, stop=stop)
+    project.simulate(system, out=f"{out}/{mode}", in_process=mode == "inproc")
 print(plant.COMPILED, smc.COMPILED)
 """
 
 
-def _run(config, out, in_process, pure, stop=5.0):
+def _run(config, out, modes, pure, stop=5.0):
+    """``{mode: result.csv bytes}`` of one process running ``config`` in each of ``modes``,
+    and what it printed (whether its plant and smc kernels were compiled)."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     if pure:
         env["QUADTRACK_KERNELS"] = "pure"
     done = subprocess.run(
-        [sys.executable, "-c", _RUN, config, str(out), "1" if in_process else "0", str(stop)],
+        [sys.executable, "-c", _RUN, config, str(out), str(stop), *modes],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr[-3000:]
-    return (out / "result.csv").read_bytes(), done.stdout.split()
+    return {mode: (out / mode / "result.csv").read_bytes() for mode in modes}, done.stdout.split()
 
 
 @needs_compiler
@@ -143,12 +147,12 @@ def _run(config, out, in_process, pure, stop=5.0):
 def test_compiled_and_pure_give_the_same_result_csv_bytes(config, stop, tmp_path):
     """A few seconds of the mission: the compiled FMUs, the compiled kernels in process and
     the pure Python kernels in process write the same result.csv, byte for byte (full runs:
-    ``benchmarks/check_identity.py``)."""
-    fmus, _ = _run(config, tmp_path / "fmu", False, False, stop)
-    compiled, flags = _run(config, tmp_path / "compiled", True, False, stop)
-    pure, pure_flags = _run(config, tmp_path / "pure", True, True, stop)
+    ``benchmarks/check_identity.py``). The two compiled runs share a process (one start and
+    import fewer); the pure one needs its own (a kernel is imported once per process)."""
+    compiled, flags = _run(config, tmp_path / "compiled", ["fmu", "inproc"], False, stop)
+    pure, pure_flags = _run(config, tmp_path / "pure", ["inproc"], True, stop)
     assert flags == ["True", "True"] and pure_flags == ["False", "False"]
-    assert fmus == compiled == pure
+    assert compiled["fmu"] == compiled["inproc"] == pure["inproc"]
 
 
 def test_the_models_name_their_kernels():
