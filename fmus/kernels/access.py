@@ -60,6 +60,10 @@ def get_bools(values: dict[str, Any], names: dict[Any, str], vrs: list[Any]) -> 
         raise
 
 
+# set_floats, set_ints and set_bools are one loop written three times on purpose: with the
+# conversion (float, int, bool) spelled in the loop mypyc compiles each to a direct C call;
+# passing the conversion as an argument would make it a Python call per value, the cost this
+# module exists to remove (benchmarks/bench_crossing.py).
 def set_floats(values: dict[str, Any], names: dict[Any, str], refuse: Callable[[Any], None],
                vrs: list[Any], given: list[Any]) -> None:  # fmt: skip
     """``values[names[vr]] = float(value)`` for each pair, in order; ``refuse(vr)`` for a
