@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import shutil
+import threading
 import zipfile
 
 import pytest
 
 import fmus
-from fmus.fmi.build import PROJECT_ROOT, bundled_files, fmu_path, source_hash
+from fmus.fmi.build import PROJECT_ROOT, build_fmu, bundled_files, fmu_path, source_hash
 
 
 def _relative(model: str) -> set[str]:
@@ -76,6 +77,26 @@ def test_hash_covers_exactly_the_bundled_files(tmp_path, monkeypatch):
     with open(tmp_path / "fmus" / "kernels" / "plant.py", "a") as f:  # the plant's kernel
         f.write("# edited\n")
     assert source_hash("Quadrotor") != before["Quadrotor"]
+
+
+def test_two_builders_at_once_build_an_fmu_once(tmp_path):
+    """Two builders of one FMU at the same moment (two pytest-xdist or Dask workers, two
+    commands): the second waits for the first's lock and then finds the FMU up to date,
+    instead of building it a second time."""
+    start = threading.Barrier(2)
+    results = []
+
+    def build():
+        start.wait()
+        results.append(build_fmu("GroundTarget", tmp_path))
+
+    threads = [threading.Thread(target=build) for _ in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert sorted(result.rebuilt for result in results) == [False, True]
+    assert results[0].source_hash == results[1].source_hash == source_hash("GroundTarget")
 
 
 def test_model_class():

@@ -27,6 +27,8 @@ with private packages of their own (both may be loaded in one process).
 from __future__ import annotations
 
 import ast
+import contextlib
+import fcntl
 import functools
 import hashlib
 import importlib
@@ -99,6 +101,17 @@ def _check_version(fmi) -> None:
     if fmi not in FMI_VERSIONS:
         versions = ", ".join(map(str, FMI_VERSIONS))
         raise ValueError(f"FMI version {fmi!r}: expected one of {versions}")
+
+
+@contextlib.contextmanager
+def _exclusive(folder: Path, name: str):
+    """Hold an flock on ``folder/.<name>.lock`` (released on exit, or when the process dies):
+    concurrent builders of one FMU or kernel (pytest-xdist or Dask workers, two commands)
+    wait for the first and then find its result, instead of building it again."""
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / f".{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        yield
 
 
 @dataclass(frozen=True)
@@ -204,9 +217,19 @@ def compile_kernel(name: str) -> Path | None:
     folder = _kernels.compiled_folder(name)
     extension = folder / _kernels.extension_name(name)
     stamp_file = folder / "stamp.txt"
-    if extension.is_file() and stamp_file.is_file() and stamp_file.read_text() == stamp:
+
+    def cached() -> bool:
+        return extension.is_file() and stamp_file.is_file() and stamp_file.read_text() == stamp
+
+    if cached():
         return extension
-    folder.parent.mkdir(parents=True, exist_ok=True)
+    with _exclusive(folder.parent, folder.name):
+        if cached():  # another process compiled it while this one waited
+            return extension
+        return _compile_kernel(name, folder, extension, stamp)
+
+
+def _compile_kernel(name: str, folder: Path, extension: Path, stamp: str) -> Path | None:
     with tempfile.TemporaryDirectory(prefix=f"quadtrack_kernel_{name}_") as tmp:
         shutil.copyfile(_kernels.HERE / f"{name}.py", Path(tmp) / f"{name}.py")
         env = {k: v for k, v in os.environ.items() if k not in ("CFLAGS", "CPPFLAGS")}
@@ -222,7 +245,7 @@ def compile_kernel(name: str) -> Path | None:
         built = Path(tmp) / _kernels.extension_name(name)
         if done is None or done.returncode != 0 or not built.is_file():
             detail = detail if done is None else (done.stderr or done.stdout)[-2000:]
-            warnings.warn(f"kernel {name} not compiled, it runs as Python: {detail}", stacklevel=2)
+            warnings.warn(f"kernel {name} not compiled, it runs as Python: {detail}", stacklevel=3)
             return None
         (Path(tmp) / "stamp.txt").write_text(stamp)
         # Atomic: a concurrent builder (another worker) sees no folder or a complete one.
@@ -352,7 +375,15 @@ def build_fmu(
     digest = source_hash(model_name, fmi)
     if not force and target.exists() and stored_hash(target) == digest:
         return BuildResult(model_name, target, digest, rebuilt=False)
+    with _exclusive(build_dir, target.name):
+        if not force and target.exists() and stored_hash(target) == digest:  # built meanwhile
+            return BuildResult(model_name, target, digest, rebuilt=False)
+        _build(model_name, digest, target, FmuBuilder, options, fmi)
+    return BuildResult(model_name, target, digest, rebuilt=True)
 
+
+def _build(model_name: str, digest: str, target: Path, FmuBuilder, options, fmi: int) -> None:
+    build_dir = target.parent
     with tempfile.TemporaryDirectory(prefix="quadtrack_build_") as tmp:
         staging = Path(tmp) / "src"
         staging.mkdir()
@@ -372,7 +403,6 @@ def build_fmu(
         partial = build_dir / f".{model_name}.fmu.{os.getpid()}.tmp"
         shutil.move(str(output / f"{model_name}.fmu"), partial)
         os.replace(partial, target)
-    return BuildResult(model_name, target, digest, rebuilt=True)
 
 
 def build_all(
