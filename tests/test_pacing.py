@@ -164,3 +164,25 @@ def test_the_pacing_is_in_run_json(test_fmus, tmp_path):
 def test_a_factor_must_be_finite_and_positive(factor):
     with pytest.raises(ValueError, match="real-time factor"):
         RealTime(factor)
+
+
+def test_what_the_run_made_before_its_first_paced_tick_is_frozen_until_its_end(test_fmus):
+    """A full collection during a paced run would scan every object of its start (35-40 ms
+    on paper.yaml): they are frozen out of the collections from the first paced tick, and
+    given back to them when the run reports."""
+    import gc
+
+    class Frozen(Observer):  # what the collector holds out while the run goes
+        interval = 10
+
+        def __init__(self):
+            self.counts = []
+
+        def step_complete(self, tick):
+            self.counts.append(gc.get_freeze_count())
+
+    frozen = Frozen()
+    before = gc.get_freeze_count()
+    paced(test_fmus, 1.0, lambda k: 1e-4, extra=[frozen])
+    assert frozen.counts and min(frozen.counts) > before + 1000  # the FMUs, the master
+    assert gc.get_freeze_count() == before  # unfrozen at the end

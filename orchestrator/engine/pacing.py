@@ -15,11 +15,18 @@ in all and at most, and the largest lag, with the simulated time it was reached 
 reported in ``run.json`` (``info["realtime"]``, :meth:`RealTime.report`) and, as they
 happen, to ``on_behind(state)`` (a command line's line on the terminal).
 
+At the first tick paced it collects the garbage once and freezes what is left
+(:func:`gc.freeze`: the FMUs, their buffers, the recorder; kept out of later collections) until
+:meth:`RealTime.report` at the end. Otherwise the first full collection of the run scans
+all of them: 35-40 ms of wall clock on paper.yaml, a second into the run, which a paced run
+sees as a lag of as many milliseconds (``benchmarks/bench_realtime.py``).
+
 A run that is not paced has no :class:`RealTime` among its manipulators and pays nothing.
 """
 
 from __future__ import annotations
 
+import gc
 import time as clock
 
 from .observers import Manipulator
@@ -57,6 +64,7 @@ class RealTime(Manipulator):
         self.max_lag = 0.0
         self.max_lag_at: float | None = None
         self.worst_after_first_second = 0.0
+        self.frozen = False  # gc.freeze() done at the first tick, undone by report()
 
     def setup(self, run) -> None:
         self.time = run.time
@@ -74,6 +82,10 @@ class RealTime(Manipulator):
         now = self.now()
         simulated = self.time(tick)
         if self.origin is None:
+            gc.collect()
+            gc.freeze()
+            self.frozen = True
+            now = self.now()  # the pace starts after the collection
             self.origin = (now, simulated)
             return
         wall0, time0 = self.origin
@@ -136,4 +148,7 @@ class RealTime(Manipulator):
         }
 
     def report(self, info: dict) -> None:
+        if self.frozen:  # what the run made at its start may be collected again
+            gc.unfreeze()
+            self.frozen = False
         info["realtime"] = self.summary()
