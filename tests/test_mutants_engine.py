@@ -88,3 +88,26 @@ def test_each_algorithm_pulls_a_scaled_connection(algorithm, delay):
         master.step(k)
         seen.append(b.gets[0].values[0])
     assert seen == [2.5 * max(0, k + 1 - delay) - 1.0 for k in range(6)]
+
+
+@pytest.mark.parametrize("kind, expected", [
+    ("Integer", True), ("Enumeration", True), ("Boolean", True), ("Int8", True),
+    ("UInt64", True), ("Real", False), ("Float64", False), ("Float32", False),
+])  # fmt: skip
+def test_discrete_batches_are_the_integer_enumeration_and_boolean_kinds(kind, expected):
+    from types import SimpleNamespace
+
+    from orchestrator.engine.node import discrete
+
+    assert discrete(SimpleNamespace(kind=kind, function="fmi3GetFloat64")) is expected
+
+
+@pytest.mark.parametrize("function, expected", [
+    ("fmi2GetInteger", True), ("fmi2SetBoolean", True), ("fmi2GetReal", False),
+])  # fmt: skip
+def test_a_batch_without_a_kind_is_discrete_by_its_functions_name(function, expected):
+    from types import SimpleNamespace
+
+    from orchestrator.engine.node import discrete
+
+    assert discrete(SimpleNamespace(function=function)) is expected

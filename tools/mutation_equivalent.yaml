@@ -256,3 +256,20 @@ fmus/parts/mems.py:
     why: >-
       every one of the nine entries is then written: the diagonal (0, 4, 8) with the scale
       factors, the six others with the misalignments (0.0 when there are none)
+orchestrator/engine/node.py:
+  - from: "return memoryview(values).cast(\"B\").cast(code)"
+    to: "return memoryview(values).cast(\"B\").cast(None)"
+    why: &summable_fallback >-
+      a cast that fails (None for a format, or a view of None) raises TypeError, and
+      summable then returns the ctypes array itself, whose sum adds the same doubles in
+      the same order (only slower); a cast through signed bytes ("b") views the same
+      memory as through unsigned ones
+  - from: "return memoryview(values).cast(\"B\").cast(code)"
+    to: "return memoryview(values).cast(None).cast(code)"
+    why: *summable_fallback
+  - from: "return memoryview(values).cast(\"B\").cast(code)"
+    to: "return memoryview(None).cast(\"B\").cast(code)"
+    why: *summable_fallback
+  - from: "return memoryview(values).cast(\"B\").cast(code)"
+    to: "return memoryview(values).cast(\"b\").cast(code)"
+    why: *summable_fallback
