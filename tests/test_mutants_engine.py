@@ -111,3 +111,64 @@ def test_a_batch_without_a_kind_is_discrete_by_its_functions_name(function, expe
     from orchestrator.engine.node import discrete
 
     assert discrete(SimpleNamespace(function=function)) is expected
+
+
+def _float_batch(kind, *values, status=0):
+    import ctypes
+    from types import SimpleNamespace
+
+    c_type = ctypes.c_float if kind == "Float32" else ctypes.c_double
+    return SimpleNamespace(kind=kind, values=(c_type * len(values))(*values),
+                           function=f"fmi3Get{kind}", call=lambda: status)  # fmt: skip
+
+
+def test_float32_outputs_hot_and_recorded_only_are_checked_finite_by_name():
+    from orchestrator.errors import OutputError
+
+    node = Node("n", Instance("n", FMI2), 1, 1.0, lambda t, h: 0)
+    hot, cold = _float_batch("Float32", 1.0, 2.0), _float_batch("Float32", 3.0, 4.0)
+    node.add_get(hot, ["a", "b"], checked=True)  # hot by default
+    node.add_get(cold, ["c", "d"], hot=False, checked=True)
+    assert node.gets == [hot] and node.cold == [cold]
+    node.check_floats(0.5)
+    node.read_cold(0.5)  # every value finite: nothing raised
+    hot.values[1] = float("inf")
+    message = r"^component n: output b is inf after init \(at t = 1.5 s\)$"
+    with pytest.raises(OutputError, match=message) as error:
+        node.check_floats(1.5, when="after init")
+    assert error.value.variable == "b"
+    hot.values[1] = 2.0
+    cold.values[1] = float("nan")
+    node.fresh = True
+    with pytest.raises(OutputError, match=r"^component n: output d is nan \(at t = 2 s\)$"):
+        node.read_cold(2.0)
+    assert node.fresh is False
+
+
+def test_recorded_only_gets_report_a_discard_or_worse_and_a_nan_by_name():
+    from types import SimpleNamespace
+
+    from orchestrator.errors import OutputError
+
+    checked = []
+    slave = SimpleNamespace(name="n", fmi=FMI2, check=lambda *args: checked.append(args))
+    node = Node("n", slave, 1, 1.0, lambda t, h: 0)
+    warning, discard = _float_batch("Real", 1.0, status=1), _float_batch("Real", 2.0, status=2)
+    node.add_get(warning, ["w"], hot=False)
+    node.add_get(discard, ["x"], hot=False, checked=True)
+    node.read_cold(3.0)
+    assert checked == [("fmi3GetReal", 2, 3.0)]  # a warning (1) is not a failure
+    discard.values[0] = float("-inf")
+    node.fresh = True
+    with pytest.raises(OutputError, match=r"^component n: output x is -inf \(at t = 4 s\)$"):
+        node.read_cold(4.0)
+
+
+def test_detaching_one_plain_pull_keeps_the_others():
+    node = Node("n", Instance("n", FMI2), 1, 1.0, lambda t, h: 0)
+    inputs, outputs = [0.0, 0.0], [3.0, -2.0]
+    node.connect(inputs, 0, outputs, 0)
+    node.connect(inputs, 1, outputs, 1)
+    node.detach(inputs, 0)
+    node.pull()
+    assert inputs == [0.0, -2.0]

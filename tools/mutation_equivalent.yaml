@@ -273,3 +273,21 @@ orchestrator/engine/node.py:
   - from: "return memoryview(values).cast(\"B\").cast(code)"
     to: "return memoryview(values).cast(\"b\").cast(code)"
     why: *summable_fallback
+  - from: "if total - total != 0.0:"
+    to: "if total + total != 0.0:"
+    why: &nan_prefilter >-
+      the sum is only a quick filter before the per-value check: with the mutant, finite
+      values also go through check_finite, which finds nothing and raises nothing (a cost, not
+      a result), and NaN or infinite ones still do
+  - from: "if total - total != 0.0:"
+    to: "if total - total != 1.0:"
+    why: *nan_prefilter
+  - from: "if total - total != 0.0:  # NaN or infinity somewhere"
+    to: "if total + total != 0.0:  # NaN or infinity somewhere"
+    why: *nan_prefilter
+  - from: "if total - total != 0.0:  # NaN or infinity somewhere"
+    to: "if total - total != 1.0:  # NaN or infinity somewhere"
+    why: *nan_prefilter
+  - from: "entry = (summable(batch.values, \"f\"), batch, list(names))"
+    to: "entry = (summable(batch.values, None), batch, list(names))"
+    why: *summable_fallback
