@@ -1,4 +1,4 @@
-"""What importing the kinematics into a compiled kernel would cost (issue 24).
+"""What importing the kinematics into a compiled kernel would cost.
 
     python benchmarks/bench_kernel_import.py [--steps 20000] [--repeat 3]
 

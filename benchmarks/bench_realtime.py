@@ -8,7 +8,7 @@ the pacing of ``quadtrack run --realtime FACTOR`` (:class:`orchestrator.engine.p
 RealTime`, rows streamed in blocks of 0.1 s as the command does) and an observer that,
 every 10 ms of simulated time, takes the wall clock. The deviation of a sample is
 ``(t - t0) - FACTOR (wall - wall0)`` in simulated seconds (positive: ahead of the pace), from
-the pacing's own origin (its first tick). The acceptance (issue 30): within 20 ms after the
+the pacing's own origin (its first tick). The bound: within 20 ms after the
 first wall second. The machine is shared: the load average is written beside each row.
 """
 

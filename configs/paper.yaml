@@ -2,6 +2,6 @@
 # GPS-free tracking with the target's acceleration fed forward, the SMC tuned for it) with
 # realistic sensing and airframe (configs/parts/realistic.yaml: the attitude estimator on MEMS
 # sensors, the altimeter, a real GPS, the camera's latency and lens, motor lag and rotor drag,
-# datasheet tunings): issue 25's main job. The reference results (results/paper) come from
+# datasheet tunings). The reference results (results/paper) come from
 # this file; results/paper_ideal from the idealized one.
 extends: [paper_ideal.yaml, parts/realistic.yaml]

@@ -3,7 +3,7 @@
 # idealized sensors and airframe of the paper's world: the true attitude plus white noise,
 # an altimeter and an accelerometer of white noise, a GPS at 1 kHz with 2 cm of white noise,
 # a camera without latency or distortion, ideal motors and the OS4's drag. This was
-# paper.yaml until issue 25; its results (results/paper_ideal) are what paper.yaml's were,
+# paper.yaml before the realistic suite; its results (results/paper_ideal) are what paper.yaml's were,
 # to the bit. configs/paper.yaml is this file with realistic sensing
 # (configs/parts/realistic.yaml).
 extends: paper_scenario.yaml

@@ -1,7 +1,7 @@
 # The paper's evaluation (paper.yaml) with a target that manoeuvres: stop-and-go (motion 3),
 # and the GPS-free tracking's manoeuvre-adaptive tracker. The Singer turns and the evasive jinks
 # are paper_manoeuvre_singer.yaml and paper_manoeuvre_evasive.yaml (this file with the target's
-# motion swapped). Issue 25's acceptance for them: at most 0.10 m RMS true horizontal error over
+# motion swapped). What they must meet: at most 0.10 m RMS true horizontal error over
 # the whole tracking window after lock (lost time included), no loss longer than 1 s
 # (metrics.json: horizontal_error_rms_after_lock, longest_loss; docs/metrics.md).
 #

@@ -20,7 +20,7 @@ from orchestrator.errors import ValidationError
 from orchestrator.fmi.types import value_of
 from quadtrack import load
 
-#: (model, parameter, min, max) the issue's attacks went through: each sizes work or memory,
+#: (model, parameter, min, max) adversarial inputs went through: each sizes work or memory,
 #: or made the numerics overflow.
 SIZING = [
     ("Camera", "decoys", 0, 64),

@@ -1,4 +1,4 @@
-"""The detector's robustness without the renderer's truth (issue 26): the seeds' trimmed means
+"""The detector's robustness without the renderer's truth: the seeds' trimmed means
 and ground ring, the impulse filter, the edge-sharpness and texture terms of the model, a
 faint target on textured ground, texture alone, and the coded target's identity rules (a code
 that cannot be read is followed while tracking, never acquired), as pure functions and through

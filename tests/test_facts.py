@@ -1,4 +1,4 @@
-"""Every physical fact stated once (issue 24): the target's half side and the camera mount are
+"""Every physical fact stated once: the target's half side and the camera mount are
 each written as a number once in the source, in ``estimators/geometry.py``, and every
 parameter, table and default that carries one takes it from there.
 

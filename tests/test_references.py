@@ -1,4 +1,4 @@
-"""Independent references for the models and the master's checks (issue 27): each number here
+"""Independent references for the models and the master's checks: each number here
 comes from something other than the code under test (a hand derivation in another form, a
 closed form, scipy or OpenCV), never from the project's code restated.
 

@@ -139,8 +139,9 @@ def test_each_sensor_draws_from_its_own_generator():
 
 
 def test_the_defaults_are_no_better_than_a_calibrated_consumer_imu():
-    """The floors of issue 25: accelerometer residual bias >= 3 mg, gyro turn-on bias >= 0.1
-    deg/s, gyro bias instability >= 5 deg/h; the noise densities are the BMI088's."""
+    """The floors a calibrated consumer MEMS IMU keeps: accelerometer residual bias >= 3 mg,
+    gyro turn-on bias >= 0.1 deg/s, gyro bias instability >= 5 deg/h; the noise densities are
+    the BMI088's."""
     defaults = {v.name: v.start for v in PARAMETERS}
     deg = math.pi / 180
     assert defaults["acc_bias"] >= 3e-3 * 9.80665 - 1e-12

@@ -1,6 +1,6 @@
 # Realistic sensing and airframe, as a part to put on a full config of the paper scenario:
 # ``extends: [paper_ideal.yaml, parts/realistic.yaml]`` (this file alone is not a system).
-# What it changes (docs/sensors.md; issue 25):
+# What it changes (docs/sensors.md):
 #
 # * attitude, rates, yaw rate: the AttitudeEstimator (a complementary filter on SO(3) with
 #   gyro-bias integral, GPS-velocity aided; the wiring of parts/ahrs.yaml, repeated here)
