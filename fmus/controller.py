@@ -91,7 +91,7 @@ _GAINS = {
 __all__ = [  # the kernel's plain-float functions, used here and by the PID controller
     "attitude_references", "mix", "reaching_law", "sat",
     "thrust_command", "attitude_torques", "write_commands", "check_nominal_model",
-    "add_variation",
+    "start_variation", "add_variation",
 ]  # fmt: skip
 
 #: getters of the nominal model's tuples the kernel takes (fmus.kernels.smc.law); of a
@@ -233,6 +233,12 @@ def write_commands(model: Model, U1, U2, U3, U4, phi_ref, theta_ref, surfaces) -
     return U1, U2, U3, U4
 
 
+def start_variation(model: Model) -> None:
+    """The ``U?_total_variation`` outputs at 0, no torque remembered yet (at instantiation)."""
+    model._last_torques = None
+    model.U2_total_variation = model.U3_total_variation = model.U4_total_variation = 0.0
+
+
 def add_variation(model: Model) -> None:
     """Add ``|U_i(k) - U_i(k-1)|`` (i = 2, 3, 4) of this step's produced torques to the
     ``U?_total_variation`` outputs (the first call, at initialization, only remembers them).
@@ -264,8 +270,7 @@ class SlidingModeControllerModel(Model):
         require_non_negative(self, "lambda_i_x", "lambda_i_y", "lambda_i_z")
         self._w = (0.0, 0.0, 0.0, 0.0)
         self._integrals = (0.0, 0.0, 0.0)
-        self._last_torques = None
-        self.U2_total_variation = self.U3_total_variation = self.U4_total_variation = 0.0
+        start_variation(self)
         self._compute(0.0)
 
     def step(self, t: float, dt: float) -> None:

@@ -67,6 +67,7 @@ from .controller import (
     attitude_references,
     attitude_torques,
     check_nominal_model,
+    start_variation,
     thrust_command,
     write_commands,
 )
@@ -167,8 +168,7 @@ class PidControllerModel(Model):
         self._I = dict.fromkeys(LOOPS, 0.0)
         self._D = None  # filtered error rates, set from the first inputs
         self._sat = dict.fromkeys(LOOPS, 0.0)  # sign of the saturation at the last step
-        self._last_torques = None
-        self.U2_total_variation = self.U3_total_variation = self.U4_total_variation = 0.0
+        start_variation(self)
         self._compute(0.0)
 
     def step(self, t: float, dt: float) -> None:

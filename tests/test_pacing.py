@@ -56,11 +56,13 @@ class Compared(RealTime):
         super().step_commencing(tick)
 
 
-def paced(test_fmus, factor, cost, stop=0.4, tmp_path=None, extra=(), work_every=1, loop=None):
+def paced(
+    test_fmus, factor, cost, stop=0.4, tmp_path=None, extra=(), work_every=1, loop=None, clock=None
+):
     """The chain paced on the test's clock; each ``work_every`` ticks cost ``cost(tick)`` per
     tick at once (more than 1, with rows recorded every 10 ticks: the compiled loop steps the
-    ticks between in C)."""
-    clock = Clock()
+    ticks between in C; ``clock``: the test's clock, a new one by default)."""
+    clock = clock or Clock()
     told = []
     pacer = Compared(factor, on_behind=told.append, now=clock.now, sleep=clock.sleep)
     record = {"interval": 0.01, "variables": ["src.y", "gain.y"]} if work_every > 1 else None
@@ -186,3 +188,19 @@ def test_what_the_run_made_before_its_first_paced_tick_is_frozen_until_its_end(t
     paced(test_fmus, 1.0, lambda k: 1e-4, extra=[frozen])
     assert frozen.counts and min(frozen.counts) > before + 1000  # the FMUs, the master
     assert gc.get_freeze_count() == before  # unfrozen at the end
+
+
+def test_the_pace_starts_after_the_collection(test_fmus, monkeypatch):
+    """The first paced tick's collection takes wall time (35-40 ms on paper.yaml): the pace
+    counts from its end, so that the run does not start that far behind."""
+    import orchestrator.engine.pacing as pacing
+
+    clock, collect = Clock(), pacing.gc.collect
+
+    def slow_collect():  # the collection costs 50 ms of the test's clock
+        clock.t += 0.05
+        return collect()
+
+    monkeypatch.setattr(pacing.gc, "collect", slow_collect)
+    pacer, _wall, told, _info = paced(test_fmus, 1.0, lambda k: 1e-4, clock=clock)
+    assert pacer.episodes == 0 and pacer.max_lag == 0.0, (pacer.summary(), told)

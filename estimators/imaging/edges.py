@@ -20,7 +20,7 @@ by up to a pixel. Here the ground is measured instead of assumed:
   boxes of widths ``|cos|`` and ``|sin|`` of the side's normal (a quadratic spline,
   estimators.imaging.model_fit's profile with the pixel's footprint for the blur).
 
-Only for sides the line fit measured sharp (spread at most SHARP_SPREAD, or ROUGH_SPREAD
+Only for sides the line fit measured sharp (spread at most REFIT_SPREAD, or REFIT_ROUGH_SPREAD
 when the opposite side is sharp: the texture widens one side's gradient profile, a blur
 opposite sides alike): a blurred side's profile is the blur's, which the line fit's moments
 already follow.
@@ -34,11 +34,11 @@ from .corners import _frames
 
 #: Largest spread of a side's gradient profile [px] (estimators.imaging.corners) for which
 #: its line is refitted (a sharp edge: 0.5 to 0.8 px; a motion or optical blur widens it).
-SHARP_SPREAD = 1.1
-#: A side up to ROUGH_SPREAD [px] is refitted too when the opposite side is sharp: a blur
+REFIT_SPREAD = 1.1
+#: A side up to REFIT_ROUGH_SPREAD [px] is refitted too when the opposite side is sharp: a blur
 #: spreads opposite sides alike (the optics all four, a motion the two across it), the
 #: ground's texture one side at a time.
-ROUGH_SPREAD = 1.6
+REFIT_ROUGH_SPREAD = 1.6
 #: The band [px]: inside to -BAND_IN, outside to +BAND_OUT; the ground's pixels are those
 #: beyond GROUND_FROM (a pixel's footprint, sqrt(2) / 2 at 45 deg, is then wholly outside).
 BAND_IN, BAND_OUT, GROUND_FROM = 2.0, 3.6, 0.9
@@ -100,8 +100,8 @@ def level_edges(sub: np.ndarray, corners: np.ndarray, spreads: np.ndarray, to_id
     side is refitted. The four sides at once: their band's pixels in one flat array with
     each one's side."""
     spreads = np.asarray(spreads)
-    sharp = (spreads <= SHARP_SPREAD) | ((spreads <= ROUGH_SPREAD)
-                                         & (spreads[[2, 3, 0, 1]] <= SHARP_SPREAD))  # fmt: skip
+    sharp = (spreads <= REFIT_SPREAD) | ((spreads <= REFIT_ROUGH_SPREAD)
+                                         & (spreads[[2, 3, 0, 1]] <= REFIT_SPREAD))  # fmt: skip
     if not sharp.any():
         return corners
     h, w = sub.shape

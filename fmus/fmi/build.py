@@ -373,10 +373,14 @@ def build_fmu(
     build_dir.mkdir(parents=True, exist_ok=True)
     target = build_dir / f"{model_name}.fmu"
     digest = source_hash(model_name, fmi)
-    if not force and target.exists() and stored_hash(target) == digest:
+
+    def current() -> bool:
+        return not force and target.exists() and stored_hash(target) == digest
+
+    if current():
         return BuildResult(model_name, target, digest, rebuilt=False)
     with _exclusive(build_dir, target.name):
-        if not force and target.exists() and stored_hash(target) == digest:  # built meanwhile
+        if current():  # another process built it while this one waited
             return BuildResult(model_name, target, digest, rebuilt=False)
         _build(model_name, digest, target, FmuBuilder, options, fmi)
     return BuildResult(model_name, target, digest, rebuilt=True)

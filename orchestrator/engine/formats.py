@@ -25,6 +25,8 @@ FORMATS = {
     "mat": ("result.mat", "scipy.io", "scipy"),
     "parquet": ("result.parquet", "pyarrow.parquet", "pyarrow"),
 }
+
+
 def check_formats(formats, install: str | None = None) -> None:
     """Raise a one-line :class:`ConfigError` for an unknown format or one whose package is
     missing, before anything runs; ``install``: what the application's users install to
